@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench
+from cli import bench, bus
 
-COMMAND_MODULES = [bench]
+COMMAND_MODULES = [bench, bus]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,122 @@
+"""`attractor bus | record | recorder | replay`: the hub, recording and replay.
+
+Heavy imports (Zenoh, MCAP) happen inside the handlers so that `attractor --help` is fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def _bus_handler(args: argparse.Namespace) -> int:
+    import threading
+
+    from shared.bus.lifecycle import run_service
+    from shared.bus.options import settings_from_args, setup_logging
+    from shared.bus.session import Bus
+
+    setup_logging(args.log_level)
+    settings = settings_from_args(args)
+    # The hub listens where everyone else connects, unless told otherwise.
+    listen = args.listen or next((e for e in settings.connect if e.startswith("tcp/")), None)
+    if listen is None:
+        raise SystemExit("attractor bus: give --listen ENDPOINT")
+
+    def body(_bus: Bus, stop: threading.Event) -> None:
+        stop.wait()
+
+    return run_service("bus", body, settings, hub=listen)
+
+
+def _recorder_handler(args: argparse.Namespace) -> int:
+    from services.recorder.main import run
+
+    return run(args)
+
+
+def _replay_handler(args: argparse.Namespace) -> int:
+    import logging
+    import threading
+    from dataclasses import asdict
+
+    from shared.bus.lifecycle import run_service
+    from shared.bus.options import settings_from_args, setup_logging
+    from shared.bus.replay import replay
+    from shared.bus.session import Bus
+
+    setup_logging(args.log_level)
+    if not Path(args.log).is_file():
+        logging.getLogger("cli.replay").error("no such file: %s", args.log)
+        return 2
+    topics = [t for group in args.topics or [] for t in group.split(",") if t]
+    result: dict[str, object] = {}
+
+    def body(bus: Bus, stop: threading.Event) -> None:
+        report = replay(
+            bus,
+            args.log,
+            stop,
+            rate=None if args.max else args.rate,
+            topics=topics or None,
+            settle_s=args.settle,
+        )
+        result.update(asdict(report))
+
+    code = run_service("replay", body, settings_from_args(args))
+    if args.json and result:
+        Path(args.json).write_text(json.dumps(result, indent=2))
+    return code
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from services.recorder.main import add_arguments as add_recorder_arguments
+    from shared.bus.options import add_bus_arguments, env_default
+
+    bus = subparsers.add_parser(
+        "bus", help="run the bus hub (tcp/127.0.0.1:7447) that other processes connect to"
+    )
+    bus.add_argument(
+        "--listen",
+        default=env_default("--listen"),
+        help="hub endpoint (ATTRACTOR_LISTEN; default the first of --zenoh-connect, "
+        "tcp/127.0.0.1:7447)",
+    )
+    add_bus_arguments(bus)
+    bus.set_defaults(handler=_bus_handler)
+
+    rec = subparsers.add_parser("record", help="record the bus into an MCAP log until Ctrl-C")
+    add_recorder_arguments(rec, out_required=True)
+    rec.set_defaults(handler=_recorder_handler)
+
+    service = subparsers.add_parser("recorder", help="the recorder service")
+    add_recorder_arguments(service, out_required=False)
+    service.set_defaults(handler=_recorder_handler)
+
+    rep = subparsers.add_parser("replay", help="replay an MCAP log on the bus")
+    rep.add_argument("log", metavar="LOG.mcap", help="recording to replay")
+    speed = rep.add_mutually_exclusive_group()
+    speed.add_argument(
+        "--rate",
+        type=float,
+        default=env_default("--rate", "1.0"),
+        help="speed factor on the recorded timing (ATTRACTOR_RATE; 1.0)",
+    )
+    speed.add_argument("--max", action="store_true", help="as fast as possible, in order")
+    rep.add_argument(
+        "--topics",
+        nargs="+",
+        default=None,
+        metavar="KEYEXPR",
+        help="replay only keys matching these key expressions",
+    )
+    rep.add_argument(
+        "--settle",
+        type=float,
+        default=env_default("--settle", "2.0"),
+        help="wait up to this long for subscribers before starting, s (ATTRACTOR_SETTLE)",
+    )
+    rep.add_argument("--json", default=None, help="write the replay's counts as JSON")
+    add_bus_arguments(rep)
+    rep.set_defaults(handler=_replay_handler)

@@ -1,0 +1,73 @@
+"""Key expressions of the bus, under one configurable prefix (default `attractor`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from shared.bus.defaults import DEFAULT_PREFIX
+
+
+def _segment(value: str, what: str) -> str:
+    # A name becomes one key segment: Zenoh would read '/' as nesting and '*', '$', '?', '#'
+    # as wildcards or reserved characters.
+    if not value or any(c in value for c in "/*$?#"):
+        raise ValueError(f"invalid {what} {value!r}: must be non-empty without / * $ ? #")
+    return value
+
+
+@dataclass(frozen=True)
+class Keys:
+    """Builds the key of each topic; `relative()` strips the prefix again."""
+
+    prefix: str = DEFAULT_PREFIX
+
+    def __post_init__(self) -> None:
+        if not self.prefix or self.prefix.startswith("/") or self.prefix.endswith("/"):
+            raise ValueError(f"invalid key prefix {self.prefix!r}")
+
+    def key(self, relative: str) -> str:
+        return f"{self.prefix}/{relative}"
+
+    def relative(self, key: str) -> str | None:
+        """The key without the prefix, or None when the key lies outside it."""
+        head = self.prefix + "/"
+        return key[len(head) :] if key.startswith(head) else None
+
+    def everything(self) -> str:
+        return self.key("**")
+
+    def joint_state(self, robot: str) -> str:
+        return self.key(f"robots/{_segment(robot, 'robot')}/joint_state")
+
+    def ee_pose(self, robot: str) -> str:
+        return self.key(f"robots/{_segment(robot, 'robot')}/ee_pose")
+
+    def command(self, robot: str) -> str:
+        return self.key(f"robots/{_segment(robot, 'robot')}/command")
+
+    def perturbation(self, robot: str) -> str:
+        return self.key(f"robots/{_segment(robot, 'robot')}/perturbation")
+
+    def target_pose(self, target: str) -> str:
+        return self.key(f"targets/{_segment(target, 'target')}/pose")
+
+    def controller_status(self, robot: str) -> str:
+        return self.key(f"controllers/{_segment(robot, 'robot')}/status")
+
+    def model_events(self, name: str) -> str:
+        return self.key(f"models/{_segment(name, 'model name')}/events")
+
+    def model(self, name: str, version: int | str) -> str:
+        """The queryable that answers with a model file (version number or alias)."""
+        return self.key(
+            f"models/{_segment(name, 'model name')}/{_segment(str(version), 'version')}"
+        )
+
+    def sim_clock(self) -> str:
+        return self.key("sim/clock")
+
+    def alive(self, service: str, instance: str = "*") -> str:
+        """Liveliness token of one service instance (`*`: any instance)."""
+        if instance != "*":
+            _segment(instance, "instance")
+        return self.key(f"alive/{_segment(service, 'service')}/{instance}")

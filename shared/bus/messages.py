@@ -1,0 +1,199 @@
+"""Message schemas of the bus: pydantic models, serialised as JSON.
+
+SI units throughout (metres, radians, seconds, newtons); timestamps are integer
+nanoseconds since the Unix epoch. The same models give the JSON schema stored in MCAP
+recordings, so a log opens in Foxglove with typed fields.
+
+Unknown fields are ignored on parsing (pydantic's default) so that an older subscriber
+keeps working when a newer publisher adds a field.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import ClassVar, Literal, Self
+
+from pydantic import BaseModel, ConfigDict, Field, computed_field, model_validator
+
+
+class Header(BaseModel):
+    """Carried by every message: when it was stamped, its publisher's counter, its frame."""
+
+    stamp_ns: int = Field(ge=0, description="publisher's wall clock, ns since the Unix epoch")
+    seq: int = Field(default=0, ge=0, description="per-publisher counter, from 0")
+    frame_id: str = Field(default="", description="coordinate frame, for spatial messages")
+
+    @classmethod
+    def now(cls, seq: int = 0, frame_id: str = "") -> Header:
+        return cls(stamp_ns=time.time_ns(), seq=seq, frame_id=frame_id)
+
+
+class Message(BaseModel):
+    """Base of every bus message. `schema_name` names its MCAP schema."""
+
+    model_config = ConfigDict(frozen=True)
+
+    schema_name: ClassVar[str] = ""
+    header: Header
+
+    @classmethod
+    def mcap_schema_name(cls) -> str:
+        return cls.schema_name or f"attractor.{cls.__name__}"
+
+
+class Vector3(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+
+
+class Quaternion(BaseModel):
+    """Orientation as a unit quaternion, scalar last (x, y, z, w) as Foxglove and ROS."""
+
+    model_config = ConfigDict(frozen=True)
+
+    x: float = 0.0
+    y: float = 0.0
+    z: float = 0.0
+    w: float = 1.0
+
+
+class Pose(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    position: Vector3 = Vector3()
+    orientation: Quaternion = Quaternion()
+
+
+class FoxgloveTime(BaseModel):
+    """Foxglove's JSON time: whole seconds and nanoseconds."""
+
+    sec: int
+    nsec: int
+
+
+class PoseInFrameMessage(Message):
+    """A pose shaped as `foxglove.PoseInFrame`: `timestamp`, `frame_id` and `pose`.
+
+    `timestamp` and `frame_id` are derived from the header when serialising (so the
+    header stays the single source of truth) and are ignored when parsing.
+    """
+
+    schema_name: ClassVar[str] = "foxglove.PoseInFrame"
+    pose: Pose = Pose()
+
+    @computed_field  # type: ignore[prop-decorator]
+    @property
+    def timestamp(self) -> FoxgloveTime:
+        sec, nsec = divmod(self.header.stamp_ns, 1_000_000_000)
+        return FoxgloveTime(sec=sec, nsec=nsec)
+
+    @computed_field  # type: ignore[prop-decorator]
+    @property
+    def frame_id(self) -> str:
+        return self.header.frame_id
+
+
+class EndEffectorPose(PoseInFrameMessage):
+    """Measured pose of a robot's end effector, in `header.frame_id` (usually its base)."""
+
+
+class TargetPose(PoseInFrameMessage):
+    """Pose of a target the controller should reach (from the tracker or a user)."""
+
+
+def _check_same_length(names: list[str], values: list[float], what: str) -> None:
+    if len(names) != len(values):
+        raise ValueError(f"{len(names)} names but {len(values)} {what}")
+
+
+class JointState(Message):
+    names: list[str]
+    position: list[float] = Field(description="rad (or m for prismatic joints)")
+    velocity: list[float] = Field(default_factory=list, description="rad/s; empty if unknown")
+
+    @model_validator(mode="after")
+    def _lengths(self) -> Self:
+        _check_same_length(self.names, self.position, "positions")
+        if self.velocity:
+            _check_same_length(self.names, self.velocity, "velocities")
+        return self
+
+
+class JointVelocityCommand(Message):
+    names: list[str]
+    velocities: list[float] = Field(description="rad/s")
+    state_stamp_ns: int = Field(ge=0, description="header stamp of the joint state answered")
+    model: str = Field(default="", description="model that produced it, e.g. 'reach@3'")
+
+    @model_validator(mode="after")
+    def _lengths(self) -> Self:
+        _check_same_length(self.names, self.velocities, "velocities")
+        return self
+
+
+class Perturbation(Message):
+    """Push a link with a force for a while, or displace joints instantly."""
+
+    kind: Literal["push", "displace"]
+    link: str = Field(default="", description="link to push (kind='push')")
+    force: Vector3 = Field(default=Vector3(), description="N, in the world frame")
+    duration_s: float = Field(default=0.0, ge=0.0, description="s, for kind='push'")
+    joint_names: list[str] = Field(default_factory=list)
+    joint_offsets: list[float] = Field(default_factory=list, description="rad, kind='displace'")
+
+    @model_validator(mode="after")
+    def _fields_for_kind(self) -> Self:
+        if self.kind == "push" and (not self.link or self.duration_s <= 0.0):
+            raise ValueError("a push needs a link and a positive duration_s")
+        if self.kind == "displace":
+            if not self.joint_names:
+                raise ValueError("a displacement needs joint_names and joint_offsets")
+            _check_same_length(self.joint_names, self.joint_offsets, "joint_offsets")
+        return self
+
+
+class ControllerStatus(Message):
+    robot: str
+    state: Literal["idle", "running", "converged", "stopped", "error"]
+    model: str = Field(default="", description="model in use, e.g. 'reach@3'")
+    target: str = Field(default="", description="target being tracked")
+    distance_to_target: float | None = Field(default=None, description="m (or rad)")
+    inside_region: bool | None = Field(
+        default=None, description="whether the state is inside the region of applicability"
+    )
+    rate_hz: float | None = None
+    detail: str = ""
+
+
+class ModelEvent(Message):
+    """A model version was published or an alias moved; fetch it from `key` (a queryable)."""
+
+    name: str
+    version: int = Field(ge=0)
+    event: Literal["published", "aliased", "deleted"]
+    alias: str = ""
+    key: str = Field(default="", description="queryable key answering with the model JSON")
+    data_hash: str = ""
+
+
+class SimClock(Message):
+    """Simulation time in lock-step mode."""
+
+    sim_time_ns: int = Field(ge=0)
+    step: int = Field(ge=0)
+    dt_s: float = Field(gt=0.0)
+
+
+MESSAGE_TYPES: tuple[type[Message], ...] = (
+    JointState,
+    EndEffectorPose,
+    TargetPose,
+    JointVelocityCommand,
+    Perturbation,
+    ControllerStatus,
+    ModelEvent,
+    SimClock,
+)

@@ -1,0 +1,70 @@
+"""Command-line options every bus process shares, each also settable as `ATTRACTOR_<FLAG>`.
+
+`--zenoh-connect` is `ATTRACTOR_ZENOH_CONNECT`, `--log-level` is `ATTRACTOR_LOG_LEVEL`,
+and so on: that is how compose files configure services.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from shared.bus.settings import BusSettings
+
+LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
+
+
+def env_name(flag: str) -> str:
+    return "ATTRACTOR_" + flag.lstrip("-").upper().replace("-", "_")
+
+
+def env_default(flag: str, default: Any = None) -> Any:
+    """The flag's environment variable if set, else `default` (argparse converts strings)."""
+    return os.environ.get(env_name(flag), default)
+
+
+def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("bus")
+    group.add_argument("--prefix", default=None, help="key prefix (ATTRACTOR_PREFIX; attractor)")
+    group.add_argument(
+        "--zenoh-connect",
+        default=None,
+        help="comma-separated endpoints to connect to (ATTRACTOR_ZENOH_CONNECT; "
+        "tcp/127.0.0.1:7447, the hub)",
+    )
+    group.add_argument(
+        "--zenoh-listen",
+        default=None,
+        help="comma-separated endpoints to listen on (ATTRACTOR_ZENOH_LISTEN; tcp/127.0.0.1:0)",
+    )
+    group.add_argument(
+        "--zenoh-config",
+        default=None,
+        help="a Zenoh JSON5 config file used instead (ATTRACTOR_ZENOH_CONFIG)",
+    )
+    parser.add_argument(
+        "--log-level",
+        default=env_default("--log-level", "INFO"),
+        choices=["DEBUG", "INFO", "WARNING", "ERROR"],
+        type=str.upper,
+        help="logging level (ATTRACTOR_LOG_LEVEL; INFO)",
+    )
+
+
+def settings_from_args(args: argparse.Namespace) -> BusSettings:
+    """Environment first, then the flags given on the command line."""
+    from shared.bus.settings import BusSettings  # pydantic: not needed for --help
+
+    return BusSettings.from_env(
+        prefix=args.prefix,
+        connect=args.zenoh_connect,
+        listen=args.zenoh_listen,
+        config_file=args.zenoh_config,
+    )
+
+
+def setup_logging(level: str) -> None:
+    logging.basicConfig(level=level, format=LOG_FORMAT, force=True)

@@ -95,3 +95,14 @@ def test_bad_input():
         DMP().fit(np.full((10, 2), np.nan), dt=0.1)
     with pytest.raises(RuntimeError, match="not fitted"):
         DMP().rollout(np.zeros(2))
+
+
+def test_fits_a_noisy_3d_pingpong_demonstration():
+    from shared.eval.pingpong import pingpong_3d
+
+    demo = pingpong_3d(n_demos=1, seed=1)[0]
+    np.testing.assert_allclose(demo.x[-1], 0.0)
+    dmp = DMP().fit(demo.x, demo.t)
+    tt, Y, _ = dmp.rollout(dt=0.01, duration=dmp.tau_)
+    err = np.linalg.norm(Y - interp(tt, demo.t, demo.x), axis=1)
+    assert err.max() < 0.01 * path_length(demo.x)

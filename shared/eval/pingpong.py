@@ -1,0 +1,116 @@
+"""Demonstrations for the paper's DMP comparison (Sec. V-G): a 2-D curved motion and a 3-D
+ping-pong forehand.
+
+No recording of the paper's iCub ping-pong task ships with it (the MATLAB material it cites is
+not available here), so both sets are SYNTHESISED:
+
+- `curved_2d`: a noise-free theoretical dynamics, as in the paper's Figs. 25 and 27: a stable
+  node x_dot = A (x - x*) whose fast and slow eigen-directions make every trajectory swing
+  round and arrive at the target along one direction (the slow eigenvector), the "strongly
+  curved around the target" pattern of Sec. V-G1. Trajectories are integrated exactly
+  (matrix exponential) from starts on an arc.
+- `pingpong_3d`: a forehand reach that stops at the ball (the velocity is zero at the target,
+  as in the paper's and the original DMP paper's task), in metres, in the ball's frame (the
+  paper encodes the task in the target's frame, Fig. 23a). The hand starts back and low on the
+  right, swings out sideways and forward in an arc and arrives at the ball from the side and
+  slightly from below. Each demonstration has its own start, duration, swing amplitude and a
+  smooth random deviation (a human teacher is not repeatable), plus 0.2 mm of sensor noise,
+  so DMP's single-demonstration fit also fits noise (the paper's Fig. 28b).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm
+
+from shared.ds.demos import Demonstration
+
+# 2-D node: fast eigenvalue -6 along (0.35, 1), slow -1.2 along (1, -0.25): a swing, then a
+# slow arrival from the left-above, nearly horizontally.
+_EIGVECS = np.array([[1.0, 0.35], [-0.25, 1.0]])
+_EIGVALS = np.array([-1.2, -6.0])
+CURVED_A = _EIGVECS @ np.diag(_EIGVALS) @ np.linalg.inv(_EIGVECS)
+
+
+def curved_2d_field(X: np.ndarray, target: np.ndarray | None = None) -> np.ndarray:
+    """The true velocity field of `curved_2d`, vectorised on (n, 2)."""
+    target = np.zeros(2) if target is None else target
+    return (np.atleast_2d(X) - target) @ CURVED_A.T
+
+
+def curved_2d_trajectory(start: np.ndarray, dt: float = 0.01, tol: float = 0.02) -> np.ndarray:
+    """The exact trajectory of the 2-D field from `start` until it is within tol of the target."""
+    start = np.asarray(start, dtype=float)
+    step = expm(CURVED_A * dt)
+    n_max = 10_000
+    X = np.empty((n_max, 2))
+    X[0] = start
+    for k in range(1, n_max):
+        X[k] = step @ X[k - 1]
+        if np.linalg.norm(X[k]) < tol:
+            return X[: k + 1]
+    return X
+
+
+def curved_2d(
+    n_demos: int = 4, dt: float = 0.01, radius: float = 10.0, angles_deg=None
+) -> list[Demonstration]:
+    """Noise-free demonstrations of the 2-D curved motion, from starts on an arc."""
+    angles = np.linspace(105.0, 165.0, n_demos) if angles_deg is None else np.asarray(angles_deg)
+    demos = []
+    for i, a in enumerate(np.radians(angles)):
+        x = curved_2d_trajectory(radius * np.array([np.cos(a), np.sin(a)]), dt)
+        x[-1] = 0.0  # end exactly at the target
+        t = np.arange(len(x)) * dt
+        v = curved_2d_field(x)
+        v[-1] = 0.0
+        demos.append(Demonstration(t=t, x=x, v=v, label=i + 1))
+    return demos
+
+
+def _min_jerk(r: np.ndarray) -> np.ndarray:
+    return 10 * r**3 - 15 * r**4 + 6 * r**5
+
+
+def _smooth_noise(rng: np.random.Generator, p: np.ndarray, scale: float) -> np.ndarray:
+    """A smooth random deviation, zero at both ends: a few sine modes in the path parameter."""
+    modes = np.arange(1, 4)
+    coef = rng.normal(scale=scale / modes[:, None], size=(3, 3))  # (mode, dim)
+    return np.sin(np.pi * p[:, None] * modes[None, :]) @ coef
+
+
+def pingpong_start(rng: np.random.Generator | None = None) -> np.ndarray:
+    """A start of the forehand, relative to the ball: back (-x), right (-y), low (-z)."""
+    base = np.array([-0.30, -0.25, -0.12])
+    if rng is None:
+        return base
+    return base + rng.normal(scale=[0.03, 0.03, 0.02])
+
+
+def pingpong_path(start: np.ndarray, p: np.ndarray, swing: float = 0.18) -> np.ndarray:
+    """The nominal forehand path from `start` to the ball at the origin, p in [0, 1]."""
+    start = np.asarray(start, dtype=float)
+    # The swing goes out sideways (+y) and up; its derivative at p = 1 sets the arrival
+    # direction: the hand comes at the ball from the side, a little from below.
+    out = swing * np.array([0.2, 1.0, 0.45])
+    bump = np.sin(np.pi * p) ** 1.5
+    return (1 - p)[:, None] * start[None] + bump[:, None] * out[None]
+
+
+def pingpong_3d(
+    n_demos: int = 6, dt: float = 0.01, seed: int = 0, noise: float = 0.0002
+) -> list[Demonstration]:
+    """Synthetic 3-D ping-pong forehand demonstrations ending at rest at the ball (origin)."""
+    rng = np.random.default_rng(seed)
+    demos = []
+    for i in range(n_demos):
+        start = pingpong_start(rng)
+        duration = rng.uniform(1.0, 1.3)
+        t = np.arange(0.0, duration + 1e-9, dt)
+        p = _min_jerk(t / t[-1])
+        x = pingpong_path(start, p, swing=rng.uniform(0.15, 0.21))
+        x += _smooth_noise(rng, p, 0.01)
+        x[1:-1] += rng.normal(scale=noise, size=(len(t) - 2, 3))
+        x[-1] = 0.0
+        demos.append(Demonstration(t=t, x=x, label=i + 1))
+    return demos

@@ -11,11 +11,8 @@ from pathlib import Path
 
 
 def _bus_handler(args: argparse.Namespace) -> int:
-    import threading
-
-    from shared.bus.lifecycle import run_service
+    from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.options import settings_from_args, setup_logging
-    from shared.bus.session import Bus
 
     setup_logging(args.log_level)
     settings = settings_from_args(args)
@@ -24,8 +21,8 @@ def _bus_handler(args: argparse.Namespace) -> int:
     if listen is None:
         raise SystemExit("attractor bus: give --listen ENDPOINT")
 
-    def body(_bus: Bus, stop: threading.Event) -> None:
-        stop.wait()
+    def body(ctx: ServiceContext) -> None:
+        ctx.stop.wait()
 
     return run_service("bus", body, settings, hub=listen)
 
@@ -38,13 +35,11 @@ def _recorder_handler(args: argparse.Namespace) -> int:
 
 def _replay_handler(args: argparse.Namespace) -> int:
     import logging
-    import threading
     from dataclasses import asdict
 
-    from shared.bus.lifecycle import run_service
+    from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.options import settings_from_args, setup_logging
     from shared.bus.replay import replay
-    from shared.bus.session import Bus
 
     setup_logging(args.log_level)
     if not Path(args.log).is_file():
@@ -53,11 +48,11 @@ def _replay_handler(args: argparse.Namespace) -> int:
     topics = [t for group in args.topics or [] for t in group.split(",") if t]
     result: dict[str, object] = {}
 
-    def body(bus: Bus, stop: threading.Event) -> None:
+    def body(ctx: ServiceContext) -> None:
         report = replay(
-            bus,
+            ctx.bus,
             args.log,
-            stop,
+            ctx.stop,
             rate=None if args.max else args.rate,
             topics=topics or None,
             settle_s=args.settle,

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import logging
-import threading
 import time
 from collections.abc import Sequence
 from dataclasses import asdict
@@ -60,9 +59,8 @@ def add_arguments(parser: argparse.ArgumentParser, *, out_required: bool) -> Non
 
 def run(args: argparse.Namespace) -> int:
     # Zenoh and MCAP load here, not when the CLI builds its parser.
-    from shared.bus.lifecycle import run_service
+    from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.recorder import record
-    from shared.bus.session import Bus
 
     setup_logging(args.log_level)
     out = Path(args.out or default_out())
@@ -71,19 +69,20 @@ def run(args: argparse.Namespace) -> int:
     topics = [t.strip() for t in args.topics.split(",") if t.strip()] if args.topics else None
     result: dict[str, object] = {}
 
-    def body(bus: Bus, stop: threading.Event) -> None:
+    def body(ctx: ServiceContext) -> None:
         stats = record(
-            bus,
+            ctx.bus,
             out,
-            stop,
+            ctx.stop,
             duration_s=args.duration,
             topics=topics,
             chunk_bytes=args.chunk_bytes,
             flush_interval_s=args.flush_interval,
+            on_ready=ctx.ready,
         )
         result.update(asdict(stats), out=str(out))
 
-    code = run_service("recorder", body, settings_from_args(args))
+    code = run_service("recorder", body, settings_from_args(args), ready_at_start=False)
     if args.json and result:
         Path(args.json).write_text(json.dumps(result, indent=2))
     return code

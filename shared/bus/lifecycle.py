@@ -61,7 +61,10 @@ def default_instance() -> str:
 
 
 def declare_alive(bus: Bus, service: str, instance: str | None = None) -> object:
-    """Declare this process's liveliness token; it vanishes when the session closes."""
+    """Declare this process's liveliness token; keep the result: dropping it undeclares.
+
+    The token also vanishes when the session closes or the process dies.
+    """
     key = bus.keys.alive(service, instance or default_instance())
     token = bus.session.liveliness().declare_token(key)
     log.info("alive as %s", key)
@@ -100,26 +103,44 @@ def wait_for_services(
         time.sleep(0.1)
 
 
+class ServiceContext:
+    """What a service body gets: the bus, the stop event, and `ready()` to announce itself."""
+
+    def __init__(self, bus: Bus, stop: threading.Event, service: str, instance: str | None):
+        self.bus = bus
+        self.stop = stop
+        self.service = service
+        self.instance = instance
+        self._token: object | None = None
+
+    def ready(self) -> None:
+        """Declare the liveliness token (once): others waiting for us may start now."""
+        if self._token is None:
+            self._token = declare_alive(self.bus, self.service, self.instance)
+
+
 def run_service(
     service: str,
-    body: Callable[[Bus, threading.Event], None],
+    body: Callable[[ServiceContext], None],
     settings: BusSettings | None = None,
     *,
     hub: str | None = None,
     instance: str | None = None,
+    ready_at_start: bool = True,
 ) -> int:
-    """Open the bus, declare liveliness, run `body(bus, stop)`, always close the session.
+    """Open the bus, run `body(ctx)`, always close the session; returns the exit code.
 
-    `body` must return soon after `stop` is set. Returns the process exit code.
+    `body` must return soon after `ctx.stop` is set. The liveliness token is declared
+    before `body` runs, or, with `ready_at_start=False`, when the body calls `ctx.ready()`
+    (after subscribing, say, so that whoever waits for it misses nothing).
     """
     stop = install_stop_handlers()
     try:
         with Bus.open(settings, hub=hub) as bus:
-            token = declare_alive(bus, service, instance)
-            try:
-                body(bus, stop)
-            finally:
-                del token  # undeclared with the session anyway; kept alive until here
+            ctx = ServiceContext(bus, stop, service, instance)
+            if ready_at_start:
+                ctx.ready()
+            body(ctx)
     except Exception:
         log.exception("%s failed", service)
         return 1

@@ -13,6 +13,7 @@ import logging
 import queue
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -199,13 +200,16 @@ def record(
     topics: list[str] | None = None,
     chunk_bytes: int = DEFAULT_CHUNK_BYTES,
     flush_interval_s: float = DEFAULT_FLUSH_INTERVAL_S,
+    on_ready: Callable[[], None] | None = None,
 ) -> RecorderStats:
-    """Record until `stop` is set (or `duration_s` elapses)."""
+    """Record until `stop` is set (or `duration_s` elapses); `on_ready` once subscribed."""
     recorder = Recorder(
         bus, path, topics=topics, chunk_bytes=chunk_bytes, flush_interval_s=flush_interval_s
     )
     recorder.start()
     try:
+        if on_ready is not None:
+            on_ready()
         stop.wait(duration_s)
     finally:
         stats = recorder.stop()

@@ -1,0 +1,226 @@
+"""The Table III training loop: K from k_min upward until the model passes every check.
+
+1. Group the demonstrations by attractor; add synthetic data around each target.
+2. For K = k_min, k_min + 1, ...: fit the GMM with one fixed component per attractor,
+   centred on (x*, 0); several seeds per K.
+3. Reject it when an attractor is not locally stable (paper's condition and Jacobian);
+   otherwise verify the region C: every demonstration's start and every mesh start must
+   reach its own attractor, and no spurious attractor may lie among the data.
+4. Return the first model that passes, or the best one with the reason it failed.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.cluster.hierarchy import fclusterdata
+
+from shared.ds.demos import DemoError, Demonstration, stack, validate
+from shared.ds.gmm import GaussianMixtureEM
+from shared.ds.gmr import GMRDynamics
+from shared.ds.region import RegionOptions, verify_region
+from shared.ds.report import Attempt, TrainingReport
+from shared.ds.stability import check_attractor
+from shared.ds.synthetic import rotate_around_target
+
+Progress = Callable[[str], None]
+
+
+@dataclass
+class FitOptions:
+    k_min: int = 2
+    k_max: int = 15
+    restarts: int = 3  # EM seeds tried at each K before moving on to K + 1
+    n_init: int = 1  # k-means/EM initialisations inside one restart (best kept)
+    reg_covar: float = 1e-5  # relative to each feature's variance
+    tol: float = 1e-4
+    max_iter: int = 300
+    synthetic_radius: float = 0.1  # of the data's largest extent
+    synthetic_copies: int = 6
+    check_region: bool = True
+    region: RegionOptions = field(default_factory=RegionOptions)
+    multi_attractor: bool = False  # group demonstrations by their end points
+    end_spread: float = 0.1  # ends farther apart than this share of the extent: not one target
+    confidence_threshold: float = -10.0  # of the confidence map (see GMRDynamics)
+    random_state: int | None = 0
+
+    def validate(self) -> None:
+        if self.k_max < 2:
+            raise DemoError(f"k_max is {self.k_max}; the Table III loop needs at least 2")
+        if self.k_min > self.k_max:
+            raise DemoError(f"k_min ({self.k_min}) is above k_max ({self.k_max})")
+        if self.restarts < 1:
+            raise DemoError(f"restarts is {self.restarts}; at least one fit per K is needed")
+
+
+@dataclass
+class TrainedMixture:
+    weights: np.ndarray
+    means: np.ndarray
+    covariances: np.ndarray
+    attractors: np.ndarray  # (m, d)
+    groups: list[int]  # attractor index of each demonstration
+    report: TrainingReport
+
+
+def group_by_attractor(
+    demos: Sequence[Demonstration],
+    options: FitOptions,
+    targets: np.ndarray | None = None,
+    labels: Sequence[int] | None = None,
+) -> tuple[np.ndarray, list[int]]:
+    """The attractors (m, d) and each demonstration's attractor index."""
+    ends = np.array([demo.x[-1] for demo in demos])
+    X, _ = stack(demos)
+    extent = float(np.ptp(X, axis=0).max())
+    if labels is not None:
+        if len(labels) != len(demos):
+            raise DemoError(f"{len(labels)} attractor labels for {len(demos)} demonstrations")
+        names = sorted(set(labels))
+        groups = [names.index(label) for label in labels]
+    elif targets is not None:
+        targets = np.atleast_2d(np.asarray(targets, dtype=float))
+        if targets.shape[1] != X.shape[1]:
+            raise DemoError(f"the target has dimension {targets.shape[1]}, the data {X.shape[1]}")
+        groups = np.linalg.norm(ends[:, None] - targets[None], axis=2).argmin(axis=1).tolist()
+        return targets, groups
+    elif options.multi_attractor and len(demos) > 1:
+        found = fclusterdata(ends, t=options.end_spread * extent, criterion="distance")
+        names = sorted(set(found.tolist()))
+        groups = [names.index(label) for label in found.tolist()]
+    else:
+        groups = [0] * len(demos)
+        _check_single_target(ends, extent, options.end_spread)
+    attractors = np.array(
+        [ends[np.array(groups) == g].mean(axis=0) for g in range(max(groups) + 1)]
+    )
+    return attractors, groups
+
+
+def _check_single_target(ends: np.ndarray, extent: float, spread: float) -> None:
+    gaps = np.linalg.norm(ends[:, None] - ends[None], axis=2)
+    i, j = np.unravel_index(gaps.argmax(), gaps.shape)
+    if gaps[i, j] > spread * extent:
+        raise DemoError(
+            f"demonstrations {i} and {j} end {gaps[i, j]:.4g} apart ({gaps[i, j] / extent:.0%}"
+            f" of the data's extent): several attractors? Give a target, label the"
+            f" demonstrations, or fit with multi_attractor (--multi-attractor)"
+        )
+
+
+def train(
+    demos: Sequence[Demonstration],
+    options: FitOptions,
+    targets: np.ndarray | None = None,
+    labels: Sequence[int] | None = None,
+    progress: Progress | None = None,
+) -> TrainedMixture:
+    """Run the Table III loop; see the module docstring."""
+    started = time.perf_counter()
+    options.validate()
+    demos = validate(demos)
+    say = progress or (lambda message: None)
+    attractors, groups = group_by_attractor(demos, options, targets, labels)
+    rng = np.random.default_rng(options.random_state)
+    data, n_synthetic = _training_data(demos, attractors, groups, options, rng)
+    fixed = np.hstack([attractors, np.zeros_like(attractors)])
+    m = len(attractors)
+    speeds = np.linalg.norm(np.concatenate([d.velocities for d in demos]), axis=1)
+    typical_speed = float(np.median(speeds))
+    # Integration step for the region check: a fiftieth of a typical demonstration.
+    dt_max = float(np.median([d.t[-1] - d.t[0] for d in demos])) / 50.0
+    say(f"{len(demos)} demos, {m} attractor(s), {len(data)} samples ({n_synthetic} synthetic)")
+
+    attempts: list[Attempt] = []
+    best: tuple | None = None
+    for k in range(max(options.k_min, m + 1), options.k_max + 1):
+        for restart in range(options.restarts):
+            seed = int(rng.integers(2**31 - 1))
+            t0 = time.perf_counter()
+            em = GaussianMixtureEM(
+                k, fixed, options.reg_covar, options.tol, options.max_iter, options.n_init, seed
+            ).fit(data)
+            dynamics = GMRDynamics(em.weights_, em.means_, em.covariances_)
+            stability = [check_attractor(dynamics, a, k - m + i) for i, a in enumerate(attractors)]
+            attempt = Attempt(
+                k=k,
+                restart=restart,
+                seed=seed,
+                log_likelihood=float(em.lower_bound_),
+                em_iterations=int(em.n_iter_),
+                seconds=0.0,
+                stability=[s.to_dict() for s in stability],
+            )
+            unstable = [i for i, s in enumerate(stability) if not s.locally_stable]
+            if unstable:
+                attempt.failure = f"attractor {unstable[0]} is not locally stable"
+            elif options.check_region:
+                for i in range(m):
+                    mine = [d for d, g in zip(demos, groups, strict=True) if g == i]
+                    region = verify_region(
+                        dynamics.velocity,
+                        attractors,
+                        i,
+                        np.concatenate([d.x for d in mine]),
+                        np.array([d.x[0] for d in mine]),
+                        typical_speed,
+                        dt_max,
+                        options.region,
+                        rng,
+                    )
+                    attempt.regions.append(region.to_dict())
+                    if not region.passed:
+                        attempt.failure = f"region of attractor {i}: {region.failure}"
+                        break
+            attempt.passed = attempt.failure is None
+            attempt.seconds = time.perf_counter() - t0
+            attempts.append(attempt)
+            say(attempt.summary())
+            score = _score(attempt)
+            if best is None or score > best[0]:
+                best = (score, attempt, em)
+            if attempt.passed:
+                break
+        if attempts[-1].passed:
+            break
+
+    _, chosen, em = best
+    report = TrainingReport(
+        passed=chosen.passed,
+        k=chosen.k,
+        seconds=time.perf_counter() - started,
+        stability=chosen.stability,
+        regions=chosen.regions,
+        attempts=attempts,
+        failure=chosen.failure,
+        n_samples=len(data),
+        n_synthetic=n_synthetic,
+    )
+    say(report.summary().splitlines()[len(attempts)])
+    return TrainedMixture(em.weights_, em.means_, em.covariances_, attractors, groups, report)
+
+
+def _training_data(demos, attractors, groups, options, rng) -> tuple[np.ndarray, int]:
+    """Joint (x, x_dot) samples of every demonstration plus the synthetic ones."""
+    X, V = stack(demos)
+    radius = options.synthetic_radius * float(np.ptp(X, axis=0).max())
+    extra_X, extra_V = [], []
+    for i, target in enumerate(attractors):
+        mine = [d for d, g in zip(demos, groups, strict=True) if g == i]
+        Xi, Vi = stack(mine)
+        new_X, new_V = rotate_around_target(Xi, Vi, target, radius, options.synthetic_copies, rng)
+        extra_X.append(new_X)
+        extra_V.append(new_V)
+    X_all = np.concatenate([X, *extra_X])
+    V_all = np.concatenate([V, *extra_V])
+    return np.hstack([X_all, V_all]), len(X_all) - len(X)
+
+
+def _score(attempt: Attempt) -> tuple:
+    """Order attempts by how far they got: passed, stable, share of C converged, likelihood."""
+    stable = all(s["locally_stable"] for s in attempt.stability)
+    fraction = min((r["converged_fraction"] for r in attempt.regions), default=0.0)
+    return (attempt.passed, stable, len(attempt.regions), fraction, attempt.log_likelihood)

@@ -1,0 +1,196 @@
+"""A learned stable dynamical system: the estimator, its read-out, and its JSON file.
+
+The model file is plain JSON (a C++ or MATLAB user can read it with any JSON library):
+format version, dimension, K, priors, means and covariances over (x, x_dot), the
+attractors and their fixed components, the training options, the stability report and
+a hash of the training data.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from shared.ds.demos import DemoError, Demonstration, data_hash
+from shared.ds.gmr import GMRDynamics
+from shared.ds.learn import FitOptions, Progress, train
+from shared.ds.region import RegionOptions
+from shared.ds.report import TrainingReport
+
+FORMAT = "attractor.stable-ds"
+FORMAT_VERSION = 1
+
+
+class ModelFileError(ValueError):
+    """A model file that cannot be read; the message names the problem."""
+
+
+class StableDS:
+    """xi_dot = f(xi) learned from demonstrations, stable at its attractor(s).
+
+    Follows scikit-learn's conventions: options in __init__, `fit` returns self, learned
+    attributes end in an underscore.
+    """
+
+    def __init__(self, options: FitOptions | None = None) -> None:
+        self.options = options or FitOptions()
+
+    def fit(
+        self,
+        demos: Sequence[Demonstration],
+        targets: np.ndarray | None = None,
+        labels: Sequence[int] | None = None,
+        progress: Progress | None = None,
+    ) -> StableDS:
+        trained = train(demos, self.options, targets, labels, progress)
+        self.weights_ = trained.weights
+        self.means_ = trained.means
+        self.covariances_ = trained.covariances
+        self.attractors_ = trained.attractors
+        self.report_ = trained.report
+        self.data_hash_ = data_hash(demos)
+        self._build()
+        return self
+
+    def _build(self) -> None:
+        self.dynamics_ = GMRDynamics(self.weights_, self.means_, self.covariances_)
+
+    # -- read-out -------------------------------------------------------------------------
+
+    @property
+    def report(self) -> TrainingReport:
+        return self.report_
+
+    @property
+    def attractors(self) -> np.ndarray:
+        return self.attractors_
+
+    @property
+    def n_components(self) -> int:
+        return len(self.weights_)
+
+    @property
+    def dim(self) -> int:
+        return self.attractors_.shape[1]
+
+    @property
+    def attractor_components(self) -> list[int]:
+        """Indices of the fixed components: the last one per attractor."""
+        m = len(self.attractors_)
+        return list(range(self.n_components - m, self.n_components))
+
+    def velocity(self, X: np.ndarray) -> np.ndarray:
+        """f(X) for X of shape (n, d) or (d,)."""
+        return self.dynamics_.velocity(X)
+
+    def jacobian(self, X: np.ndarray) -> np.ndarray:
+        return self.dynamics_.jacobian(X)
+
+    def likelihood(self, X: np.ndarray) -> np.ndarray:
+        """The confidence map: log of the largest unnormalised component density at X."""
+        return self.dynamics_.log_max_density(X)
+
+    def confident(self, X: np.ndarray, threshold: float | None = None) -> np.ndarray:
+        """Where the model can still make a confident inference (likelihood above threshold)."""
+        limit = self.options.confidence_threshold if threshold is None else threshold
+        return self.likelihood(X) > limit
+
+    def nearest_attractor(self, X: np.ndarray) -> np.ndarray:
+        X = np.atleast_2d(X)
+        return np.linalg.norm(X[:, None] - self.attractors_[None], axis=2).argmin(axis=1)
+
+    def rollout(self, start: np.ndarray, dt: float, steps: int) -> np.ndarray:
+        """Positions from `start` ((d,) or (n, d)) by RK4: (steps + 1, d) or (steps + 1, n, d)."""
+        x = np.array(start, dtype=float)
+        if x.shape[-1] != self.dim:
+            raise ValueError(f"start has dimension {x.shape[-1]}, the model {self.dim}")
+        if dt <= 0 or steps < 0:
+            raise ValueError(f"need dt > 0 and steps >= 0, got dt={dt}, steps={steps}")
+        batch = np.atleast_2d(x)
+        path = np.empty((steps + 1, *batch.shape))
+        path[0] = batch
+        f = self.dynamics_.velocity
+        for i in range(steps):
+            k1 = f(batch)
+            k2 = f(batch + 0.5 * dt * k1)
+            k3 = f(batch + 0.5 * dt * k2)
+            k4 = f(batch + dt * k3)
+            batch = batch + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            path[i + 1] = batch
+        return path[:, 0] if x.ndim == 1 else path
+
+    # -- file -----------------------------------------------------------------------------
+
+    def to_dict(self) -> dict:
+        d = self.dim
+        return {
+            "format": FORMAT,
+            "format_version": FORMAT_VERSION,
+            "dim": d,
+            "n_components": self.n_components,
+            "layout": f"each mean and covariance is over (x1..x{d}, v1..v{d})",
+            "priors": self.weights_.tolist(),
+            "means": self.means_.tolist(),
+            "covariances": self.covariances_.tolist(),
+            "attractors": self.attractors_.tolist(),
+            "attractor_components": self.attractor_components,
+            "options": asdict(self.options),
+            "report": self.report_.to_dict(),
+            "data_hash": self.data_hash_,
+        }
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+
+    @classmethod
+    def from_dict(cls, data: dict) -> StableDS:
+        if data.get("format") != FORMAT:
+            raise ModelFileError(f"not an Attractor model (format {data.get('format')!r})")
+        if data.get("format_version") != FORMAT_VERSION:
+            version = data.get("format_version")
+            raise ModelFileError(f"model format version {version}; this reads {FORMAT_VERSION}")
+        options = dict(data["options"])
+        options["region"] = RegionOptions(**options["region"])
+        model = cls(FitOptions(**options))
+        model.weights_ = np.array(data["priors"], dtype=float)
+        model.means_ = np.array(data["means"], dtype=float)
+        model.covariances_ = np.array(data["covariances"], dtype=float)
+        model.attractors_ = np.array(data["attractors"], dtype=float).reshape(-1, data["dim"])
+        model.report_ = TrainingReport.from_dict(data["report"])
+        model.data_hash_ = data["data_hash"]
+        model._build()
+        return model
+
+
+def fit(
+    demos: Sequence[Demonstration],
+    options: FitOptions | None = None,
+    targets: np.ndarray | None = None,
+    labels: Sequence[int] | None = None,
+    progress: Progress | None = None,
+) -> StableDS:
+    """Learn a stable DS from demonstrations with the Table III loop."""
+    return StableDS(options).fit(demos, targets, labels, progress)
+
+
+def load_model(path: str | Path) -> StableDS:
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ModelFileError(f"{path}: no such file") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise ModelFileError(f"{path}: not JSON ({error})") from None
+    try:
+        return StableDS.from_dict(data)
+    except (KeyError, TypeError, ValueError) as error:
+        if isinstance(error, ModelFileError):
+            raise ModelFileError(f"{path}: {error}") from None
+        raise ModelFileError(f"{path}: malformed model file ({error!r})") from None
+
+
+__all__ = ["DemoError", "ModelFileError", "StableDS", "fit", "load_model"]

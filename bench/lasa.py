@@ -1,0 +1,397 @@
+"""`attractor bench lasa`: the LASA handwriting benchmark against SEDS and plain GMR.
+
+Protocol (DESIGN, after the ds-opt evaluation scripts of the LPV-DS work): per shape,
+demonstrations 1-4 train and 5-7 test (Multi_Models: stratified, see shared.eval.lasa),
+subsampled x2, 10 repetitions with different seeds, K at most 15. Metrics, train and test:
+RMSE and e_dot of the learned velocity at the demonstrations' points, DTWD (and SEA) between
+each demonstration and the reproduction integrated (Euler, dt 0.01, up to 3000 steps) from its
+20th sample; the fraction of reproductions that converge; the training time.
+
+Ours: `shared.ds.fit` (the Table III loop, its defaults, K <= 15). Plain GMR: the `gmr`
+package's GMM (EM, K = 8, no stability constraint), fitted in the same process on the same
+splits; its reproductions integrate the GMR read out by `GMRDynamics` from gmr's fitted
+parameters (cross-checked against `gmr.GMM.predict` on every shape, `gmr_predict_max_diff`).
+SEDS: the reference figures in DESIGN (26 single shapes, same protocol), not rerun here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+# SEDS on this protocol over the 26 single shapes (DESIGN), raw LASA units.
+SEDS_REFERENCE = {
+    "test": {"rmse": 6.34, "e_dot": 0.099, "dtwd": 3954.0},
+    "train": {"rmse": 3.58, "e_dot": 0.066, "dtwd": 2782.0},
+}
+# Measured on this machine by the DESIGN authors (8 shapes), for the README's context.
+DESIGN_MEASURED = {
+    "LPV-DS": "test RMSE 6.07-6.44, e_dot 0.075-0.097, DTWD 3955-4633, 21-24/24 converged, 8-14 s",
+    "SEDS port": "test RMSE 7.36, e_dot 0.121, DTWD 4123, 24/24 converged, 60 s",
+    "plain GMR (sklearn K=8)": "test RMSE 4.53, e_dot 0.042, 5/24 converged",
+}
+QUICK_SHAPES = ("Angle", "Multi_Models_1")
+DT = 0.01
+MAX_STEPS = 3000
+START_INDEX = 19  # the 20th sample
+CONVERGED_TOL = 1.0  # mm: a reproduction converged when it ends this close to the target
+STOP_TOL = 0.1  # mm: a reproduction is cut where it first comes this close (for DTWD)
+GMR_K = 8
+METRICS = ("rmse", "e_dot", "dtwd", "sea")
+
+
+def _log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("lasa", help="LASA handwriting benchmark against SEDS and plain GMR")
+    p.add_argument("--quick", action="store_true", help=f"{', '.join(QUICK_SHAPES)}, 1 repetition")
+    p.add_argument("--shapes", help="comma-separated shape names (default: all 30)")
+    p.add_argument("--repetitions", type=int, default=None, help="seeds per shape (default 10)")
+    p.add_argument("--k-max", type=int, default=15, help="largest K for our fit (default 15)")
+    p.add_argument("--no-gmr", action="store_true", help="skip the plain GMR baseline")
+    p.add_argument("--json", metavar="PATH", help="write the aggregated result as JSON")
+    p.add_argument("--out-dir", default="out/lasa", help="per-shape JSON and figures")
+    p.add_argument("--no-figure", action="store_true", help="skip the grid figure")
+    p.set_defaults(handler=run)
+
+
+# ---------------------------------------------------------------------------- rollouts
+def euler_rollouts(velocity, starts: np.ndarray, target: np.ndarray):
+    """Integrate all starts at once (Euler, DT, MAX_STEPS); each path is cut where it first
+    comes within STOP_TOL of the target. Returns the paths and their final distances."""
+    X = np.array(starts, dtype=float)
+    path = np.empty((MAX_STEPS + 1, *X.shape))
+    path[0] = X
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(MAX_STEPS):
+            X = X + DT * velocity(X)
+            X[~np.isfinite(X)] = 1e6  # diverged: park it far away
+            path[k + 1] = X
+    dist = np.linalg.norm(path - target, axis=2)  # (T, n)
+    out = []
+    for j in range(X.shape[0]):
+        close = np.nonzero(dist[:, j] < STOP_TOL)[0]
+        end = close[0] + 1 if len(close) else MAX_STEPS + 1
+        out.append(path[:end, j])
+    return out, dist[-1]
+
+
+def _resample(P: np.ndarray, t_query: np.ndarray) -> np.ndarray:
+    t = np.arange(len(P)) * DT
+    return np.stack([np.interp(t_query, t, P[:, k]) for k in range(P.shape[1])], axis=1)
+
+
+def evaluate(velocity, demos, target) -> dict:
+    """The protocol's metrics of one velocity field on a set of demonstrations."""
+    from shared.eval import trajectory_metrics as tm
+
+    X = np.concatenate([d.x for d in demos])
+    V = np.concatenate([d.velocities for d in demos])
+    pred = velocity(X)
+    starts = np.array([d.x[START_INDEX] for d in demos])
+    paths, final = euler_rollouts(velocity, starts, target)
+    dtwd, sea = [], []
+    for d, path in zip(demos, paths, strict=True):
+        dtwd.append(tm.dtw_distance(path, d.x, window=20))
+        ref = d.x[START_INDEX:]
+        aligned = _resample(path, d.t[START_INDEX:] - d.t[START_INDEX])
+        sea.append(tm.swept_error_area(aligned, ref))
+    return {
+        "rmse": tm.rmse(pred, V),
+        "e_dot": tm.e_dot(pred, V),
+        "dtwd": float(np.mean(dtwd)),
+        "sea": float(np.mean(sea)),
+        "converged": int(np.sum(final < CONVERGED_TOL)),
+        "n": len(demos),
+        "final_distance": [float(f) for f in final],
+        "paths": paths,
+    }
+
+
+# ---------------------------------------------------------------------------- methods
+def fit_ours(train, seed: int, k_max: int):
+    from shared.ds import FitOptions, fit
+
+    t0 = time.perf_counter()
+    model = fit(train, FitOptions(k_max=k_max, random_state=seed))
+    seconds = time.perf_counter() - t0
+    report = model.report_
+    info = {
+        "k": int(model.n_components),
+        "passed": bool(getattr(report, "passed", True)),
+        "failure": getattr(report, "failure", None),
+    }
+    return model.velocity, model.attractors_[0], seconds, info
+
+
+def fit_gmr(train, seed: int, target: np.ndarray):
+    from gmr import GMM
+
+    from shared.ds.gmr import GMRDynamics
+
+    X = np.concatenate([d.x for d in train])
+    V = np.concatenate([d.velocities for d in train])
+    t0 = time.perf_counter()
+    gmm = GMM(n_components=GMR_K, random_state=seed)
+    gmm.from_samples(np.hstack([X, V]), init_params="kmeans++", n_iter=100)
+    seconds = time.perf_counter() - t0
+    d = X.shape[1]
+    dyn = GMRDynamics(gmm.priors, gmm.means, gmm.covariances)
+    check = np.abs(dyn.velocity(X[::25]) - gmm.predict(np.arange(d), X[::25])).max()
+    return dyn.velocity, target, seconds, {"k": GMR_K, "gmr_predict_max_diff": float(check)}
+
+
+# ---------------------------------------------------------------------------- one shape
+def run_shape(name: str, repetitions: int, k_max: int, with_gmr: bool) -> dict:
+    from shared.eval import lasa
+
+    train, test = lasa.load_split(name)
+    split = lasa.split_indices(name)
+    target = np.mean([d.x[-1] for d in train], axis=0)
+    methods = {"ours": [], "gmr": []}
+    keep = {}
+    for rep in range(repetitions):
+        seed = rep
+        fitters = [("ours", lambda s=seed: fit_ours(train, s, k_max))]
+        if with_gmr:
+            fitters.append(("gmr", lambda s=seed: fit_gmr(train, s, target)))
+        for method, fitter in fitters:
+            try:
+                velocity, attractor, seconds, info = fitter()
+            except Exception as error:  # a failed fit is a result, reported as such
+                methods[method].append({"seed": seed, "error": f"{type(error).__name__}: {error}"})
+                _log(f"  {name} rep {rep} {method}: FAILED {error}")
+                continue
+            res_train = evaluate(velocity, train, attractor)
+            res_test = evaluate(velocity, test, attractor)
+            if rep == 0:
+                keep[method] = (velocity, res_train.pop("paths"), res_test.pop("paths"))
+            else:
+                res_train.pop("paths")
+                res_test.pop("paths")
+            methods[method].append(
+                {"seed": seed, "seconds": seconds, **info, "train": res_train, "test": res_test}
+            )
+            _log(
+                f"  {name} rep {rep} {method:4s}: {seconds:6.2f} s  K={info['k']:2d}  "
+                f"test RMSE {res_test['rmse']:6.2f}  e_dot {res_test['e_dot']:.3f}  "
+                f"DTWD {res_test['dtwd']:7.0f}  conv {res_test['converged']}/{res_test['n']}"
+            )
+    summary = {m: summarise(runs) for m, runs in methods.items() if runs}
+    return {
+        "shape": name,
+        "multi_model": name in lasa.MULTI_SHAPES,
+        "train_demos": [i + 1 for i in split[0]],
+        "test_demos": [i + 1 for i in split[1]],
+        "target": target.tolist(),
+        "summary": summary,
+        "runs": methods,
+        "_keep": keep,
+        "_demos": (train, test),
+    }
+
+
+def summarise(runs: list[dict]) -> dict:
+    ok = [r for r in runs if "error" not in r]
+    out = {"runs": len(runs), "failed_fits": len(runs) - len(ok)}
+    if not ok:
+        return out
+    for part in ("train", "test"):
+        out[part] = {m: float(np.mean([r[part][m] for r in ok])) for m in METRICS}
+        out[part]["converged"] = int(sum(r[part]["converged"] for r in ok))
+        out[part]["n"] = int(sum(r[part]["n"] for r in ok))
+    out["seconds"] = float(np.mean([r["seconds"] for r in ok]))
+    out["seconds_max"] = float(np.max([r["seconds"] for r in ok]))
+    out["k"] = float(np.mean([r["k"] for r in ok]))
+    if "passed" in ok[0]:
+        out["checks_passed"] = int(sum(r["passed"] for r in ok))
+    return out
+
+
+def aggregate(shapes: list[dict], method: str, subset) -> dict | None:
+    rows = [s["summary"][method] for s in shapes if subset(s) and method in s["summary"]]
+    rows = [r for r in rows if "test" in r]
+    if not rows:
+        return None
+    out = {"shapes": len(rows)}
+    for part in ("train", "test"):
+        out[part] = {m: float(np.mean([r[part][m] for r in rows])) for m in METRICS}
+        conv = sum(r[part]["converged"] for r in rows)
+        n = sum(r[part]["n"] for r in rows)
+        out[part].update(converged=conv, n=n, converged_fraction=conv / n)
+    out["seconds_mean"] = float(np.mean([r["seconds"] for r in rows]))
+    out["seconds_max"] = float(np.max([r["seconds_max"] for r in rows]))
+    out["failed_fits"] = int(sum(r["failed_fits"] for r in rows))
+    return out
+
+
+# ---------------------------------------------------------------------------- output
+def print_table(shapes: list[dict], aggregates: dict) -> None:
+    head = (
+        f"{'shape':18s} | {'ours: RMSE':>10s} {'e_dot':>6s} {'DTWD':>6s} {'conv':>6s}"
+        f" {'fit s':>6s} {'K':>4s}"
+        f" | {'GMR: RMSE':>9s} {'e_dot':>6s} {'DTWD':>6s} {'conv':>6s}"
+    )
+    print("LASA benchmark, test set (means over repetitions; conv = converged/total)")
+    print(head)
+    print("-" * len(head))
+    for s in shapes:
+        o, g = s["summary"].get("ours", {}), s["summary"].get("gmr", {})
+        line = f"{s['shape']:18s} | "
+        if "test" in o:
+            t = o["test"]
+            line += (
+                f"{t['rmse']:10.2f} {t['e_dot']:6.3f} {t['dtwd']:6.0f} "
+                f"{str(t['converged']) + '/' + str(t['n']):>6s} {o['seconds']:6.2f} {o['k']:4.1f}"
+            )
+        else:
+            line += f"{'fit failed':>43s}"
+        if "test" in g:
+            t = g["test"]
+            line += (
+                f" | {t['rmse']:9.2f} {t['e_dot']:6.3f} {t['dtwd']:6.0f} "
+                f"{str(t['converged']) + '/' + str(t['n']):>6s}"
+            )
+        print(line)
+    print()
+    print(
+        f"{'aggregate':34s} {'RMSE':>7s} {'e_dot':>7s} {'DTWD':>7s} {'SEA':>8s}"
+        f" {'converged':>12s} {'fit s':>6s}"
+    )
+    for key, agg in aggregates.items():
+        if agg is None:
+            continue
+        for part in ("test", "train"):
+            a = agg[part]
+            print(
+                f"{key + ' (' + part + ')':34s} {a['rmse']:7.2f} {a['e_dot']:7.3f} "
+                f"{a['dtwd']:7.0f} "
+                f"{a['sea']:8.0f} {str(a['converged']) + '/' + str(a['n']):>12s} "
+                f"{agg['seconds_mean']:6.2f}"
+            )
+    for part in ("test", "train"):
+        r = SEDS_REFERENCE[part]
+        print(
+            f"{'SEDS reference, 26 (' + part + ')':34s} {r['rmse']:7.2f} {r['e_dot']:7.3f} "
+            f"{r['dtwd']:7.0f} {'-':>8s} {'-':>12s} {'-':>6s}"
+        )
+
+
+def grid_figure(shapes: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(shapes)
+    cols = min(6, n)
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(2.4 * cols, 2.4 * rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.set_axis_off()
+    for ax, s in zip(axes.ravel(), shapes, strict=False):
+        ax.set_axis_on()
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(s["shape"], fontsize=8)
+        train, test = s["_demos"]
+        allx = np.concatenate([d.x for d in train + test])
+        lo, hi = allx.min(axis=0), allx.max(axis=0)
+        pad = 0.15 * (hi - lo).max()
+        lo, hi = lo - pad, hi + pad
+        if "ours" in s["_keep"]:
+            velocity, ptrain, ptest = s["_keep"]["ours"]
+            gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 40), np.linspace(lo[1], hi[1], 40))
+            V = velocity(np.column_stack([gx.ravel(), gy.ravel()]))
+            ax.streamplot(
+                gx, gy, V[:, 0].reshape(gx.shape), V[:, 1].reshape(gx.shape),
+                density=0.7, color="0.75", linewidth=0.5, arrowsize=0.5,
+            )  # fmt: skip
+            for p in ptrain + ptest:
+                ax.plot(p[:, 0], p[:, 1], "r-", lw=1.0)
+        for d in train:
+            ax.plot(d.x[:, 0], d.x[:, 1], "k-", lw=0.8)
+        for d in test:
+            ax.plot(d.x[:, 0], d.x[:, 1], "b--", lw=0.8)
+        ax.plot(*s["target"], "k*", ms=5)
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+    if n > 1:
+        fig.suptitle(
+            "streamlines of our model (seed 0); training demos black, test demos blue dashed,"
+            " reproductions red",
+            fontsize=9,
+        )
+    fig.tight_layout()
+    fig.savefig(path, dpi=60)
+    plt.close(fig)
+
+
+def _jsonable(shape: dict) -> dict:
+    return {k: v for k, v in shape.items() if not k.startswith("_")}
+
+
+def run(args: argparse.Namespace) -> int:
+    from shared.eval import lasa
+
+    if args.shapes:
+        try:
+            names = [lasa.resolve(n) for n in args.shapes.split(",") if n.strip()]
+        except lasa.LasaError as error:
+            _log(f"error: {error}")
+            return 2
+    else:
+        names = list(QUICK_SHAPES) if args.quick else list(lasa.SHAPES)
+    repetitions = args.repetitions or (1 if args.quick else 10)
+    out_dir = Path(args.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    t_start = time.perf_counter()
+    shapes = []
+    for i, name in enumerate(names):
+        _log(f"[{i + 1}/{len(names)}] {name}: {repetitions} repetition(s)")
+        shape = run_shape(name, repetitions, args.k_max, not args.no_gmr)
+        shapes.append(shape)
+        (out_dir / f"{name}.json").write_text(json.dumps(_jsonable(shape), indent=1))
+    single = set(lasa.SINGLE_SHAPES)
+    aggregates = {}
+    for method, label in (("ours", "ours"), ("gmr", "plain GMR")):
+        aggregates[f"{label}, single"] = aggregate(shapes, method, lambda s: s["shape"] in single)
+        aggregates[f"{label}, all"] = aggregate(shapes, method, lambda s: True)
+    wall = time.perf_counter() - t_start
+    print_table(shapes, aggregates)
+    print(f"\n{len(shapes)} shape(s) x {repetitions} repetition(s) in {wall:.0f} s")
+    result = {
+        "benchmark": "lasa",
+        "protocol": {
+            "train": "demonstrations 1-4 (Multi_Models: stratified by start)",
+            "test": "demonstrations 5-7 (Multi_Models: stratified by start)",
+            "subsample": 2,
+            "repetitions": repetitions,
+            "k_max": args.k_max,
+            "integration": f"Euler, dt {DT}, <= {MAX_STEPS} steps, from sample {START_INDEX + 1}",
+            "dtw_window": "20, widened to the length difference",
+            "converged_tol_mm": CONVERGED_TOL,
+            "stop_tol_mm": STOP_TOL,
+            "gmr_k": GMR_K,
+        },
+        "aggregate": aggregates,
+        "seds_reference": SEDS_REFERENCE,
+        "design_measured_here": DESIGN_MEASURED,
+        "wall_seconds": wall,
+        "shapes": [_jsonable(s) for s in shapes],
+    }
+    (out_dir / "lasa.json").write_text(json.dumps(result, indent=1))
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
+    if not args.no_figure:
+        grid_figure(shapes, out_dir / "lasa_grid.png")
+        _log(f"figure: {out_dir / 'lasa_grid.png'}")
+    failed = sum(a["failed_fits"] for a in aggregates.values() if a)
+    return 1 if failed else 0

@@ -16,6 +16,8 @@ import time
 from collections.abc import Callable, Iterable
 from types import FrameType
 
+import zenoh
+
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
 
@@ -60,7 +62,7 @@ def default_instance() -> str:
     return f"{socket.gethostname()}-{os.getpid()}".replace("/", "_")
 
 
-def declare_alive(bus: Bus, service: str, instance: str | None = None) -> object:
+def declare_alive(bus: Bus, service: str, instance: str | None = None) -> zenoh.LivelinessToken:
     """Declare this process's liveliness token; keep the result: dropping it undeclares.
 
     The token also vanishes when the session closes or the process dies.
@@ -111,7 +113,7 @@ class ServiceContext:
         self.stop = stop
         self.service = service
         self.instance = instance
-        self._token: object | None = None
+        self._token: zenoh.LivelinessToken | None = None
 
     def ready(self) -> None:
         """Declare the liveliness token (once): others waiting for us may start now."""
@@ -136,7 +138,12 @@ def run_service(
     """
     stop = install_stop_handlers()
     try:
-        with Bus.open(settings, hub=hub) as bus:
+        bus = Bus.open(settings, hub=hub)
+    except zenoh.ZError as exc:  # a taken port, a bad endpoint or config: one clear line
+        log.error("%s could not open its Zenoh session: %s", service, str(exc).split(" at /")[0])
+        return 1
+    try:
+        with bus:
             ctx = ServiceContext(bus, stop, service, instance)
             if ready_at_start:
                 ctx.ready()

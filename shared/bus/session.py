@@ -253,7 +253,11 @@ class Bus:
                         describe_error(exc),
                     )
                 return
-            callback(message)
+            try:
+                callback(message)
+            except Exception:
+                # An exception must not escape into Zenoh's thread; log it and go on.
+                log.exception("subscriber callback on %s failed", sample.key_expr)
 
         return self.session.declare_subscriber(key, on_sample)
 

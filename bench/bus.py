@@ -59,6 +59,22 @@ def _count_messages(path: Path) -> int:
     return count
 
 
+def _wait_until_written(path: Path, count: int, t0: float, timeout_s: float = 120) -> float:
+    """When the file last grew, once it holds `count` messages (or the timeout)."""
+    # Watch the size (cheap) and parse the file only when it has stopped growing for a
+    # few flush intervals, so that the bench does not steal the recorder's CPU.
+    last_size, last_growth = -1, time.monotonic()
+    while time.monotonic() < t0 + timeout_s:
+        size = path.stat().st_size if path.exists() else 0
+        now = time.monotonic()
+        if size != last_size:
+            last_size, last_growth = size, now
+        elif now - last_growth > 0.4 and _count_messages(path) >= count:
+            return last_growth
+        time.sleep(0.02)
+    return time.monotonic()
+
+
 def _latency(bus, env, workdir: Path, count: int) -> dict[str, float]:
     from shared.bus.lifecycle import wait_for_services
     from shared.bus.messages import JointVelocityCommand
@@ -121,10 +137,7 @@ def _throughput(bus, env, workdir: Path, count: int) -> dict[str, float]:
         for payload in payloads:
             publisher.put_raw(payload)
         published_s = time.monotonic() - t0
-        deadline = t0 + 120
-        while _count_messages(log) < count and time.monotonic() < deadline:
-            time.sleep(0.1)
-        on_disk_s = time.monotonic() - t0
+        on_disk_s = _wait_until_written(log, count, t0) - t0
         os.kill(recorder.pid, signal.SIGTERM)
         recorder.wait(10)
     finally:

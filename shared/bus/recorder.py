@@ -47,6 +47,12 @@ class _Received:
 _STOP = None  # queue sentinel
 
 
+def _worth_logging(count: int) -> bool:
+    # A publisher gone wrong sends thousands of bad payloads: log the first few, then
+    # every thousandth, with the running count.
+    return count <= 10 or count % 1000 == 0
+
+
 class Recorder:
     """Subscribes to `topics` (default: the whole prefix) and writes them to `path`."""
 
@@ -147,6 +153,8 @@ class Recorder:
             message = route.message_type.model_validate_json(item.payload)
         except ValueError as exc:
             self.stats.malformed += 1
+            if not _worth_logging(self.stats.malformed):
+                return 0
             log.warning(
                 "dropped malformed %s on %s (%d so far): %s",
                 route.message_type.__name__,

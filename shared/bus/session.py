@@ -264,3 +264,35 @@ class Bus:
     def subscribe_raw(self, key: str, callback: Callable[[zenoh.Sample], None]) -> zenoh.Subscriber:
         """Every sample under `key` (wildcards allowed), undecoded: for the recorder."""
         return self.session.declare_subscriber(key, callback)
+
+    def serve(self, key: str, answer: Callable[[str], bytes | None]) -> zenoh.Queryable:
+        """Answer queries on `key` with `answer(queried_key)`: JSON bytes, or None for none.
+
+        For the models queryable (`keys.model(name, version)`). `answer` runs on Zenoh's
+        thread: keep it quick (serve from memory or a small file).
+        """
+
+        def on_query(query: zenoh.Query) -> None:
+            with query:  # finalises the query when done, so the asker stops waiting
+                try:
+                    payload = answer(str(query.key_expr))
+                except Exception as exc:
+                    log.exception("answering %s failed", query.key_expr)
+                    query.reply_err(describe_error(exc).encode())
+                    return
+                if payload is not None:
+                    query.reply(query.key_expr, payload, encoding=JSON)
+
+        return self.session.declare_queryable(key, on_query)
+
+    def fetch(self, key: str, timeout_s: float = 2.0) -> bytes | None:
+        """The first successful answer to a query on `key`, or None (no answer in time)."""
+        for reply in self.session.get(key, timeout=timeout_s):
+            if reply.ok is not None:
+                return reply.ok.payload.to_bytes()
+            log.warning(
+                "query %s answered with an error: %s",
+                key,
+                reply.err.payload.to_string() if reply.err else "?",
+            )
+        return None

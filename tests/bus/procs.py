@@ -33,9 +33,11 @@ class Procs:
     def __init__(self, log_dir: Path) -> None:
         self.log_dir = log_dir
         self.started: list[subprocess.Popen[bytes]] = []
+        self._logs: list = []
 
     def start(self, args: list[str], env: dict[str, str], name: str) -> subprocess.Popen[bytes]:
-        log = open(self.log_dir / f"{name}.log", "wb")  # noqa: SIM115 - closed with the test dir
+        log = open(self.log_dir / f"{name}.log", "wb")  # noqa: SIM115 - closed in cleanup()
+        self._logs.append(log)
         proc = subprocess.Popen(
             [sys.executable, *args], env=env, cwd=REPO, stdout=log, stderr=subprocess.STDOUT
         )
@@ -50,6 +52,8 @@ class Procs:
             if proc.poll() is None:
                 os.kill(proc.pid, signal.SIGKILL)
                 proc.wait(5)
+        for log in self._logs:
+            log.close()
 
 
 def stop(proc: subprocess.Popen[bytes], sig: int = signal.SIGTERM, timeout: float = 10) -> float:

@@ -7,6 +7,7 @@ channel metadata names the type, so the reader decodes without knowing the prefi
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 from collections.abc import Iterable, Iterator
@@ -118,6 +119,13 @@ class LogWriter:
         try:
             self._writer.finish()
         finally:
+            self._stream.close()
+
+    def abandon(self) -> None:
+        """Close the file without a summary (after a write error): readable up to there."""
+        self._finished = True
+        # The error that made us give up is already reported: ignore a second one.
+        with contextlib.suppress(OSError):
             self._stream.close()
 
     def __enter__(self) -> LogWriter:

@@ -78,6 +78,7 @@ class Recorder:
             metadata={"prefix": bus.keys.prefix, "topics": ",".join(self.topics)},
         )
         self._subscribers: list[zenoh.Subscriber] = []
+        self.failure: Exception | None = None  # set when the writer thread had to give up
         self._thread = threading.Thread(target=self._write_loop, name="recorder-writer")
 
     def _on_sample(self, sample: zenoh.Sample) -> None:
@@ -93,15 +94,10 @@ class Recorder:
         )
 
     def start(self) -> None:
-        self._path_parent_ok()
         self._thread.start()
         for topic in self.topics:
             self._subscribers.append(self.bus.subscribe_raw(topic, self._on_sample))
         log.info("recording %s to %s", ",".join(self.topics), self.path)
-
-    def _path_parent_ok(self) -> None:
-        if not self.path.parent.exists():
-            raise FileNotFoundError(f"directory {self.path.parent} does not exist")
 
     def stop(self) -> RecorderStats:
         """Stop receiving, write what is queued, finish the file (its summary and index)."""
@@ -111,7 +107,10 @@ class Recorder:
         self._queue.put(_STOP)
         if self._thread.is_alive():
             self._thread.join()
-        self._writer.finish()
+        if self.failure is None:
+            self._writer.finish()
+        else:
+            self._writer.abandon()
         s = self.stats
         log.info(
             "recorded %d messages to %s (%d received, %d malformed dropped, %d unregistered keys)",
@@ -133,12 +132,17 @@ class Recorder:
                 item = ...  # nothing new: fall through to the flush check
             if item is _STOP:
                 return
-            if isinstance(item, _Received):
-                pending += self._write(item)
-            if pending and time.monotonic() - last_flush >= self.flush_interval_s:
-                self._writer.flush()
-                pending = 0
-                last_flush = time.monotonic()
+            try:
+                if isinstance(item, _Received):
+                    pending += self._write(item)
+                if pending and time.monotonic() - last_flush >= self.flush_interval_s:
+                    self._writer.flush()
+                    pending = 0
+                    last_flush = time.monotonic()
+            except OSError as exc:  # disk full, file gone: recording cannot go on
+                log.error("writing %s failed: %s", self.path, exc)
+                self.failure = exc
+                return
 
     def _write(self, item: _Received) -> int:
         self.stats.received += 1
@@ -215,10 +219,15 @@ def record(
         bus, path, topics=topics, chunk_bytes=chunk_bytes, flush_interval_s=flush_interval_s
     )
     recorder.start()
+    deadline = None if duration_s is None else time.monotonic() + duration_s
     try:
         if on_ready is not None:
             on_ready()
-        stop.wait(duration_s)
+        while not stop.wait(0.2):
+            if recorder.failure is not None:
+                raise recorder.failure
+            if deadline is not None and time.monotonic() >= deadline:
+                break
     finally:
         stats = recorder.stop()
     return stats

@@ -7,8 +7,9 @@ not available here), so both sets are SYNTHESISED:
 - `curved_2d`: a noise-free theoretical dynamics, as in the paper's Figs. 25 and 27: a stable
   node x_dot = A (x - x*) whose fast and slow eigen-directions make every trajectory swing
   round and arrive at the target along one direction (the slow eigenvector), the "strongly
-  curved around the target" pattern of Sec. V-G1. Trajectories are integrated exactly
-  (matrix exponential) from starts on an arc.
+  curved around the target" pattern of Sec. V-G1. Paths are exact (matrix exponential) from
+  starts on an arc, timed so that the motion starts at rest (the speed ramps up over about
+  0.3 s, as a demonstrator's does; a DMP, a second-order system, starts at rest).
 - `pingpong_3d`: a forehand reach that stops at the ball (the velocity is zero at the target,
   as in the paper's and the original DMP paper's task), in metres, in the ball's frame (the
   paper encodes the task in the target's frame, Fig. 23a). The hand starts back and low on the
@@ -21,7 +22,6 @@ not available here), so both sets are SYNTHESISED:
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import expm
 
 from shared.ds.demos import Demonstration
 
@@ -38,18 +38,26 @@ def curved_2d_field(X: np.ndarray, target: np.ndarray | None = None) -> np.ndarr
     return (np.atleast_2d(X) - target) @ CURVED_A.T
 
 
-def curved_2d_trajectory(start: np.ndarray, dt: float = 0.01, tol: float = 0.02) -> np.ndarray:
-    """The exact trajectory of the 2-D field from `start` until it is within tol of the target."""
+def curved_2d_trajectory(
+    start: np.ndarray, dt: float = 0.01, tol: float = 0.02, onset: float = 0.3
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The exact path of the 2-D field from `start`, timed to start at rest: (t, x, v).
+
+    x(t) = expm(A sigma(t)) x0 with sigma(t) = t - onset (1 - exp(-t / onset)): the path of
+    the autonomous field, with the speed ramping up from zero over about `onset` seconds as a
+    demonstrator's does. Sampled every dt until within tol of the target.
+    """
     start = np.asarray(start, dtype=float)
-    step = expm(CURVED_A * dt)
-    n_max = 10_000
-    X = np.empty((n_max, 2))
-    X[0] = start
-    for k in range(1, n_max):
-        X[k] = step @ X[k - 1]
-        if np.linalg.norm(X[k]) < tol:
-            return X[: k + 1]
-    return X
+    t = np.arange(0.0, 60.0, dt)
+    sigma = t - onset * (1.0 - np.exp(-t / onset)) if onset > 0 else t
+    coords = np.linalg.solve(_EIGVECS, start)  # start in the eigenbasis
+    X = (np.exp(np.outer(sigma, _EIGVALS)) * coords) @ _EIGVECS.T
+    inside = np.nonzero(np.linalg.norm(X, axis=1) < tol)[0]
+    n = inside[0] + 1 if len(inside) else len(t)
+    t, X = t[:n], X[:n]
+    rate = 1.0 - np.exp(-t / onset) if onset > 0 else np.ones_like(t)
+    V = rate[:, None] * (X @ CURVED_A.T)
+    return t, X, V
 
 
 def curved_2d(
@@ -59,10 +67,8 @@ def curved_2d(
     angles = np.linspace(105.0, 165.0, n_demos) if angles_deg is None else np.asarray(angles_deg)
     demos = []
     for i, a in enumerate(np.radians(angles)):
-        x = curved_2d_trajectory(radius * np.array([np.cos(a), np.sin(a)]), dt)
-        x[-1] = 0.0  # end exactly at the target
-        t = np.arange(len(x)) * dt
-        v = curved_2d_field(x)
+        t, x, v = curved_2d_trajectory(radius * np.array([np.cos(a), np.sin(a)]), dt)
+        x[-1] = 0.0  # end exactly at the target, at rest
         v[-1] = 0.0
         demos.append(Demonstration(t=t, x=x, v=v, label=i + 1))
     return demos

@@ -127,16 +127,28 @@ def time_to_target(X: np.ndarray, goal: np.ndarray, dt: float, tol: float) -> fl
     return float((outside[-1] + 1) * dt)
 
 
-def overshoot(X: np.ndarray, goal: np.ndarray, direction: np.ndarray | None = None) -> float:
+def overshoot(
+    X: np.ndarray,
+    goal: np.ndarray,
+    direction: np.ndarray | None = None,
+    radius: float | None = None,
+) -> float:
     """How far the trajectory goes past the goal along the approach direction.
 
     The direction defaults to the straight line from the first sample to the goal; the
-    overshoot is max(0, max_k (x_k - g) . u).
+    overshoot is max(0, max_k (x_k - g) . u). With `radius`, only the samples from the first
+    entry into the ball of that radius around the goal count (so that a curved path whose
+    start lies "beyond" the goal along u is not read as an overshoot).
     """
     X = _traj(X)
     goal = np.asarray(goal, dtype=float)
     u = goal - X[0] if direction is None else np.asarray(direction, dtype=float)
     u = u / max(float(np.linalg.norm(u)), _EPS)
+    if radius is not None:
+        inside = np.nonzero(np.linalg.norm(X - goal, axis=1) < radius)[0]
+        if len(inside) == 0:
+            return 0.0
+        X = X[inside[0] :]
     return float(max(0.0, np.max((X - goal) @ u)))
 
 

@@ -71,6 +71,10 @@ def test_goal_reaching_metrics():
     assert tm.final_error(X, goal) == 0.0
     assert tm.overshoot(X, goal) == pytest.approx(1.0)
     assert tm.overshoot(X[:2], goal) == 0.0
+    # a start beyond the goal along the given direction is not an overshoot with a radius
+    hook = np.array([[3.0, 3.0], [0.0, 0.0], [1.0, 0.0], [2.2, 0.0], [2.0, 0.0]])
+    assert tm.overshoot(hook, goal, direction=[1.0, 0.0]) == pytest.approx(1.0)
+    assert tm.overshoot(hook, goal, direction=[1.0, 0.0], radius=1.5) == pytest.approx(0.2)
     # within 0.6 of the goal from sample 3 on (2.5 is 0.5 away): t = 3 * dt
     assert tm.time_to_target(X, goal, dt=0.1, tol=0.6) == pytest.approx(0.3)
     assert tm.time_to_target(X[:3], goal, dt=0.1, tol=0.6) == np.inf

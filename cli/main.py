@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus
+from cli import bench, bus, learning
 
-COMMAND_MODULES = [bench, bus]
+COMMAND_MODULES = [learning, bench, bus]
 
 
 def build_parser() -> argparse.ArgumentParser:

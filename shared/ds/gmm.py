@@ -11,11 +11,11 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.linalg import solve_triangular
 from scipy.special import logsumexp
 from sklearn.cluster import KMeans
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils import check_random_state
+from threadpoolctl import threadpool_limits
 
 LOG_2PI = np.log(2.0 * np.pi)
 
@@ -110,7 +110,8 @@ class GaussianMixtureEM:
     def _initial_responsibilities(self, X: np.ndarray, fixed: np.ndarray, seed: int) -> np.ndarray:
         """Hard k-means labels, with the centres nearest the fixed means replaced by them."""
         K = self.n_components
-        with warnings.catch_warnings():
+        # One thread: on a busy machine OpenMP's spinning threads cost 50x the clustering.
+        with warnings.catch_warnings(), threadpool_limits(1):
             # Repeated samples give fewer distinct clusters than K: EM copes, so stay quiet.
             warnings.simplefilter("ignore", ConvergenceWarning)
             centres = KMeans(n_clusters=K, n_init=1, random_state=seed).fit(X).cluster_centers_
@@ -143,10 +144,12 @@ class GaussianMixtureEM:
 def _log_joint(X: np.ndarray, weights: np.ndarray, means: np.ndarray, covs: np.ndarray):
     """log(pi_k N(x; mu_k, Sigma_k)) for every sample and component, shape (n, K)."""
     X = np.atleast_2d(X)
+    chol = np.linalg.cholesky(covs)
+    # Whitening by the inverse Cholesky factor as one matrix product per component.
+    whiten = np.linalg.inv(chol).swapaxes(1, 2)
+    log_det = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
     out = np.empty((X.shape[0], len(weights)))
     for k in range(len(weights)):
-        chol = np.linalg.cholesky(covs[k])
-        z = solve_triangular(chol, (X - means[k]).T, lower=True, check_finite=False)
-        log_det = 2.0 * np.log(np.diag(chol)).sum()
-        out[:, k] = np.log(weights[k]) - 0.5 * (X.shape[1] * LOG_2PI + log_det + (z * z).sum(0))
-    return out
+        z = X @ whiten[k] - means[k] @ whiten[k]
+        out[:, k] = (z * z).sum(axis=1)
+    return np.log(weights) - 0.5 * (X.shape[1] * LOG_2PI + log_det + out)

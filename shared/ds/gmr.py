@@ -17,7 +17,13 @@ LOG_2PI = np.log(2.0 * np.pi)
 class GMRDynamics:
     """f(x) = E[x_dot | x] of a GMM over (x, x_dot), its Jacobian, and its confidence map."""
 
-    def __init__(self, weights: np.ndarray, means: np.ndarray, covariances: np.ndarray) -> None:
+    def __init__(
+        self,
+        weights: np.ndarray,
+        means: np.ndarray,
+        covariances: np.ndarray,
+        confidence_components: np.ndarray | None = None,
+    ) -> None:
         weights = np.asarray(weights, dtype=float)
         means = np.asarray(means, dtype=float)
         covariances = np.asarray(covariances, dtype=float)
@@ -26,6 +32,10 @@ class GMRDynamics:
             raise ValueError(f"a GMM over (x, x_dot) has an even dimension, not {D}")
         d = D // 2
         self.n_components, self.dim = K, d
+        # Components that count for the confidence map (not the broad background ones).
+        self.confidence_components = (
+            np.arange(K) if confidence_components is None else np.asarray(confidence_components)
+        )
         mu_x, mu_v = means[:, :d], means[:, d:]
         S_xx, S_vx = covariances[:, :d, :d], covariances[:, d:, :d]
         chol = np.linalg.cholesky(S_xx)  # (K, d, d)
@@ -104,7 +114,8 @@ class GMRDynamics:
         X = np.asarray(X, dtype=float)
         Z = self._W[: self.n_components * self.dim] @ np.atleast_2d(X).T
         Z += self._c[: self.n_components * self.dim, None]
-        values = (self.log_norm[:, None] - 0.5 * (self._repeat.T @ (Z * Z))).max(axis=0)
+        log_density = self.log_norm[:, None] - 0.5 * (self._repeat.T @ (Z * Z))
+        values = log_density[self.confidence_components].max(axis=0)
         return values[0] if X.ndim == 1 else values
 
     def _terms(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

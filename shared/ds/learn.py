@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.cluster.hierarchy import fclusterdata
 
+from shared.ds.background import add_background
 from shared.ds.demos import DemoError, Demonstration, stack, validate
 from shared.ds.gmm import GaussianMixtureEM
 from shared.ds.gmr import GMRDynamics
@@ -25,6 +26,7 @@ from shared.ds.region import RegionOptions, verify_region
 from shared.ds.report import Attempt, TrainingReport
 from shared.ds.stability import check_attractor
 from shared.ds.synthetic import rotate_around_target
+from shared.ds.tracking import path_deviation
 
 Progress = Callable[[str], None]
 
@@ -33,13 +35,16 @@ Progress = Callable[[str], None]
 class FitOptions:
     k_min: int = 2
     k_max: int = 15
-    restarts: int = 3  # EM seeds tried at each K before moving on to K + 1
+    restarts: int = 3  # fits at each K before K + 1, each with a new seed and more synthetic data
     n_init: int = 1  # k-means/EM initialisations inside one restart (best kept)
     reg_covar: float = 1e-5  # relative to each feature's variance
     tol: float = 1e-4
     max_iter: int = 300
-    synthetic_radius: float = 0.1  # of the data's largest extent
+    synthetic_radius: float = 0.1  # of the data's largest extent; grows by this at each restart
     synthetic_copies: int = 6
+    tracking_tolerance: float | None = 0.05  # mean path deviation, share of the extent
+    background_prior: float | None = 1e-3  # weight of the far-field component; None: none
+    background_scale: float = 3.0  # its standard deviation, in data extents
     check_region: bool = True
     region: RegionOptions = field(default_factory=RegionOptions)
     multi_attractor: bool = False  # group demonstrations by their end points
@@ -62,6 +67,8 @@ class TrainedMixture:
     means: np.ndarray
     covariances: np.ndarray
     attractors: np.ndarray  # (m, d)
+    attractor_components: list[int]
+    background_components: list[int]
     groups: list[int]  # attractor index of each demonstration
     report: TrainingReport
 
@@ -111,6 +118,62 @@ def _check_single_target(ends: np.ndarray, extent: float, spread: float) -> None
         )
 
 
+@dataclass
+class _Checks:
+    """What every attempt is checked against: the data and the integration scales."""
+
+    demos: list[Demonstration]
+    groups: list[int]
+    attractors: np.ndarray
+    options: FitOptions
+    rng: np.random.Generator
+    extent: float = field(init=False)  # the data's largest extent
+    extent_per_dim: np.ndarray = field(init=False)
+    typical_speed: float = field(init=False)  # median demonstrated speed
+    dt_max: float = field(init=False)  # region integration step: 1/50 of a demonstration
+
+    def __post_init__(self) -> None:
+        X, V = stack(self.demos)
+        self.extent_per_dim = np.ptp(X, axis=0)
+        self.extent = float(self.extent_per_dim.max())
+        self.typical_speed = float(np.median(np.linalg.norm(V, axis=1)))
+        self.dt_max = float(np.median([d.t[-1] - d.t[0] for d in self.demos])) / 50.0
+
+    def run(self, dynamics: GMRDynamics, attempt: Attempt) -> str | None:
+        """Fill in the attempt's diagnostics; return why it fails, or None."""
+        unstable = [i for i, s in enumerate(attempt.stability) if not s["locally_stable"]]
+        if unstable:
+            return f"attractor {unstable[0]} is not locally stable"
+        tolerance = self.options.tracking_tolerance
+        if tolerance is not None:
+            deviation = path_deviation(dynamics.velocity, self.demos, self.extent)
+            attempt.path_deviation = deviation.tolist()
+            if deviation.mean() > tolerance:
+                return (
+                    f"reproductions stray {deviation.mean():.1%} of the extent from the"
+                    f" demonstrations (tolerance {tolerance:.1%})"
+                )
+        if not self.options.check_region:
+            return None
+        for i in range(len(self.attractors)):
+            mine = [d for d, g in zip(self.demos, self.groups, strict=True) if g == i]
+            region = verify_region(
+                dynamics.velocity,
+                self.attractors,
+                i,
+                np.concatenate([d.x for d in mine]),
+                np.array([d.x[0] for d in mine]),
+                self.typical_speed,
+                self.dt_max,
+                self.options.region,
+                self.rng,
+            )
+            attempt.regions.append(region.to_dict())
+            if not region.passed:
+                return f"region of attractor {i}: {region.failure}"
+        return None
+
+
 def train(
     demos: Sequence[Demonstration],
     options: FitOptions,
@@ -125,25 +188,25 @@ def train(
     say = progress or (lambda message: None)
     attractors, groups = group_by_attractor(demos, options, targets, labels)
     rng = np.random.default_rng(options.random_state)
-    data, n_synthetic = _training_data(demos, attractors, groups, options, rng)
+    checks = _Checks(demos, groups, attractors, options, rng)
     fixed = np.hstack([attractors, np.zeros_like(attractors)])
     m = len(attractors)
-    speeds = np.linalg.norm(np.concatenate([d.velocities for d in demos]), axis=1)
-    typical_speed = float(np.median(speeds))
-    # Integration step for the region check: a fiftieth of a typical demonstration.
-    dt_max = float(np.median([d.t[-1] - d.t[0] for d in demos])) / 50.0
-    say(f"{len(demos)} demos, {m} attractor(s), {len(data)} samples ({n_synthetic} synthetic)")
+    say(f"{len(demos)} demonstrations, {m} attractor(s), {sum(len(d.t) for d in demos)} samples")
 
     attempts: list[Attempt] = []
     best: tuple | None = None
     for k in range(max(options.k_min, m + 1), options.k_max + 1):
         for restart in range(options.restarts):
-            seed = int(rng.integers(2**31 - 1))
             t0 = time.perf_counter()
+            seed = int(rng.integers(2**31 - 1))
+            # Table III, row 8: when a fit fails, retrain with more data around the target.
+            radius = options.synthetic_radius * (1 + restart)
+            data, n_synthetic = _training_data(demos, attractors, groups, radius, options, rng)
             em = GaussianMixtureEM(
                 k, fixed, options.reg_covar, options.tol, options.max_iter, options.n_init, seed
             ).fit(data)
-            dynamics = GMRDynamics(em.weights_, em.means_, em.covariances_)
+            mixture = _with_background(em, k, m, checks.extent_per_dim, options)
+            dynamics = GMRDynamics(*mixture, confidence_components=np.arange(k))
             stability = [check_attractor(dynamics, a, k - m + i) for i, a in enumerate(attractors)]
             attempt = Attempt(
                 k=k,
@@ -152,42 +215,24 @@ def train(
                 log_likelihood=float(em.lower_bound_),
                 em_iterations=int(em.n_iter_),
                 seconds=0.0,
+                synthetic_radius=radius,
+                n_synthetic=n_synthetic,
                 stability=[s.to_dict() for s in stability],
             )
-            unstable = [i for i, s in enumerate(stability) if not s.locally_stable]
-            if unstable:
-                attempt.failure = f"attractor {unstable[0]} is not locally stable"
-            elif options.check_region:
-                for i in range(m):
-                    mine = [d for d, g in zip(demos, groups, strict=True) if g == i]
-                    region = verify_region(
-                        dynamics.velocity,
-                        attractors,
-                        i,
-                        np.concatenate([d.x for d in mine]),
-                        np.array([d.x[0] for d in mine]),
-                        typical_speed,
-                        dt_max,
-                        options.region,
-                        rng,
-                    )
-                    attempt.regions.append(region.to_dict())
-                    if not region.passed:
-                        attempt.failure = f"region of attractor {i}: {region.failure}"
-                        break
+            attempt.failure = checks.run(dynamics, attempt)
             attempt.passed = attempt.failure is None
             attempt.seconds = time.perf_counter() - t0
             attempts.append(attempt)
             say(attempt.summary())
             score = _score(attempt)
             if best is None or score > best[0]:
-                best = (score, attempt, em)
+                best = (score, attempt, mixture, len(data))
             if attempt.passed:
                 break
         if attempts[-1].passed:
             break
 
-    _, chosen, em = best
+    _, chosen, mixture, n_samples = best
     report = TrainingReport(
         passed=chosen.passed,
         k=chosen.k,
@@ -196,17 +241,36 @@ def train(
         regions=chosen.regions,
         attempts=attempts,
         failure=chosen.failure,
-        n_samples=len(data),
-        n_synthetic=n_synthetic,
+        n_samples=n_samples,
+        n_synthetic=chosen.n_synthetic,
     )
     say(report.summary().splitlines()[len(attempts)])
-    return TrainedMixture(em.weights_, em.means_, em.covariances_, attractors, groups, report)
+    k = chosen.k
+    background = list(range(k, len(mixture[0])))
+    return TrainedMixture(*mixture, attractors, list(range(k - m, k)), background, groups, report)
 
 
-def _training_data(demos, attractors, groups, options, rng) -> tuple[np.ndarray, int]:
+def _with_background(em: GaussianMixtureEM, k: int, m: int, extent: np.ndarray, options):
+    """The fitted mixture, plus one far-field component per attractor (see background.py)."""
+    if options.background_prior is None:
+        return em.weights_, em.means_, em.covariances_
+    A = GMRDynamics(em.weights_, em.means_, em.covariances_).A
+    return add_background(
+        em.weights_,
+        em.means_,
+        em.covariances_,
+        list(range(k - m, k)),
+        A,
+        extent,
+        options.background_prior,
+        options.background_scale,
+    )
+
+
+def _training_data(demos, attractors, groups, radius, options, rng) -> tuple[np.ndarray, int]:
     """Joint (x, x_dot) samples of every demonstration plus the synthetic ones."""
     X, V = stack(demos)
-    radius = options.synthetic_radius * float(np.ptp(X, axis=0).max())
+    radius = radius * float(np.ptp(X, axis=0).max())
     extra_X, extra_V = [], []
     for i, target in enumerate(attractors):
         mine = [d for d, g in zip(demos, groups, strict=True) if g == i]
@@ -220,7 +284,9 @@ def _training_data(demos, attractors, groups, options, rng) -> tuple[np.ndarray,
 
 
 def _score(attempt: Attempt) -> tuple:
-    """Order attempts by how far they got: passed, stable, share of C converged, likelihood."""
+    """Order attempts by how far they got: passed, stable, on the paths, share of C converged."""
     stable = all(s["locally_stable"] for s in attempt.stability)
+    on_paths = bool(attempt.regions) or (stable and not attempt.path_deviation)
+    deviation = -float(np.mean(attempt.path_deviation)) if attempt.path_deviation else 0.0
     fraction = min((r["converged_fraction"] for r in attempt.regions), default=0.0)
-    return (attempt.passed, stable, len(attempt.regions), fraction, attempt.log_likelihood)
+    return (attempt.passed, stable, on_paths, fraction, deviation, attempt.log_likelihood)

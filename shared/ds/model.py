@@ -51,13 +51,18 @@ class StableDS:
         self.means_ = trained.means
         self.covariances_ = trained.covariances
         self.attractors_ = trained.attractors
+        self.attractor_components_ = trained.attractor_components
+        self.background_components_ = trained.background_components
         self.report_ = trained.report
         self.data_hash_ = data_hash(demos)
         self._build()
         return self
 
     def _build(self) -> None:
-        self.dynamics_ = GMRDynamics(self.weights_, self.means_, self.covariances_)
+        confidence = [k for k in range(len(self.weights_)) if k not in self.background_components_]
+        self.dynamics_ = GMRDynamics(
+            self.weights_, self.means_, self.covariances_, confidence_components=confidence
+        )
 
     # -- read-out -------------------------------------------------------------------------
 
@@ -71,17 +76,12 @@ class StableDS:
 
     @property
     def n_components(self) -> int:
-        return len(self.weights_)
+        """K: the components EM learned (the far-field background ones not counted)."""
+        return len(self.weights_) - len(self.background_components_)
 
     @property
     def dim(self) -> int:
         return self.attractors_.shape[1]
-
-    @property
-    def attractor_components(self) -> list[int]:
-        """Indices of the fixed components: the last one per attractor."""
-        m = len(self.attractors_)
-        return list(range(self.n_components - m, self.n_components))
 
     def velocity(self, X: np.ndarray) -> np.ndarray:
         """f(X) for X of shape (n, d) or (d,)."""
@@ -133,11 +133,13 @@ class StableDS:
             "dim": d,
             "n_components": self.n_components,
             "layout": f"each mean and covariance is over (x1..x{d}, v1..v{d})",
+            "readout": "GMR of v on x over every component: f(x) = sum_k h_k(x) (A_k x + B_k)",
             "priors": self.weights_.tolist(),
             "means": self.means_.tolist(),
             "covariances": self.covariances_.tolist(),
             "attractors": self.attractors_.tolist(),
-            "attractor_components": self.attractor_components,
+            "attractor_components": self.attractor_components_,
+            "background_components": self.background_components_,
             "options": asdict(self.options),
             "report": self.report_.to_dict(),
             "data_hash": self.data_hash_,
@@ -160,6 +162,8 @@ class StableDS:
         model.means_ = np.array(data["means"], dtype=float)
         model.covariances_ = np.array(data["covariances"], dtype=float)
         model.attractors_ = np.array(data["attractors"], dtype=float).reshape(-1, data["dim"])
+        model.attractor_components_ = [int(k) for k in data["attractor_components"]]
+        model.background_components_ = [int(k) for k in data["background_components"]]
         model.report_ = TrainingReport.from_dict(data["report"])
         model.data_hash_ = data["data_hash"]
         model._build()

@@ -68,7 +68,7 @@ class RegionOptions:
     convergence_tolerance: float = 0.02  # of the data's largest extent
     stall_speed: float = 1e-3  # of the demonstrations' median speed
     leave_margin: float = 0.5  # of C's extent: a start this far outside C has diverged
-    max_steps: int = 2000
+    max_steps: int = 1000
     step_length: float = 0.02  # largest step, as a share of C's diagonal
 
 

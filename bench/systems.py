@@ -51,6 +51,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--systems", help="comma-separated names (default: system1,...,system5)")
     p.add_argument("--tests", type=int, default=20, help="R, test trajectories (default 20)")
     p.add_argument("--k-max", type=int, default=15, help="largest K for the fit (default 15)")
+    p.add_argument(
+        "--tracking-tolerance",
+        type=float,
+        default=None,
+        help="FitOptions.tracking_tolerance (default: the core's)",
+    )
+    p.add_argument(
+        "--subsample", type=int, default=1, help="keep every n-th demonstration sample (default 1)"
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of demonstrations and test starts")
     p.add_argument("--out-dir", default="out/systems", help="figures (PNG) go here")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
@@ -62,6 +71,8 @@ def fit_options(args: argparse.Namespace):
     from shared.ds import FitOptions
 
     options = FitOptions(k_max=args.k_max, random_state=args.seed)
+    if args.tracking_tolerance is not None:
+        options.tracking_tolerance = args.tracking_tolerance
     if args.quick:
         options.restarts = 1
     return options
@@ -130,9 +141,24 @@ def noise_quality(system, demos_clean, demos_noisy) -> dict:
     }
 
 
+def subsampled(demos, step: int):
+    """Every step-th sample of each demonstration, the last one always kept."""
+    from shared.ds import Demonstration
+
+    if step <= 1:
+        return list(demos)
+    out = []
+    for d in demos:
+        keep = np.unique(np.r_[np.arange(0, len(d.t), step), len(d.t) - 1])
+        out.append(Demonstration(t=d.t[keep], x=d.x[keep], v=d.velocities[keep], label=d.label))
+    return out
+
+
 def learn_and_score(system, demos, args, label: str) -> dict:
     """Fit with the Table III loop and score; every failure is reported, never hidden."""
     from shared.ds import DemoError, fit
+
+    demos = subsampled(demos, args.subsample)
 
     n_tests = QUICK_TESTS if args.quick else args.tests
     t0 = time.perf_counter()
@@ -204,14 +230,16 @@ def run_system(system, args) -> dict:
         noisy_demos = system.demonstrations(random_state=args.seed, noise_sigma2=args.sigma2)
         quality = noise_quality(system, demos, noisy_demos)
         _log(f"  [{system.name} noisy] sigma^2={args.sigma2}: {quality}")
-        noisy = learn_and_score(system, noisy_demos, args, f"{system.name} noisy")
+        finite = [d for d in noisy_demos if np.all(np.isfinite(d.x)) and np.all(np.isfinite(d.v))]
+        noisy = learn_and_score(system, finite, args, f"{system.name} noisy")
         entry["noisy"] = {
             "sigma2": args.sigma2,
             "data": quality,
+            "n_demos": len(finite),
             **{k: v for k, v in noisy.items() if not k.startswith("_")},
         }
         entry["_noisy"] = noisy
-        entry["_noisy_demos"] = noisy_demos
+        entry["_noisy_demos"] = finite
     return entry
 
 

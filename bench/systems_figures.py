@@ -226,7 +226,8 @@ def noisy_figure(entry: dict, path: Path, written: list[str]) -> None:
 
 def two_attractor_figure(args: argparse.Namespace, path: Path, written: list[str]) -> dict | None:
     """Fig. 15: demonstrations near both stable equilibria of System 5, one model."""
-    from shared.ds import DemoError, FitOptions, fit
+    from bench.systems import fit_options, subsampled
+    from shared.ds import DemoError, fit
     from shared.eval.systems import get_system, system5_second_attractor
 
     sys_b, sys_a = get_system("system5"), system5_second_attractor()
@@ -234,9 +235,13 @@ def two_attractor_figure(args: argparse.Namespace, path: Path, written: list[str
         random_state=args.seed
     )
     targets = np.stack([sys_b.target, sys_a.target])
-    options = FitOptions(k_max=args.k_max, random_state=args.seed, restarts=1 if args.quick else 3)
     try:
-        model = fit(demos, options, targets=targets, progress=lambda m: _log(f"  [fig15] {m}"))
+        model = fit(
+            subsampled(demos, args.subsample),
+            fit_options(args),
+            targets=targets,
+            progress=lambda m: _log(f"  [fig15] {m}"),
+        )
     except (DemoError, ValueError) as error:
         _log(f"  [fig15] fit failed: {error}")
         return {"error": str(error)}

@@ -203,25 +203,36 @@ class DynamicalSystem:
         return out
 
     def boundary_starts(
-        self, n: int, random_state: int | np.random.Generator | None = None
+        self,
+        n: int,
+        random_state: int | np.random.Generator | None = None,
+        margin: float = 0.1,
     ) -> np.ndarray:
         """n well-spread points on the faces of the region that do not hold the target.
 
-        Candidates are drawn uniformly (area-weighted) on the eligible faces and n of them are
-        kept by farthest-point sampling in coordinates scaled by the region's extent.
+        Candidates are drawn uniformly (area-weighted) on the eligible faces, kept off the
+        faces that hold the target by `margin` of the extent (a start there flows straight
+        along the face, e.g. down an axis), and n of them are chosen by farthest-point
+        sampling in coordinates scaled by the region's extent.
         """
         rng = np.random.default_rng(random_state)
+        holds = [
+            [abs(self.target[a] - b) <= 1e-6 * self.extent[a] for b in (lo, hi)]
+            for a, lo, hi in zip(range(self.dim), self.region_lo, self.region_hi, strict=True)
+        ]
+        lo = self.region_lo + margin * self.extent * np.array([h[0] for h in holds])
+        hi = self.region_hi - margin * self.extent * np.array([h[1] for h in holds])
         faces = []
         for axis in range(self.dim):
-            for side, bound in ((0, self.region_lo[axis]), (1, self.region_hi[axis])):
-                if abs(self.target[axis] - bound) > 1e-6 * self.extent[axis]:
-                    area = np.prod(np.delete(self.extent, axis)) / np.prod(self.extent)
+            for side in (0, 1):
+                if not holds[axis][side]:
+                    area = np.prod(np.delete(hi - lo, axis))
                     faces.append((axis, side, area))
         weights = np.array([a for _, _, a in faces])
         counts = rng.multinomial(4000, weights / weights.sum())
         cands = []
         for (axis, side, _), count in zip(faces, counts, strict=True):
-            P = self.region_lo + rng.random((count, self.dim)) * self.extent
+            P = lo + rng.random((count, self.dim)) * (hi - lo)
             P[:, axis] = self.region_hi[axis] if side else self.region_lo[axis]
             cands.append(P)
         C = np.concatenate(cands)

@@ -231,15 +231,14 @@ def verify_region(
             spurious_attractors=_cluster(stall_points, 0.05 * scale),
             shrinks=shrink,
         )
+        inside = stalled[data_box.contains(stalled)] if len(stalled) else stalled
+        if len(inside):
+            near = np.round(inside[0], 4).tolist()
+            report.failure = f"a spurious attractor near {near} lies among the data"
+            return report
         if not demo_good.all():
             first = report.demo_starts_failed[0]
             report.failure = f"the rollout from demonstration {first}'s start does not converge"
-            return report
-        inside = stalled[data_box.contains(stalled)] if len(stalled) else stalled
-        if len(inside):
-            report.failure = (
-                f"a spurious attractor near {np.round(inside[0], 4).tolist()} lies among the data"
-            )
             return report
         if mesh_good.all():
             report.passed = True

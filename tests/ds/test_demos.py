@@ -1,0 +1,69 @@
+import numpy as np
+import pytest
+
+from shared.ds import DemoError, Demonstration, load_demos, save_demos
+from shared.ds.demos import validate
+
+
+def write(tmp_path, text):
+    path = tmp_path / "demos.csv"
+    path.write_text(text)
+    return path
+
+
+def rows(demo_id, n, d=2, start=0.0):
+    return "".join(
+        f"{demo_id},{start + 0.1 * i}," + ",".join(str(i + j) for j in range(d)) + "\n"
+        for i in range(n)
+    )
+
+
+def test_round_trip_and_differentiated_velocities(tmp_path):
+    t = np.linspace(0, 1, 30)
+    demos = [Demonstration(t=t, x=np.column_stack([t**2, np.sin(t)]), label=7)]
+    save_demos(tmp_path / "d.csv", demos, velocities=False)
+    loaded = load_demos(tmp_path / "d.csv")
+    assert loaded[0].label == 7 and np.allclose(loaded[0].x, demos[0].x)
+    assert np.allclose(loaded[0].velocities, np.gradient(demos[0].x, t, axis=0))
+    save_demos(tmp_path / "v.csv", demos)
+    assert load_demos(tmp_path / "v.csv")[0].v is not None
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("", "empty"),
+        ("demo,t,x1,x2\n", "no samples"),
+        ("demo,t,y1\n1,0,0\n", "no position columns"),
+        ("demo,x1,x2\n1,0,0\n", "no 't' column"),
+        ("demo,t,x1,x3\n1,0,0,0\n", "x1..x2 are not all present"),
+        ("demo,t,x1,x2\n" + rows(1, 5), "demonstration 1 has 5 samples"),
+        ("demo,t,x1,x2\n" + rows(1, 20) + "2,0,1\n", "line 22: 3 fields"),
+        (
+            "demo,t,x1,x2\n" + rows(1, 20) + rows(2, 20).replace("2,0.5,5,6", "2,0.5,nan,6"),
+            "demonstration 2 has a NaN",
+        ),
+        (
+            "demo,t,x1,x2\n" + rows(1, 20) + rows(2, 20).replace("2,0.5,5,6", "2,0.5,inf,6"),
+            "demonstration 2 has a NaN or infinite",
+        ),
+        (
+            "demo,t,x1,x2\n" + rows(1, 20).replace("1,0.5,", "1,0.1,"),
+            "demonstration 1 has non-increasing time stamps",
+        ),
+        ("demo,t,x1,x2\n1,0,a,b\n", "not a number"),
+    ],
+)
+def test_bad_csv_gets_an_error_naming_the_problem(tmp_path, text, message):
+    with pytest.raises(DemoError, match=message):
+        load_demos(write(tmp_path, text))
+
+
+def test_bad_sets_built_in_code():
+    good = Demonstration(t=np.arange(20.0), x=np.zeros((20, 2)))
+    with pytest.raises(DemoError, match="no demonstrations"):
+        validate([])
+    with pytest.raises(DemoError, match="demonstration 1 has dimension 3"):
+        validate([good, Demonstration(t=np.arange(20.0), x=np.zeros((20, 3)))])
+    with pytest.raises(DemoError, match="demonstration 0 is empty"):
+        validate([Demonstration(t=np.zeros(0), x=np.zeros((0, 2)))])

@@ -1,0 +1,84 @@
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shared.ds import DemoError, Demonstration, FitOptions, fit, load_demos
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.fixture(scope="module")
+def sshape():
+    demos = load_demos(EXAMPLES / "sshape_2d.csv")
+    return demos, fit(demos)
+
+
+def test_table_iii_loop_learns_a_nonlinear_2d_motion_needing_more_than_two_components(sshape):
+    demos, model = sshape
+    report = model.report
+    assert report.passed, report.summary()
+    assert model.n_components > 2
+    assert report.locally_stable and report.converged_fraction == 1.0
+    assert report.volume_ratio >= 1.0
+    # K rose from 2: every earlier attempt says why it failed.
+    assert report.attempts[0].k == 2
+    assert all(a.failure for a in report.attempts[:-1]) and report.attempts[-1].passed
+    extent = np.ptp(np.concatenate([d.x for d in demos]), axis=0).max()
+    ends = model.rollout(np.array([d.x[0] for d in demos]), dt=0.02, steps=1500)[-1]
+    assert np.linalg.norm(ends - model.attractors[0], axis=1).max() < 0.01 * extent
+
+
+def test_3d_example_converges_from_every_start():
+    demos = load_demos(EXAMPLES / "pingpong_3d.csv")
+    model = fit(demos)
+    assert model.report.passed, model.report.summary()
+    ends = model.rollout(np.array([d.x[0] for d in demos]), dt=0.01, steps=800)[-1]
+    assert np.linalg.norm(ends - model.attractors[0], axis=1).max() < 0.005
+
+
+def curve_demos(target, n=4, seed=0, sign=1.0):
+    """Arcs that end at rest at `target`, from starts spread around one side."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 2.0, 120)
+    demos = []
+    for _ in range(n):
+        start = target + np.array([sign * 4.0, 3.0]) + rng.normal(scale=0.3, size=2)
+        s = 1 - (1 - t / t[-1]) ** 3  # eases into the target
+        bend = np.sin(np.pi * s)[:, None] * np.array([0.0, 1.5 * sign])
+        demos.append(Demonstration(t=t, x=(1 - s)[:, None] * start + s[:, None] * target + bend))
+    return demos
+
+
+def test_several_attractors_each_stable_with_its_own_flow():
+    left, right = np.array([-5.0, 0.0]), np.array([5.0, 0.0])
+    demos = curve_demos(left, sign=-1.0) + curve_demos(right, seed=1)
+    model = fit(demos, FitOptions(multi_attractor=True))
+    report = model.report
+    assert len(model.attractors) == 2
+    assert report.passed, report.summary()
+    assert len(report.stability) == 2 and report.locally_stable
+    assert len(report.regions) == 2
+    ends = model.rollout(np.array([d.x[0] for d in demos]), dt=0.02, steps=800)[-1]
+    reached = model.nearest_attractor(ends)
+    expected = model.nearest_attractor(np.array([d.x[-1] for d in demos]))
+    assert np.array_equal(reached, expected)
+    assert np.linalg.norm(ends - model.attractors[reached], axis=1).max() < 0.05
+
+
+def test_demonstrations_ending_far_apart_are_refused_unless_asked():
+    demos = curve_demos(np.array([-5.0, 0.0])) + curve_demos(np.array([5.0, 0.0]), seed=1)
+    with pytest.raises(DemoError, match="several attractors"):
+        fit(demos)
+
+
+def test_k_max_below_two_is_refused():
+    with pytest.raises(DemoError, match="k_max"):
+        fit(curve_demos(np.zeros(2)), FitOptions(k_max=1))
+
+
+def test_an_explicit_target_becomes_the_attractor():
+    target = np.array([0.1, -0.1])
+    model = fit(curve_demos(np.zeros(2)), targets=target)
+    assert np.allclose(model.attractors[0], target)
+    assert np.allclose(model.means_[model.attractor_components_[0]], [*target, 0, 0])

@@ -1,0 +1,241 @@
+"""`attractor bench runtime`: the learning core's speed against baselines run side by side.
+
+Each figure is a median over repeats, reported beside its baseline measured in the same
+process on the same inputs, as times and as a ratio (baseline / ours: above 1 is faster).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+BUDGETS = {  # seconds, from the learning-core issue
+    "velocity, one point": 20e-6,
+    "velocity, batch of 1e5": 50e-3,
+    "jacobian, batch of 1e5": 50e-3,
+    "whole fit (Table III + region), one LASA shape": 2.0,
+}
+
+
+@dataclass
+class Row:
+    name: str
+    ours_s: float
+    baseline: str
+    baseline_s: float
+    budget_s: float | None
+
+    @property
+    def ratio(self) -> float:
+        return self.baseline_s / self.ours_s
+
+    def line(self) -> str:
+        budget = "" if self.budget_s is None else f"{_fmt(self.budget_s):>9s}"
+        verdict = (
+            "" if self.budget_s is None else ("ok" if self.ours_s <= self.budget_s else "MISS")
+        )
+        return (
+            f"{self.name:47s} {_fmt(self.ours_s):>9s}  {self.baseline:40s}"
+            f" {_fmt(self.baseline_s):>9s}  {self.ratio:7.1f}x  {budget} {verdict}"
+        )
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("runtime", help="speed of GMR, Jacobian, EM and the fit")
+    parser.add_argument("--quick", action="store_true", help="fewer repeats (under a minute)")
+    parser.add_argument("--shape", default="Sshape", help="LASA shape for the fit timings")
+    parser.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    repeats = 3 if args.quick else 7
+    say = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
+    say(f"timing with {repeats} repeats (medians); shape {args.shape}")
+    rows = runtime_rows(args.shape, repeats, say)
+    print(
+        f"{'measure':47s} {'ours':>9s}  {'baseline':40s} {'time':>9s}"
+        f"  {'ratio':>8s}  {'budget':>9s}"
+    )
+    for row in rows:
+        print(row.line())
+    if args.json:
+        out = [{**asdict(row), "ratio": row.ratio} for row in rows]
+        Path(args.json).write_text(json.dumps(out, indent=1))
+    return 0
+
+
+def runtime_rows(shape: str, repeats: int, say: Callable[[str], None]) -> list[Row]:
+    from gmr import GMM
+    from sklearn.mixture import GaussianMixture
+
+    from shared.ds import FitOptions, fit
+    from shared.ds.gmm import GaussianMixtureEM
+    from shared.eval.lasa import load_split
+
+    train, _ = load_split(shape)
+    say("fitting the model that the read-out timings use")
+    model = fit(train, FitOptions())
+    dyn = model.dynamics_
+    reference = GMM(len(model.weights_), model.weights_, model.means_, model.covariances_)
+    naive = NaiveGMR(model.weights_, model.means_, model.covariances_)
+    rng = np.random.default_rng(0)
+    points = np.concatenate([d.x for d in train])
+    batch = points[rng.integers(len(points), size=100_000)] + rng.normal(size=(100_000, 2))
+    x = batch[0]
+    d = model.dim
+    rows = []
+
+    say("velocity, one point")
+    ours = _median(lambda: dyn.velocity(x), repeats, inner=2000)
+    rows.append(
+        Row(
+            "velocity, one point",
+            ours,
+            "gmr 2.0 GMM.predict",
+            _median(lambda: reference.predict(np.arange(d), x[None]), repeats, inner=20),
+            BUDGETS["velocity, one point"],
+        )
+    )
+    rows.append(
+        Row(
+            "velocity, one point",
+            ours,
+            "plain numpy (textbook formula)",
+            _median(lambda: naive.velocity(x), repeats, inner=500),
+            BUDGETS["velocity, one point"],
+        )
+    )
+
+    say("velocity and Jacobian, batch of 1e5")
+    ours = _median(lambda: dyn.velocity(batch), repeats)
+    rows.append(
+        Row(
+            "velocity, batch of 1e5",
+            ours,
+            "gmr 2.0 GMM.predict",
+            _median(lambda: reference.predict(np.arange(d), batch), max(1, repeats // 3)),
+            BUDGETS["velocity, batch of 1e5"],
+        )
+    )
+    ours_j = _median(lambda: dyn.jacobian(batch), repeats)
+    fd = _median(lambda: _central_difference_jacobian(dyn.velocity, batch), max(1, repeats // 2))
+    rows.append(
+        Row(
+            "jacobian, batch of 1e5",
+            ours_j,
+            "central differences of our f",
+            fd,
+            BUDGETS["jacobian, batch of 1e5"],
+        )
+    )
+
+    say("EM at the chosen K against scikit-learn")
+    k = model.n_components
+    data = np.hstack(
+        [np.concatenate([t.x for t in train]), np.concatenate([t.velocities for t in train])]
+    )
+    ours_em = _median(
+        lambda: GaussianMixtureEM(k, tol=1e-3, reg_covar=1e-6, random_state=0).fit(data), repeats
+    )
+    sk_em = _median(
+        lambda: GaussianMixture(k, tol=1e-3, reg_covar=1e-6, random_state=0).fit(data), repeats
+    )
+    rows.append(
+        Row(
+            f"EM, K={k}, {len(data)} samples",
+            ours_em,
+            "sklearn GaussianMixture (same K, tol)",
+            sk_em,
+            None,
+        )
+    )
+    fixed = np.concatenate([model.attractors[0], np.zeros(d)])[None]
+    ours_fixed = _median(
+        lambda: GaussianMixtureEM(k, fixed_means=fixed, tol=1e-3, random_state=0).fit(data), repeats
+    )
+    rows.append(
+        Row(
+            f"EM with a fixed mean, K={k}",
+            ours_fixed,
+            "sklearn GaussianMixture (no fixed mean)",
+            sk_em,
+            None,
+        )
+    )
+
+    say("whole fit (several repeats of the Table III loop)")
+    fit_s = _median(lambda: fit(train, FitOptions()), max(1, repeats // 2))
+    bic_s = _median(lambda: _bic_pipeline(data), max(1, repeats // 2))
+    rows.append(
+        Row(
+            "whole fit (Table III + region), one LASA shape",
+            fit_s,
+            "sklearn GMM K=1..15 by BIC (no checks)",
+            bic_s,
+            BUDGETS["whole fit (Table III + region), one LASA shape"],
+        )
+    )
+    return rows
+
+
+class NaiveGMR:
+    """The textbook GMR formula in plain numpy, recomputed at every call (the usual code)."""
+
+    def __init__(self, weights, means, covariances):
+        self.weights, self.means, self.covariances = weights, means, covariances
+        self.d = means.shape[1] // 2
+
+    def velocity(self, x: np.ndarray) -> np.ndarray:
+        d = self.d
+        h = np.empty(len(self.weights))
+        local = np.empty((len(self.weights), d))
+        for k, (pi, mu, S) in enumerate(
+            zip(self.weights, self.means, self.covariances, strict=True)
+        ):
+            Sxx, diff = S[:d, :d], x - mu[:d]
+            h[k] = (
+                pi
+                * np.exp(-0.5 * diff @ np.linalg.solve(Sxx, diff))
+                / np.sqrt(np.linalg.det(2 * np.pi * Sxx))
+            )
+            local[k] = mu[d:] + S[d:, :d] @ np.linalg.solve(Sxx, diff)
+        return h @ local / h.sum()
+
+
+def _central_difference_jacobian(f, X, eps=1e-6):
+    return np.stack(
+        [(f(X + eps * e) - f(X - eps * e)) / (2 * eps) for e in np.eye(X.shape[1])], axis=2
+    )
+
+
+def _bic_pipeline(data: np.ndarray):
+    from sklearn.mixture import GaussianMixture
+
+    fits = [GaussianMixture(k, random_state=0).fit(data) for k in range(1, 16)]
+    return min(fits, key=lambda g: g.bic(data))
+
+
+def _median(fn: Callable[[], object], repeats: int, inner: int = 1) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(inner):
+            fn()
+        times.append((time.perf_counter() - start) / inner)
+    return float(np.median(times))
+
+
+def _fmt(seconds: float) -> str:
+    if seconds < 1e-3:
+        return f"{seconds * 1e6:.1f} us"
+    if seconds < 1:
+        return f"{seconds * 1e3:.1f} ms"
+    return f"{seconds:.2f} s"

@@ -8,7 +8,8 @@ each demonstration and the reproduction integrated (Euler, dt 0.01, up to 3000 s
 20th sample; the fraction of reproductions that converge; the training time.
 
 Ours: `shared.ds.fit` (the Table III loop, its defaults, K <= 15). Plain GMR: the `gmr`
-package's GMM (EM, K = 8, no stability constraint), fitted in the same process on the same
+package's GMM (EM, K = 8, kmeans++ init, no stability constraint, one BLAS thread), fitted
+in the same process on the same
 splits; its reproductions integrate the GMR read out by `GMRDynamics` from gmr's fitted
 parameters (cross-checked against `gmr.GMM.predict` on every shape, `gmr_predict_max_diff`).
 SEDS: the reference figures in DESIGN (26 single shapes, same protocol), not rerun here.
@@ -133,14 +134,18 @@ def fit_ours(train, seed: int, k_max: int):
 
 def fit_gmr(train, seed: int, target: np.ndarray):
     from gmr import GMM
+    from threadpoolctl import threadpool_limits
 
     from shared.ds.gmr import GMRDynamics
 
     X = np.concatenate([d.x for d in train])
     V = np.concatenate([d.velocities for d in train])
     t0 = time.perf_counter()
-    gmm = GMM(n_components=GMR_K, random_state=seed)
-    gmm.from_samples(np.hstack([X, V]), init_params="kmeans++", n_iter=100)
+    # gmr's EM on 2000 x 4 data is 20-30x slower with two BLAS threads on this shared
+    # 2-core machine (thread hand-offs dominate); one thread is the fair baseline.
+    with threadpool_limits(1):
+        gmm = GMM(n_components=GMR_K, random_state=seed)
+        gmm.from_samples(np.hstack([X, V]), init_params="kmeans++", n_iter=100)
     seconds = time.perf_counter() - t0
     d = X.shape[1]
     dyn = GMRDynamics(gmm.priors, gmm.means, gmm.covariances)

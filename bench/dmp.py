@@ -4,7 +4,8 @@ Two data sets (shared.eval.pingpong, both synthesised; no recording ships with t
 (a) a noise-free 2-D curved motion, (b) 3-D ping-pong forehand demonstrations.
 Ours: `shared.ds.fit` on the training demonstrations, run in the target's frame
 (x_dot = f(x - g(t) + x*)), RK4. DMP: `shared.ds.dmp.DMP` fitted on ONE demonstration
-(as in the paper), goal moved online, phase never re-indexed. Where `movement_primitives`
+(as in the paper), goal moved online, phase never re-indexed; "dmp pooled" is one DMP from
+all training demonstrations (Sec. V-G4). Where `movement_primitives`
 is installed, its DMP (smooth_scaling=True, the same Hoffmann/Pastor equations, with
 alpha_y = D, beta_y = K / D) runs the same scenarios as a cross-check of ours.
 
@@ -102,6 +103,19 @@ class OurDMP:
 
         t0 = time.perf_counter()
         self.dmp = DMP().fit(demo.x, demo.t)
+        self.seconds = time.perf_counter() - t0
+
+
+class PooledDMP(OurDMP):
+    """Sec. V-G4: one DMP from several demonstrations (forcing terms pooled in phase)."""
+
+    name = "dmp pooled"
+
+    def __init__(self, demos) -> None:
+        from shared.ds.dmp import DMP
+
+        t0 = time.perf_counter()
+        self.dmp = DMP().fit([d.x for d in demos], [d.t for d in demos])
         self.seconds = time.perf_counter() - t0
 
     def rollout(self, x0: np.ndarray, goal, duration: float) -> np.ndarray:
@@ -210,7 +224,7 @@ def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
     duration = 3.0 * tau
     arrival_dir = tm.approach_direction(demo.x, goal0, radius)
 
-    methods = [Ours(ds["train"], seed), OurDMP(demo)]
+    methods = [Ours(ds["train"], seed), OurDMP(demo), PooledDMP(ds["train"])]
     try:
         methods.append(ReferenceDMP(demo, methods[1]))
     except ImportError:
@@ -285,7 +299,7 @@ def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
             })  # fmt: skip
 
     cross = {}
-    if len(methods) == 3:  # compared over the demonstrated duration (see the README)
+    if len(methods) == 4:  # compared over the demonstrated duration (see the README)
         for key, per in paths.items():
             a, b = per["dmp"], per["dmp (movement_primitives)"]
             n = min(len(a), len(b), int(round(tau / DT)) + 1)
@@ -334,14 +348,17 @@ def print_table(results: list[dict]) -> None:
             f"\n{r['title']}: ours K={ours['k']} on {r['n_train']} demos ({ours['seconds']:.2f} s,"
             f" {checks}); DMP on demonstration {r['dmp_demonstration']}"
         )
-        head = f"{'scenario':34s} {'metric':24s}" + "".join(f"{n[:26]:>27s}" for n in names)
+        short = {"dmp (movement_primitives)": "dmp (m_p)"}
+        head = f"{'scenario':34s} {'metric':24s}" + "".join(
+            f"{short.get(n, n):>12s}" for n in names
+        )
         print(head)
         print("-" * len(head))
         for key, per in r["scenarios"].items():
             metrics = next(m for k, m in ROWS if key.startswith(k))
             label = per[names[0]].get("case", key) if key.startswith("generalise") else key
             for metric in metrics:
-                vals = "".join(f"{per[n][metric]:27.4g}" for n in names)
+                vals = "".join(f"{per[n][metric]:12.4g}" for n in names)
                 print(f"{label[:34]:34s} {metric:24s}{vals}")
         if r["dmp_vs_movement_primitives_max_gap_over_extent"]:
             gaps = r["dmp_vs_movement_primitives_max_gap_over_extent"]
@@ -364,8 +381,13 @@ def overlay_figure(draws: list[dict], path: Path) -> None:
         ("temporal_farther", "temporal: target farther"),
         ("temporal_closer", "temporal: target closer"),
     )
-    colors = {"ours": "tab:red", "dmp": "tab:blue", "dmp (movement_primitives)": "tab:cyan"}
-    styles = {"ours": "-", "dmp": "-", "dmp (movement_primitives)": ":"}
+    colors = {
+        "ours": "tab:red",
+        "dmp": "tab:blue",
+        "dmp pooled": "tab:green",
+        "dmp (movement_primitives)": "tab:cyan",
+    }
+    styles = {"ours": "-", "dmp": "-", "dmp pooled": "--", "dmp (movement_primitives)": ":"}
     fig, axes = plt.subplots(len(draws), 5, figsize=(17, 3.4 * len(draws)), squeeze=False)
     for row, dr in zip(axes, draws, strict=True):
         ds = dr["ds"]
@@ -397,8 +419,9 @@ def overlay_figure(draws: list[dict], path: Path) -> None:
         row[0].legend(fontsize=7, loc="best")
         if len(dr["goal0"]) == 3:
             row[0].set_ylabel("x-y projection", fontsize=8)
-    fig.suptitle("Ours (red) vs DMP (blue; movement_primitives dotted); demonstrations grey; "
-                 "targets black (1) and green (2)", fontsize=10)  # fmt: skip
+    fig.suptitle("Ours (red) vs DMP on one demonstration (blue; movement_primitives dotted) and"
+                 " pooled (green dashed); demonstrations grey; targets (1) black, (2) green",
+                 fontsize=10)  # fmt: skip
     fig.tight_layout()
     fig.savefig(path, dpi=65)
     plt.close(fig)

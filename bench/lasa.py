@@ -43,6 +43,7 @@ START_INDEX = 19  # the 20th sample
 CONVERGED_TOL = 1.0  # mm: a reproduction converged when it ends this close to the target
 STOP_TOL = 0.1  # mm: a reproduction is cut where it first comes this close (for DTWD)
 GMR_K = 8
+ESCAPE_FACTOR = 5.0  # a reproduction this many data radii from the target has diverged
 METRICS = ("rmse", "e_dot", "dtwd", "sea")
 
 
@@ -64,16 +65,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 # ---------------------------------------------------------------------------- rollouts
-def euler_rollouts(velocity, starts: np.ndarray, target: np.ndarray):
+def euler_rollouts(velocity, starts: np.ndarray, target: np.ndarray, box: float):
     """Integrate all starts at once (Euler, DT, MAX_STEPS); each path is cut where it first
-    comes within STOP_TOL of the target. Returns the paths and their final distances."""
+    comes within STOP_TOL of the target. A path that goes farther than `box` from the target
+    (it diverged) is frozen where it left. Returns the paths and their final distances."""
     X = np.array(starts, dtype=float)
     path = np.empty((MAX_STEPS + 1, *X.shape))
     path[0] = X
+    escaped = np.zeros(len(X), dtype=bool)
     with np.errstate(over="ignore", invalid="ignore"):
         for k in range(MAX_STEPS):
-            X = X + DT * velocity(X)
-            X[~np.isfinite(X)] = 1e6  # diverged: park it far away
+            step = DT * velocity(X)
+            step[escaped] = 0.0
+            X = X + step
+            out = ~np.all(np.isfinite(X), axis=1) | (np.linalg.norm(X - target, axis=1) > box)
+            new = out & ~escaped
+            X[new] = path[k][new]
+            escaped |= out
             path[k + 1] = X
     dist = np.linalg.norm(path - target, axis=2)  # (T, n)
     out = []
@@ -97,7 +105,8 @@ def evaluate(velocity, demos, target) -> dict:
     V = np.concatenate([d.velocities for d in demos])
     pred = velocity(X)
     starts = np.array([d.x[START_INDEX] for d in demos])
-    paths, final = euler_rollouts(velocity, starts, target)
+    box = ESCAPE_FACTOR * float(np.max(np.linalg.norm(X - target, axis=1)))
+    paths, final = euler_rollouts(velocity, starts, target, box)
     dtwd, sea = [], []
     for d, path in zip(demos, paths, strict=True):
         dtwd.append(tm.dtw_distance(path, d.x, window=20))
@@ -228,6 +237,7 @@ def aggregate(shapes: list[dict], method: str, subset) -> dict | None:
     out = {"shapes": len(rows)}
     for part in ("train", "test"):
         out[part] = {m: float(np.mean([r[part][m] for r in rows])) for m in METRICS}
+        out[part]["dtwd_median"] = float(np.median([r[part]["dtwd"] for r in rows]))
         conv = sum(r[part]["converged"] for r in rows)
         n = sum(r[part]["n"] for r in rows)
         out[part].update(converged=conv, n=n, converged_fraction=conv / n)
@@ -267,8 +277,8 @@ def print_table(shapes: list[dict], aggregates: dict) -> None:
         print(line)
     print()
     print(
-        f"{'aggregate':34s} {'RMSE':>7s} {'e_dot':>7s} {'DTWD':>7s} {'SEA':>8s}"
-        f" {'converged':>12s} {'fit s':>6s}"
+        f"{'aggregate (mean over shapes)':34s} {'RMSE':>7s} {'e_dot':>7s} {'DTWD':>7s}"
+        f" {'median':>7s} {'SEA':>8s} {'converged':>12s} {'fit s':>6s}"
     )
     for key, agg in aggregates.items():
         if agg is None:
@@ -277,7 +287,7 @@ def print_table(shapes: list[dict], aggregates: dict) -> None:
             a = agg[part]
             print(
                 f"{key + ' (' + part + ')':34s} {a['rmse']:7.2f} {a['e_dot']:7.3f} "
-                f"{a['dtwd']:7.0f} "
+                f"{a['dtwd']:7.0f} {a['dtwd_median']:7.0f} "
                 f"{a['sea']:8.0f} {str(a['converged']) + '/' + str(a['n']):>12s} "
                 f"{agg['seconds_mean']:6.2f}"
             )
@@ -285,7 +295,7 @@ def print_table(shapes: list[dict], aggregates: dict) -> None:
         r = SEDS_REFERENCE[part]
         print(
             f"{'SEDS reference, 26 (' + part + ')':34s} {r['rmse']:7.2f} {r['e_dot']:7.3f} "
-            f"{r['dtwd']:7.0f} {'-':>8s} {'-':>12s} {'-':>6s}"
+            f"{r['dtwd']:7.0f} {'-':>7s} {'-':>8s} {'-':>12s} {'-':>6s}"
         )
 
 
@@ -384,6 +394,7 @@ def run(args: argparse.Namespace) -> int:
             "dtw_window": "20, widened to the length difference",
             "converged_tol_mm": CONVERGED_TOL,
             "stop_tol_mm": STOP_TOL,
+            "escape_box": f"{ESCAPE_FACTOR} x the largest data distance from the target",
             "gmr_k": GMR_K,
         },
         "aggregate": aggregates,

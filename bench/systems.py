@@ -58,6 +58,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="FitOptions.tracking_tolerance (default: the core's)",
     )
     p.add_argument(
+        "--fit-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="any other FitOptions field, e.g. background_prior=none or region.mesh_per_dim=12",
+    )
+    p.add_argument(
         "--subsample", type=int, default=1, help="keep every n-th demonstration sample (default 1)"
     )
     p.add_argument("--seed", type=int, default=0, help="seed of demonstrations and test starts")
@@ -75,7 +82,30 @@ def fit_options(args: argparse.Namespace):
         options.tracking_tolerance = args.tracking_tolerance
     if args.quick:
         options.restarts = 1
+    for item in getattr(args, "fit_option", []) or []:
+        key, _, text = item.partition("=")
+        target, name = options, key.strip()
+        if "." in name:
+            head, name = name.split(".", 1)
+            target = getattr(options, head)
+        if not hasattr(target, name):
+            raise SystemExit(f"--fit-option {item}: FitOptions has no field {key!r}")
+        setattr(target, name, _parse_value(text.strip()))
     return options
+
+
+def _parse_value(text: str):
+    lowered = text.lower()
+    if lowered in ("none", "null"):
+        return None
+    if lowered in ("true", "false"):
+        return lowered == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
 
 def region_convergence(model, system) -> tuple[float, np.ndarray, np.ndarray]:
@@ -361,6 +391,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         result = {
             "bench": "systems",
+            "fit_options": _options_dict(fit_options(args)),
+            "subsample": args.subsample,
             "quick": bool(args.quick),
             "seed": args.seed,
             "noise_sigma2": args.sigma2 if args.noise else None,
@@ -376,9 +408,52 @@ def run(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def _options_dict(options) -> dict:
+    from dataclasses import asdict
+
+    return asdict(options)
+
+
 def _json_default(value):
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
         return value.item()
     raise TypeError(f"not JSON serialisable: {type(value)}")
+
+
+def markdown_table(result: dict) -> str:
+    """The Table IV comparison of a bench JSON result as a Markdown table (for the README)."""
+    from shared.eval.table_iv import METRIC_NAMES
+
+    head = ["System", "run", "K", *METRIC_NAMES, "stable", "C conv."]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+    def row(name, label, k, metrics, stable="", conv=""):
+        cells = [name, label, k, *[_fmt(metrics[m]) for m in METRIC_NAMES], stable, conv]
+        lines.append("| " + " | ".join(cells) + " |")
+
+    for e in result["systems"]:
+        p = e["paper"]
+        if e.get("metrics"):
+            row(
+                e["name"],
+                "ours",
+                str(e["K"]),
+                e["metrics"],
+                _fmt(e["locally_stable"]),
+                f"{e['converged_fraction']:.2f}",
+            )
+        row("", "paper", str(p["K"]), p)
+        n = e.get("noisy")
+        if n and n.get("metrics"):
+            row(
+                "",
+                f"ours, noisy σ²={n['sigma2']:g}",
+                str(n["K"]),
+                n["metrics"],
+                _fmt(n["locally_stable"]),
+                f"{n['converged_fraction']:.2f}",
+            )
+            row("", "paper, noisy", "", p["noisy"])
+    return "\n".join(lines)

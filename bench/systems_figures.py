@@ -60,10 +60,22 @@ def _stream(ax, f, system, color, density=1.0, lw=0.7):
     ax.streamplot(xs, ys, U, W, color=color, density=density, linewidth=lw, arrowsize=0.7)
 
 
+def _shrink_png(path: Path) -> None:
+    """Re-save with a 256-colour palette: a third of the size, same look for line art."""
+    try:
+        from PIL import Image
+    except ImportError:  # matplotlib depends on Pillow, but stay safe
+        return
+    with Image.open(path) as image:
+        small = image.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT)
+    small.save(path, optimize=True)
+
+
 def _finish(fig, path: Path, written: list[str]) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
+    _shrink_png(path)
     written.append(str(path))
     _log(f"  wrote {path} ({path.stat().st_size // 1024} kB)")
 

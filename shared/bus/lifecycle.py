@@ -52,6 +52,10 @@ def install_stop_handlers(deadline_s: float = EXIT_DEADLINE_S) -> threading.Even
         log.info("received %s, stopping", signal.Signals(signum).name)
         stop.set()
         _hard_exit_after(deadline_s, 128 + signum)
+        # The watchdog thread needs the GIL; if a stuck native call holds it, the kernel's
+        # default SIGALRM action still ends the process just after the deadline.
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
+        signal.setitimer(signal.ITIMER_REAL, deadline_s + 0.1)
 
     signal.signal(signal.SIGTERM, handler)
     signal.signal(signal.SIGINT, handler)

@@ -2,11 +2,16 @@
 
 1. Group the demonstrations by attractor; add synthetic data around each target.
 2. For K = k_min, k_min + 1, ...: fit the GMM with one fixed component per attractor,
-   centred on (x*, 0); several seeds per K.
-3. Reject it when an attractor is not locally stable (paper's condition and Jacobian);
-   otherwise verify the region C: every demonstration's start and every mesh start must
+   centred on (x*, 0); up to `restarts` fits per K, each with a new seed and more
+   synthetic data (Table III, row 8).
+3. Reject a fit when an attractor is not locally stable (paper's condition and Jacobian),
+   or when the region C fails: every demonstration's start and every mesh start must
    reach its own attractor, and no spurious attractor may lie among the data.
-4. Return the first model that passes, or the best one with the reason it failed.
+4. A fit that passes is accepted. While the reproductions from the demonstrations'
+   starts stray from the demonstrated paths by more than `tracking_tolerance`, K keeps
+   growing (more components follow the path more closely, Fig. 4) until the deviation
+   stops improving for `patience` values of K; the accepted fit closest to the paths wins.
+5. If no fit passes, the best one is returned with the reason it failed.
 """
 
 from __future__ import annotations
@@ -42,7 +47,8 @@ class FitOptions:
     max_iter: int = 300
     synthetic_radius: float = 0.1  # of the data's largest extent; grows by this at each restart
     synthetic_copies: int = 6
-    tracking_tolerance: float | None = 0.05  # mean path deviation, share of the extent
+    tracking_tolerance: float | None = 0.02  # target mean path deviation, share of extent
+    patience: int = 2  # values of K without a 5 % better path deviation before stopping
     background_prior: float | None = 1e-3  # weight of the far-field component; None: none
     background_scale: float = 3.0  # its standard deviation, in data extents
     check_region: bool = True
@@ -144,15 +150,9 @@ class _Checks:
         unstable = [i for i, s in enumerate(attempt.stability) if not s["locally_stable"]]
         if unstable:
             return f"attractor {unstable[0]} is not locally stable"
-        tolerance = self.options.tracking_tolerance
-        if tolerance is not None:
+        if self.options.tracking_tolerance is not None:
             deviation = path_deviation(dynamics.velocity, self.demos, self.extent)
             attempt.path_deviation = deviation.tolist()
-            if deviation.mean() > tolerance:
-                return (
-                    f"reproductions stray {deviation.mean():.1%} of the extent from the"
-                    f" demonstrations (tolerance {tolerance:.1%})"
-                )
         if not self.options.check_region:
             return None
         for i in range(len(self.attractors)):
@@ -194,7 +194,9 @@ def train(
     say(f"{len(demos)} demonstrations, {m} attractor(s), {sum(len(d.t) for d in demos)} samples")
 
     attempts: list[Attempt] = []
-    best: tuple | None = None
+    best: tuple | None = None  # the attempt that got furthest, if none passes
+    accepted: tuple | None = None  # the passing attempt closest to the demonstrated paths
+    stale = 0  # values of K since the accepted deviation last improved
     for k in range(max(options.k_min, m + 1), options.k_max + 1):
         for restart in range(options.restarts):
             t0 = time.perf_counter()
@@ -229,10 +231,17 @@ def train(
                 best = (score, attempt, mixture, len(data))
             if attempt.passed:
                 break
+        improved = False
         if attempts[-1].passed:
+            deviation = attempts[-1].mean_path_deviation
+            improved = accepted is None or deviation < 0.95 * accepted[1].mean_path_deviation
+            if improved:
+                accepted = (None, attempts[-1], mixture, len(data))
+        stale = 0 if improved else stale + 1
+        if accepted is not None and (_on_path(accepted[1], options) or stale >= options.patience):
             break
 
-    _, chosen, mixture, n_samples = best
+    _, chosen, mixture, n_samples = accepted or best
     report = TrainingReport(
         passed=chosen.passed,
         k=chosen.k,
@@ -245,6 +254,11 @@ def train(
         n_synthetic=chosen.n_synthetic,
     )
     say(report.summary().splitlines()[len(attempts)])
+    if accepted is not None and not _on_path(chosen, options):
+        say(
+            f"path deviation {chosen.mean_path_deviation:.1%} of the extent, above the target"
+            f" {options.tracking_tolerance:.1%}: stopped after {options.patience} K without gain"
+        )
     k = chosen.k
     background = list(range(k, len(mixture[0])))
     return TrainedMixture(*mixture, attractors, list(range(k - m, k)), background, groups, report)
@@ -283,10 +297,13 @@ def _training_data(demos, attractors, groups, radius, options, rng) -> tuple[np.
     return np.hstack([X_all, V_all]), len(X_all) - len(X)
 
 
+def _on_path(attempt: Attempt, options: FitOptions) -> bool:
+    tolerance = options.tracking_tolerance
+    return tolerance is None or attempt.mean_path_deviation <= tolerance
+
+
 def _score(attempt: Attempt) -> tuple:
-    """Order attempts by how far they got: passed, stable, on the paths, share of C converged."""
+    """Order failed attempts by how far they got: stable, share of C converged, on the paths."""
     stable = all(s["locally_stable"] for s in attempt.stability)
-    on_paths = bool(attempt.regions) or (stable and not attempt.path_deviation)
-    deviation = -float(np.mean(attempt.path_deviation)) if attempt.path_deviation else 0.0
     fraction = min((r["converged_fraction"] for r in attempt.regions), default=0.0)
-    return (attempt.passed, stable, on_paths, fraction, deviation, attempt.log_likelihood)
+    return (attempt.passed, stable, fraction, -attempt.mean_path_deviation)

@@ -21,8 +21,19 @@ class Attempt:
     passed: bool = False
     failure: str | None = None
 
+    @property
+    def mean_path_deviation(self) -> float:
+        """Mean distance of the demonstrations to their reproductions, share of the extent."""
+        return (
+            float(sum(self.path_deviation) / len(self.path_deviation))
+            if self.path_deviation
+            else 0.0
+        )
+
     def summary(self) -> str:
         verdict = "PASS" if self.passed else f"fail: {self.failure}"
+        if self.path_deviation:
+            verdict += f" (paths {self.mean_path_deviation:.1%})"
         fractions = ", ".join(f"{r['converged_fraction']:.0%}" for r in self.regions)
         region = f"  region converged {fractions}" if self.regions else ""
         return (

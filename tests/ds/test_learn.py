@@ -21,9 +21,12 @@ def test_table_iii_loop_learns_a_nonlinear_2d_motion_needing_more_than_two_compo
     assert model.n_components > 2
     assert report.locally_stable and report.converged_fraction == 1.0
     assert report.volume_ratio >= 1.0
-    # K rose from 2: every earlier attempt says why it failed.
+    # K rose from 2: every attempt before the first accepted one says why it failed.
     assert report.attempts[0].k == 2
-    assert all(a.failure for a in report.attempts[:-1]) and report.attempts[-1].passed
+    first = next(i for i, a in enumerate(report.attempts) if a.passed)
+    assert report.attempts[first].k > 2
+    assert all(a.failure for a in report.attempts[:first])
+    assert any(a.passed and a.k == report.k for a in report.attempts)
     extent = np.ptp(np.concatenate([d.x for d in demos]), axis=0).max()
     ends = model.rollout(np.array([d.x[0] for d in demos]), dt=0.02, steps=1500)[-1]
     assert np.linalg.norm(ends - model.attractors[0], axis=1).max() < 0.01 * extent

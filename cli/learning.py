@@ -25,6 +25,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--multi-attractor", action="store_true", help="one attractor per group of end points"
     )
     fit.add_argument("--no-region", action="store_true", help="skip the region-of-C check")
+    fit.add_argument("--mesh", type=int, default=10, help="region mesh nodes per dimension")
+    fit.add_argument(
+        "--region-interior", action="store_true", help="also start from C's interior nodes"
+    )
     fit.add_argument(
         "--keep-failed",
         action="store_true",
@@ -57,7 +61,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_fit(args: argparse.Namespace) -> int:
-    from shared.ds import FitOptions, fit, load_demos
+    from shared.ds import FitOptions, RegionOptions, fit, load_demos
 
     try:
         demos = load_demos(args.demos)
@@ -69,6 +73,7 @@ def run_fit(args: argparse.Namespace) -> int:
             random_state=args.seed,
             multi_attractor=args.multi_attractor,
             check_region=not args.no_region,
+            region=RegionOptions(mesh_per_dim=args.mesh, interior=args.region_interior),
         )
         progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
         model = fit(demos, options=options, targets=target, progress=progress)

@@ -107,6 +107,16 @@ class TrainingReport:
             lines.append(
                 f"region C: {r['n_starts']} starts, {r['converged_fraction']:.1%} converged,"
                 f" volume {r['volume_ratio']:.2f}x the data box, {r['shrinks']} shrinks,"
-                f" {len(r['spurious_attractors'])} spurious attractors"
+                f" spurious attractors: {_inside(r)} inside C,"
+                f" {len(r['spurious_attractors']) - _inside(r)} outside"
             )
         return "\n".join(lines)
+
+
+def _inside(region: dict) -> int:
+    """Spurious attractors within the verified box (the others were cut off by shrinking)."""
+    lower, upper = region["lower"], region["upper"]
+    return sum(
+        all(lo <= v <= hi for v, lo, hi in zip(p, lower, upper, strict=True))
+        for p in region["spurious_attractors"]
+    )

@@ -163,7 +163,7 @@ def confidence_figure(
         XX, YY = np.meshgrid(xs, ys)
         L = model.likelihood(np.column_stack([XX.ravel(), YY.ravel()])).reshape(XX.shape)
         im = ax.pcolormesh(XX, YY, np.maximum(L, -40), cmap="jet", shading="auto")
-        ax.contour(XX, YY, L, levels=[threshold], colors="w", linewidths=1.5)
+        ax.contour(XX, YY, L, levels=[threshold], colors="w", linewidths=1.5, linestyles="solid")
         for demo in e["_demos"]:
             ax.plot(demo.x[:, 0], demo.x[:, 1], "k", lw=1)
         _box(ax, system.region_lo, system.region_hi, ec="w", lw=1, ls="--")

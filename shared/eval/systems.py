@@ -284,8 +284,9 @@ def _refine(system: DynamicalSystem, guess: np.ndarray) -> np.ndarray:
     return sol.x
 
 
-def find_equilibria(system: DynamicalSystem, grid: int = 9) -> list[Equilibrium]:
+def find_equilibria(system: DynamicalSystem, grid: int | None = None) -> list[Equilibrium]:
     """Equilibria of f by a root finder started from a grid over the search box and seeds."""
+    grid = grid or (9 if system.dim <= 2 else 6)
     lo, hi = system.search_box or (system.region_lo, system.region_hi)
     axes = [np.linspace(a, b, grid) for a, b in zip(lo, hi, strict=True)]
     starts = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, system.dim)

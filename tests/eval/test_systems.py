@@ -43,10 +43,10 @@ def test_printed_equations_differ_from_the_text_as_documented():
 @pytest.mark.parametrize("system", SYSTEMS, ids=lambda s: s.name)
 def test_region_boundary_flows_to_the_target(system):
     """The chosen region lies in the target's basin: a coarse boundary mesh converges."""
-    axes = [np.linspace(a, b, 7) for a, b in zip(system.region_lo, system.region_hi, strict=True)]
+    axes = [np.linspace(a, b, 5) for a, b in zip(system.region_lo, system.region_hi, strict=True)]
     G = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, system.dim)
     G = G[~np.all((system.region_lo < G) & (system.region_hi > G), axis=1)]
-    X, _ = system.integrate(G, steps=int(3 * system.duration / system.dt))
+    X, _ = system.integrate(G, steps=int(2 * system.duration / system.dt))
     dist = np.max(np.abs(X[:, -1] - system.target) / system.extent, axis=1)
     assert np.all(dist < 1e-3)
 

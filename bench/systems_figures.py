@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Ellipse, Rectangle  # noqa: E402
 
 DPI = 70
+FIG15_K_MAX = 8
 
 
 def _log(message: str) -> None:
@@ -42,7 +43,10 @@ def _box(ax, lo, hi, **kw):
 
 def _ellipses(ax, model, dims=(0, 1), color="tab:orange"):
     i, j = dims
-    for mean, cov in zip(model.means_, model.covariances_, strict=True):
+    skip = set(getattr(model, "background_components_", []) or [])  # the far-field ones
+    for k, (mean, cov) in enumerate(zip(model.means_, model.covariances_, strict=True)):
+        if k in skip:
+            continue
         C = cov[np.ix_([i, j], [i, j])]
         vals, vecs = np.linalg.eigh(C)
         angle = np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))
@@ -247,10 +251,15 @@ def two_attractor_figure(args: argparse.Namespace, path: Path, written: list[str
         random_state=args.seed
     )
     targets = np.stack([sys_b.target, sys_a.target])
+    # Bounded so that the whole bench stays within its time budget: one EM seed per K and
+    # K <= FIG15_K_MAX; when no model passes, the figure shows the best one and says so.
+    options = fit_options(args)
+    options.restarts = 1
+    options.k_max = min(options.k_max, FIG15_K_MAX)
     try:
         model = fit(
             subsampled(demos, args.subsample),
-            fit_options(args),
+            options,
             targets=targets,
             progress=lambda m: _log(f"  [fig15] {m}"),
         )
@@ -264,7 +273,11 @@ def two_attractor_figure(args: argparse.Namespace, path: Path, written: list[str
     summary = {
         "K": model.n_components,
         "passed": bool(model.report.passed),
+        "failure": model.report.failure,
         "locally_stable": bool(model.report.locally_stable),
+        "converged_fraction": float(model.report.converged_fraction),
+        "fit_seconds": float(model.report.seconds),
+        "options": {"restarts": options.restarts, "k_max": options.k_max},
     }
     for k, (system, color) in enumerate(((sys_b, "tab:blue"), (sys_a, "tab:purple"))):
         starts = system.random_starts(8, rng)

@@ -316,8 +316,9 @@ def write_figures(entries: list[dict], args: argparse.Namespace, out_dir: Path) 
         if entry["name"] == "system4":
             region_figure(entry, out_dir / "region_system4.png", written)
             noisy_figure(entry, out_dir / "noisy_system4.png", written)
-        if entry["name"] == "system5":
-            entry["two_attractors"] = two_attractor_figure(
-                args, out_dir / "system5_two_attractors.png", written
-            )
+        if entry["name"] == "system5" and args.quick:
+            entry["two_attractors"] = {"skipped": "--quick"}
+        elif entry["name"] == "system5":
+            path = out_dir / "system5_two_attractors.png"
+            entry["two_attractors"] = two_attractor_figure(args, path, written)
     return written

@@ -105,6 +105,9 @@ class OurDMP:
         self.dmp = DMP().fit(demo.x, demo.t)
         self.seconds = time.perf_counter() - t0
 
+    def rollout(self, x0: np.ndarray, goal, duration: float) -> np.ndarray:
+        return self.dmp.rollout(x0, goal, dt=DT, duration=duration)[1]
+
 
 class PooledDMP(OurDMP):
     """Sec. V-G4: one DMP from several demonstrations (forcing terms pooled in phase)."""
@@ -117,9 +120,6 @@ class PooledDMP(OurDMP):
         t0 = time.perf_counter()
         self.dmp = DMP().fit([d.x for d in demos], [d.t for d in demos])
         self.seconds = time.perf_counter() - t0
-
-    def rollout(self, x0: np.ndarray, goal, duration: float) -> np.ndarray:
-        return self.dmp.rollout(x0, goal, dt=DT, duration=duration)[1]
 
 
 class ReferenceDMP:
@@ -425,6 +425,7 @@ def overlay_figure(draws: list[dict], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=65)
     plt.close(fig)
+    _compact_png(path)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -447,3 +448,12 @@ def run(args: argparse.Namespace) -> int:
     overlay_figure(draws, out_dir / "dmp_overlays.png")
     _log(f"figure: {out_dir / 'dmp_overlays.png'}")
     return 0
+
+
+def _compact_png(path: Path) -> None:
+    """Re-save a figure with a 64-colour palette: a few times smaller, same look."""
+    from PIL import Image
+
+    with Image.open(path) as image:
+        small = image.convert("RGB").quantize(colors=64)
+    small.save(path, optimize=True)

@@ -347,6 +347,7 @@ def grid_figure(shapes: list[dict], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=60)
     plt.close(fig)
+    _compact_png(path)
 
 
 def _jsonable(shape: dict) -> dict:
@@ -411,3 +412,12 @@ def run(args: argparse.Namespace) -> int:
         _log(f"figure: {out_dir / 'lasa_grid.png'}")
     failed = sum(a["failed_fits"] for a in aggregates.values() if a)
     return 1 if failed else 0
+
+
+def _compact_png(path: Path) -> None:
+    """Re-save a figure with a 64-colour palette: a few times smaller, same look."""
+    from PIL import Image
+
+    with Image.open(path) as image:
+        small = image.convert("RGB").quantize(colors=64)
+    small.save(path, optimize=True)

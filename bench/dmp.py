@@ -441,7 +441,12 @@ def run(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - t0
     print_table(results)
     print(f"\nbench dmp ran in {wall:.1f} s")
-    payload = {"benchmark": "dmp", "wall_seconds": wall, "datasets": results}
+    payload = {
+        "benchmark": "dmp",
+        "wall_seconds": wall,
+        "code_version": code_version(),
+        "datasets": results,
+    }
     (out_dir / "dmp.json").write_text(json.dumps(payload, indent=1))
     if args.json:
         Path(args.json).write_text(json.dumps(payload, indent=1))
@@ -457,3 +462,20 @@ def _compact_png(path: Path) -> None:
     with Image.open(path) as image:
         small = image.convert("RGB").quantize(colors=64)
     small.save(path, optimize=True)
+
+
+def code_version() -> dict:
+    """The commit the bench ran on, and whether the learning core had uncommitted changes."""
+    import subprocess
+
+    def git(*args: str) -> str:
+        try:
+            out = subprocess.run(["git", *args], capture_output=True, text=True, timeout=10)
+            return out.stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "shared_ds_dirty": bool(git("status", "--porcelain", "shared/ds")),
+    }

@@ -402,6 +402,7 @@ def run(args: argparse.Namespace) -> int:
         "seds_reference": SEDS_REFERENCE,
         "design_measured_here": DESIGN_MEASURED,
         "wall_seconds": wall,
+        "code_version": code_version(),
         "shapes": [_jsonable(s) for s in shapes],
     }
     (out_dir / "lasa.json").write_text(json.dumps(result, indent=1))
@@ -421,3 +422,20 @@ def _compact_png(path: Path) -> None:
     with Image.open(path) as image:
         small = image.convert("RGB").quantize(colors=64)
     small.save(path, optimize=True)
+
+
+def code_version() -> dict:
+    """The commit the bench ran on, and whether the learning core had uncommitted changes."""
+    import subprocess
+
+    def git(*args: str) -> str:
+        try:
+            out = subprocess.run(["git", *args], capture_output=True, text=True, timeout=10)
+            return out.stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "shared_ds_dirty": bool(git("status", "--porcelain", "shared/ds")),
+    }

@@ -7,10 +7,10 @@
 3. Reject a fit when an attractor is not locally stable (paper's condition and Jacobian),
    or when the region C fails: every demonstration's start and every mesh start must
    reach its own attractor, and no spurious attractor may lie among the data.
-4. A fit that passes is accepted. While the reproductions from the demonstrations'
-   starts stray from the demonstrated paths by more than `tracking_tolerance`, K keeps
-   growing (more components follow the path more closely, Fig. 4) until the deviation
-   stops improving for `patience` values of K; the accepted fit closest to the paths wins.
+4. The first fit that passes is accepted, as in the paper. It is often too coarse to
+   follow the motion, so, unless `select_k` is off, the loop goes on to the K that
+   held-out demonstrations support (see selection.py) and returns the last fit accepted
+   on the way.
 5. If no fit passes, the best one is returned with the reason it failed.
 """
 
@@ -29,6 +29,7 @@ from shared.ds.gmm import GaussianMixtureEM
 from shared.ds.gmr import GMRDynamics
 from shared.ds.region import RegionOptions, verify_region
 from shared.ds.report import Attempt, TrainingReport
+from shared.ds.selection import held_out_k
 from shared.ds.stability import check_attractor
 from shared.ds.synthetic import rotate_around_target
 from shared.ds.tracking import path_deviation
@@ -47,8 +48,7 @@ class FitOptions:
     max_iter: int = 300
     synthetic_radius: float = 0.1  # of the data's largest extent; grows by this at each restart
     synthetic_copies: int = 6
-    tracking_tolerance: float | None = 0.02  # target mean path deviation, share of extent
-    patience: int = 2  # values of K without a 5 % better path deviation before stopping
+    select_k: bool = True  # go on past the first accepted K to the one held-out data supports
     background_prior: float | None = 1e-3  # weight of the far-field component; None: none
     background_scale: float = 3.0  # its standard deviation, in data extents
     check_region: bool = True
@@ -150,9 +150,6 @@ class _Checks:
         unstable = [i for i, s in enumerate(attempt.stability) if not s["locally_stable"]]
         if unstable:
             return f"attractor {unstable[0]} is not locally stable"
-        if self.options.tracking_tolerance is not None:
-            deviation = path_deviation(dynamics.velocity, self.demos, self.extent)
-            attempt.path_deviation = deviation.tolist()
         if not self.options.check_region:
             return None
         for i in range(len(self.attractors)):
@@ -171,6 +168,8 @@ class _Checks:
             attempt.regions.append(region.to_dict())
             if not region.passed:
                 return f"region of attractor {i}: {region.failure}"
+        # How closely the accepted model follows the demonstrations, for the report.
+        attempt.path_deviation = path_deviation(dynamics.velocity, self.demos, self.extent).tolist()
         return None
 
 
@@ -193,12 +192,25 @@ def train(
     m = len(attractors)
     say(f"{len(demos)} demonstrations, {m} attractor(s), {sum(len(d.t) for d in demos)} samples")
 
+    k_range = range(max(options.k_min, m + 1), options.k_max + 1)
+    k_target, held_out = None, {}
+    if options.select_k:
+
+        def data_of(indices: list[int]) -> np.ndarray:
+            subset, sub_groups = [demos[i] for i in indices], [groups[i] for i in indices]
+            radius = options.synthetic_radius
+            return _training_data(subset, attractors, sub_groups, radius, options, rng)[0]
+
+        k_target, held_out = held_out_k(demos, groups, k_range, data_of, fixed, options, rng)
+        if k_target is not None:
+            say(f"held-out demonstrations support K={k_target}")
+
     attempts: list[Attempt] = []
     best: tuple | None = None  # the attempt that got furthest, if none passes
-    accepted: tuple | None = None  # the passing attempt closest to the demonstrated paths
-    stale = 0  # values of K since the accepted deviation last improved
-    for k in range(max(options.k_min, m + 1), options.k_max + 1):
-        for restart in range(options.restarts):
+    accepted: tuple | None = None  # the last attempt that passed every check
+    for k in k_range:
+        # Past the first accepted fit a failure costs nothing: one try per K is enough.
+        for restart in range(options.restarts if accepted is None else 1):
             t0 = time.perf_counter()
             seed = int(rng.integers(2**31 - 1))
             # Table III, row 8: when a fit fails, retrain with more data around the target.
@@ -231,15 +243,10 @@ def train(
                 best = (score, attempt, mixture, len(data))
             if attempt.passed:
                 break
-        improved = False
         if attempts[-1].passed:
-            deviation = attempts[-1].mean_path_deviation
-            improved = accepted is None or deviation < 0.95 * accepted[1].mean_path_deviation
-            if improved:
-                accepted = (None, attempts[-1], mixture, len(data))
-        stale = 0 if improved else stale + 1
-        if accepted is not None and (_on_path(accepted[1], options) or stale >= options.patience):
-            break
+            accepted = (None, attempts[-1], mixture, len(data))
+            if k_target is None or k >= k_target:
+                break
 
     _, chosen, mixture, n_samples = accepted or best
     report = TrainingReport(
@@ -252,13 +259,10 @@ def train(
         failure=chosen.failure,
         n_samples=n_samples,
         n_synthetic=chosen.n_synthetic,
+        k_target=k_target,
+        held_out_error={str(k): e for k, e in held_out.items()},
     )
     say(report.summary().splitlines()[len(attempts)])
-    if accepted is not None and not _on_path(chosen, options):
-        say(
-            f"path deviation {chosen.mean_path_deviation:.1%} of the extent, above the target"
-            f" {options.tracking_tolerance:.1%}: stopped after {options.patience} K without gain"
-        )
     k = chosen.k
     background = list(range(k, len(mixture[0])))
     return TrainedMixture(*mixture, attractors, list(range(k - m, k)), background, groups, report)
@@ -295,11 +299,6 @@ def _training_data(demos, attractors, groups, radius, options, rng) -> tuple[np.
     X_all = np.concatenate([X, *extra_X])
     V_all = np.concatenate([V, *extra_V])
     return np.hstack([X_all, V_all]), len(X_all) - len(X)
-
-
-def _on_path(attempt: Attempt, options: FitOptions) -> bool:
-    tolerance = options.tracking_tolerance
-    return tolerance is None or attempt.mean_path_deviation <= tolerance
 
 
 def _score(attempt: Attempt) -> tuple:

@@ -54,6 +54,8 @@ class TrainingReport:
     failure: str | None = None
     n_samples: int = 0
     n_synthetic: int = 0
+    k_target: int | None = None  # the K held-out demonstrations support (selection.py)
+    held_out_error: dict[str, float] = field(default_factory=dict)  # per K, / median speed
 
     @property
     def locally_stable(self) -> bool:

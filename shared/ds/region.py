@@ -69,7 +69,7 @@ class RegionOptions:
     stall_speed: float = 1e-3  # of the demonstrations' median speed
     leave_margin: float = 0.5  # of C's extent: a start this far outside C has diverged
     max_steps: int = 1000
-    step_length: float = 0.02  # largest step, as a share of C's diagonal
+    step_length: float = 0.04  # largest step, as a share of C's diagonal
 
 
 @dataclass

@@ -20,6 +20,7 @@ from shared.ds.gmr import GMRDynamics
 from shared.ds.learn import FitOptions, Progress, train
 from shared.ds.region import RegionOptions
 from shared.ds.report import TrainingReport
+from shared.ds.rk4 import integrate_rk4
 
 FORMAT = "attractor.stable-ds"
 FORMAT_VERSION = 1
@@ -110,17 +111,7 @@ class StableDS:
             raise ValueError(f"start has dimension {x.shape[-1]}, the model {self.dim}")
         if dt <= 0 or steps < 0:
             raise ValueError(f"need dt > 0 and steps >= 0, got dt={dt}, steps={steps}")
-        batch = np.atleast_2d(x)
-        path = np.empty((steps + 1, *batch.shape))
-        path[0] = batch
-        f = self.dynamics_.velocity
-        for i in range(steps):
-            k1 = f(batch)
-            k2 = f(batch + 0.5 * dt * k1)
-            k3 = f(batch + 0.5 * dt * k2)
-            k4 = f(batch + dt * k3)
-            batch = batch + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-            path[i + 1] = batch
+        path = integrate_rk4(self.dynamics_.velocity, np.atleast_2d(x), dt, steps)
         return path[:, 0] if x.ndim == 1 else path
 
     # -- file -----------------------------------------------------------------------------

@@ -13,21 +13,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from shared.ds.demos import Demonstration
-
-
-def integrate_rk4(velocity: Callable, starts: np.ndarray, dt: float, steps: int) -> np.ndarray:
-    """Fixed-step RK4 of all starts at once: positions (steps + 1, n, d)."""
-    x = np.array(starts, dtype=float)
-    path = np.empty((steps + 1, *x.shape))
-    path[0] = x
-    for i in range(steps):
-        k1 = velocity(x)
-        k2 = velocity(x + 0.5 * dt * k1)
-        k3 = velocity(x + 0.5 * dt * k2)
-        k4 = velocity(x + dt * k3)
-        x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        path[i + 1] = x
-    return path
+from shared.ds.rk4 import integrate_rk4
 
 
 def path_deviation(velocity: Callable, demos: Sequence[Demonstration], scale: float) -> np.ndarray:

@@ -9,7 +9,7 @@ from shared.eval.table_iv import METRIC_NAMES
 def test_bench_systems_smoke(tmp_path, capsys):
     out = tmp_path / "out.json"
     code = main(
-        ["bench", "systems", "--quick", "--systems", "system2", "--noise"]
+        ["bench", "systems", "--quick", "--systems", "system2", "--noise", "--k-max", "3"]
         + ["--json", str(out), "--out-dir", str(tmp_path / "fig")]
     )
     result = json.loads(out.read_text())

@@ -431,6 +431,7 @@ def overlay_figure(draws: list[dict], path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    version = code_version()  # at the start: the modules are imported from this state
     t0 = time.perf_counter()
     results, draws = [], []
     for name in ("curved_2d", "pingpong_3d"):
@@ -444,7 +445,7 @@ def run(args: argparse.Namespace) -> int:
     payload = {
         "benchmark": "dmp",
         "wall_seconds": wall,
-        "code_version": code_version(),
+        "code_version": version,
         "datasets": results,
     }
     (out_dir / "dmp.json").write_text(json.dumps(payload, indent=1))

@@ -366,6 +366,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         names = list(QUICK_SHAPES) if args.quick else list(lasa.SHAPES)
     repetitions = args.repetitions or (1 if args.quick else 10)
+    version = code_version()  # at the start: the modules are imported from this state
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
@@ -402,7 +403,7 @@ def run(args: argparse.Namespace) -> int:
         "seds_reference": SEDS_REFERENCE,
         "design_measured_here": DESIGN_MEASURED,
         "wall_seconds": wall,
-        "code_version": code_version(),
+        "code_version": version,
         "shapes": [_jsonable(s) for s in shapes],
     }
     (out_dir / "lasa.json").write_text(json.dumps(result, indent=1))

@@ -49,8 +49,8 @@ class FitOptions:
     synthetic_radius: float = 0.1  # of the data's largest extent; grows by this at each restart
     synthetic_copies: int = 6
     select_k: bool = True  # go on past the first accepted K to the one held-out data supports
-    background_prior: float | None = 1e-3  # weight of the far-field component; None: none
-    background_scale: float = 3.0  # its standard deviation, in data extents
+    background_prior: float | None = 1e-4  # weight of the far-field component; None: none
+    background_scale: float = 10.0  # its standard deviation, in data extents
     check_region: bool = True
     region: RegionOptions = field(default_factory=RegionOptions)
     multi_attractor: bool = False  # group demonstrations by their end points

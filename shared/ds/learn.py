@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.cluster.hierarchy import fclusterdata
@@ -35,6 +35,7 @@ from shared.ds.synthetic import rotate_around_target
 from shared.ds.tracking import path_deviation
 
 Progress = Callable[[str], None]
+BACKGROUND_MODES = ("when-needed", "always", "never")
 
 
 @dataclass
@@ -44,12 +45,15 @@ class FitOptions:
     restarts: int = 3  # fits at each K before K + 1, each with a new seed and more synthetic data
     n_init: int = 1  # k-means/EM initialisations inside one restart (best kept)
     reg_covar: float = 1e-5  # relative to each feature's variance
-    tol: float = 1e-4
+    tol: float = 1e-3
     max_iter: int = 300
     synthetic_radius: float = 0.1  # of the data's largest extent; grows by this at each restart
     synthetic_copies: int = 6
     select_k: bool = True  # go on past the first accepted K to the one held-out data supports
-    background_prior: float | None = 1e-4  # weight of the far-field component; None: none
+    # The far-field component (background.py): "when-needed" adds it only to a fit whose
+    # region check failed without it; "always"; "never" (as does background_prior=None).
+    background: str = "when-needed"
+    background_prior: float | None = 1e-4  # weight of the far-field component
     background_scale: float = 10.0  # its standard deviation, in data extents
     check_region: bool = True
     region: RegionOptions = field(default_factory=RegionOptions)
@@ -63,6 +67,10 @@ class FitOptions:
             raise DemoError(f"k_max is {self.k_max}; the Table III loop needs at least 2")
         if self.k_min > self.k_max:
             raise DemoError(f"k_min ({self.k_min}) is above k_max ({self.k_max})")
+        if self.background not in BACKGROUND_MODES:
+            raise DemoError(
+                f"background must be one of {BACKGROUND_MODES}, not {self.background!r}"
+            )
         if self.restarts < 1:
             raise DemoError(f"restarts is {self.restarts}; at least one fit per K is needed")
 
@@ -145,6 +153,14 @@ class _Checks:
         self.typical_speed = float(np.median(np.linalg.norm(V, axis=1)))
         self.dt_max = float(np.median([d.t[-1] - d.t[0] for d in self.demos])) / 50.0
 
+    def _region_options(self, attempt: Attempt) -> RegionOptions:
+        region = self.options.region
+        if self.options.background == "when-needed" and not attempt.background:
+            # Without the far field, a C that needs shrinking is better served by it:
+            # one look first, the full search with the far field after.
+            return replace(region, max_shrinks=0)
+        return region
+
     def run(self, dynamics: GMRDynamics, attempt: Attempt) -> str | None:
         """Fill in the attempt's diagnostics; return why it fails, or None."""
         unstable = [i for i, s in enumerate(attempt.stability) if not s["locally_stable"]]
@@ -162,7 +178,7 @@ class _Checks:
                 np.array([d.x[0] for d in mine]),
                 self.typical_speed,
                 self.dt_max,
-                self.options.region,
+                self._region_options(attempt),
                 self.rng,
             )
             attempt.regions.append(region.to_dict())
@@ -208,6 +224,7 @@ def train(
     attempts: list[Attempt] = []
     best: tuple | None = None  # the attempt that got furthest, if none passes
     accepted: tuple | None = None  # the last attempt that passed every check
+    needs_far_field = False
     for k in k_range:
         # Past the first accepted fit a failure costs nothing: one try per K is enough.
         for restart in range(options.restarts if accepted is None else 1):
@@ -219,29 +236,37 @@ def train(
             em = GaussianMixtureEM(
                 k, fixed, options.reg_covar, options.tol, options.max_iter, options.n_init, seed
             ).fit(data)
-            mixture = _with_background(em, k, m, checks.extent_per_dim, options)
-            dynamics = GMRDynamics(*mixture, confidence_components=np.arange(k))
-            stability = [check_attractor(dynamics, a, k - m + i) for i, a in enumerate(attractors)]
-            attempt = Attempt(
-                k=k,
-                restart=restart,
-                seed=seed,
-                log_likelihood=float(em.lower_bound_),
-                em_iterations=int(em.n_iter_),
-                seconds=0.0,
-                synthetic_radius=radius,
-                n_synthetic=n_synthetic,
-                stability=[s.to_dict() for s in stability],
-            )
-            attempt.failure = checks.run(dynamics, attempt)
-            attempt.passed = attempt.failure is None
-            attempt.seconds = time.perf_counter() - t0
-            attempts.append(attempt)
-            say(attempt.summary())
-            score = _score(attempt)
-            if best is None or score > best[0]:
-                best = (score, attempt, mixture, len(data))
-            if attempt.passed:
+            for background in _background_variants(options, needs_far_field):
+                mixture = _with_background(em, k, m, checks.extent_per_dim, options, background)
+                dynamics = GMRDynamics(*mixture, confidence_components=np.arange(k))
+                stability = [
+                    check_attractor(dynamics, a, k - m + i) for i, a in enumerate(attractors)
+                ]
+                attempt = Attempt(
+                    k=k,
+                    restart=restart,
+                    seed=seed,
+                    log_likelihood=float(em.lower_bound_),
+                    em_iterations=int(em.n_iter_),
+                    seconds=0.0,
+                    synthetic_radius=radius,
+                    n_synthetic=n_synthetic,
+                    stability=[s.to_dict() for s in stability],
+                    background=background,
+                )
+                attempt.failure = checks.run(dynamics, attempt)
+                attempt.passed = attempt.failure is None
+                attempt.seconds = time.perf_counter() - t0
+                attempts.append(attempt)
+                say(attempt.summary())
+                score = _score(attempt)
+                if best is None or score > best[0]:
+                    best = (score, attempt, mixture, len(data))
+                if attempt.passed or attempt.regions == []:
+                    break  # passed, or unstable: the far field cannot help
+                # Once C failed without the far field, later fits start with it.
+                needs_far_field = True
+            if attempts[-1].passed:
                 break
         if attempts[-1].passed:
             accepted = (None, attempts[-1], mixture, len(data))
@@ -268,9 +293,16 @@ def train(
     return TrainedMixture(*mixture, attractors, list(range(k - m, k)), background, groups, report)
 
 
-def _with_background(em: GaussianMixtureEM, k: int, m: int, extent: np.ndarray, options):
+def _background_variants(options: FitOptions, needed: bool) -> tuple[bool, ...]:
+    """Whether to add the far-field component, in the order to try."""
+    if options.background_prior is None or options.background == "never":
+        return (False,)
+    return (True,) if options.background == "always" or needed else (False, True)
+
+
+def _with_background(em, k: int, m: int, extent: np.ndarray, options, background: bool):
     """The fitted mixture, plus one far-field component per attractor (see background.py)."""
-    if options.background_prior is None:
+    if not background:
         return em.weights_, em.means_, em.covariances_
     A = GMRDynamics(em.weights_, em.means_, em.covariances_).A
     return add_background(

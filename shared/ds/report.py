@@ -18,6 +18,7 @@ class Attempt:
     stability: list[dict]  # AttractorStability.to_dict() per attractor
     regions: list[dict] = field(default_factory=list)  # RegionReport.to_dict() per attractor
     path_deviation: list[float] = field(default_factory=list)  # per demonstration
+    background: bool = False  # with the far-field component (background.py)
     passed: bool = False
     failure: str | None = None
 
@@ -37,7 +38,8 @@ class Attempt:
         fractions = ", ".join(f"{r['converged_fraction']:.0%}" for r in self.regions)
         region = f"  region converged {fractions}" if self.regions else ""
         return (
-            f"K={self.k:2d} restart {self.restart} (synthetic r={self.synthetic_radius:.2f})"
+            f"K={self.k:2d} restart {self.restart} (synthetic r={self.synthetic_radius:.2f}"
+            f"{', far field' if self.background else ''})"
             f"  loglik {self.log_likelihood:9.3f}"
             f"  ({self.em_iterations} EM it){region}  {self.seconds:5.2f}s  {verdict}"
         )

@@ -49,7 +49,9 @@ class FitOptions:
     max_iter: int = 300
     synthetic_radius: float = 0.1  # of the data's largest extent; grows by this at each restart
     synthetic_copies: int = 6
+    tracking_tolerance: float | None = 0.05  # mean path deviation, share of the extent
     select_k: bool = True  # go on past the first accepted K to the one held-out data supports
+    k_selection: str = "demos"  # what is held out: whole "demos", or "segments" of each
     # The far-field component (background.py): "when-needed" adds it only to a fit whose
     # region check failed without it; "always"; "never" (as does background_prior=None).
     background: str = "when-needed"
@@ -184,8 +186,15 @@ class _Checks:
             attempt.regions.append(region.to_dict())
             if not region.passed:
                 return f"region of attractor {i}: {region.failure}"
-        # How closely the accepted model follows the demonstrations, for the report.
+        # "C holds every training trajectory": the reproductions follow the paths too.
         attempt.path_deviation = path_deviation(dynamics.velocity, self.demos, self.extent).tolist()
+        tolerance = self.options.tracking_tolerance
+        if tolerance is not None and attempt.mean_path_deviation > tolerance:
+            attempt.off_path = True
+            return (
+                f"reproductions stray {attempt.mean_path_deviation:.1%} of the extent from the"
+                f" demonstrations (tolerance {tolerance:.0%})"
+            )
         return None
 
 
@@ -212,8 +221,7 @@ def train(
     k_target, held_out = None, {}
     if options.select_k:
 
-        def data_of(indices: list[int]) -> np.ndarray:
-            subset, sub_groups = [demos[i] for i in indices], [groups[i] for i in indices]
+        def data_of(subset: list[Demonstration], sub_groups: list[int]) -> np.ndarray:
             radius = options.synthetic_radius
             return _training_data(subset, attractors, sub_groups, radius, options, rng)[0]
 
@@ -224,6 +232,7 @@ def train(
     attempts: list[Attempt] = []
     best: tuple | None = None  # the attempt that got furthest, if none passes
     accepted: tuple | None = None  # the last attempt that passed every check
+    fallback: tuple | None = None  # stable, region verified, but off the paths: the closest
     needs_far_field = False
     for k in k_range:
         # Past the first accepted fit a failure costs nothing: one try per K is enough.
@@ -262,26 +271,34 @@ def train(
                 score = _score(attempt)
                 if best is None or score > best[0]:
                     best = (score, attempt, mixture, len(data))
+                if attempt.off_path:
+                    if fallback is None or score > fallback[0]:
+                        fallback = (score, attempt, mixture, len(data))
+                    break
                 if attempt.passed or attempt.regions == []:
                     break  # passed, or unstable: the far field cannot help
                 # Once C failed without the far field, later fits start with it.
                 needs_far_field = True
-            if attempts[-1].passed:
-                break
+            if attempts[-1].passed or attempts[-1].off_path:
+                break  # more synthetic data does not bring a fit onto the paths
         if attempts[-1].passed:
             accepted = (None, attempts[-1], mixture, len(data))
             if k_target is None or k >= k_target:
                 break
 
-    _, chosen, mixture, n_samples = accepted or best
+    _, chosen, mixture, n_samples = accepted or fallback or best
+    warning = None
+    if accepted is None and fallback is not None:
+        warning = f"no K met the path tolerance; kept the closest: {chosen.failure}"
     report = TrainingReport(
-        passed=chosen.passed,
+        passed=chosen.passed or chosen.off_path,
+        warning=warning,
         k=chosen.k,
         seconds=time.perf_counter() - started,
         stability=chosen.stability,
         regions=chosen.regions,
         attempts=attempts,
-        failure=chosen.failure,
+        failure=None if chosen.off_path else chosen.failure,
         n_samples=n_samples,
         n_synthetic=chosen.n_synthetic,
         k_target=k_target,

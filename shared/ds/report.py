@@ -19,6 +19,7 @@ class Attempt:
     regions: list[dict] = field(default_factory=list)  # RegionReport.to_dict() per attractor
     path_deviation: list[float] = field(default_factory=list)  # per demonstration
     background: bool = False  # with the far-field component (background.py)
+    off_path: bool = False  # passed stability and region, failed only the path tolerance
     passed: bool = False
     failure: str | None = None
 
@@ -56,6 +57,7 @@ class TrainingReport:
     failure: str | None = None
     n_samples: int = 0
     n_synthetic: int = 0
+    warning: str | None = None
     k_target: int | None = None  # the K held-out demonstrations support (selection.py)
     held_out_error: dict[str, float] = field(default_factory=dict)  # per K, / median speed
 
@@ -99,6 +101,8 @@ class TrainingReport:
             )
         else:
             lines.append(f"no model passed every check; best K={self.k}: {self.failure}")
+        if self.warning:
+            lines.append(f"warning: {self.warning}")
         for s in self.stability:
             eig = ", ".join(f"{v:.3g}" for v in s["jacobian_eigenvalues_real"])
             top = max(s["symmetric_eigenvalues"])

@@ -17,8 +17,8 @@ from shared.ds.demos import Demonstration, stack
 from shared.ds.gmm import GaussianMixtureEM
 from shared.ds.gmr import GMRDynamics
 
-MAX_FOLDS = 2
-MAX_SAMPLES = 400  # EM on a subsample: the choice of K needs the shape, not every sample
+MAX_FOLDS = 3
+MAX_SAMPLES = 300  # EM on a subsample: the choice of K needs the shape, not every sample
 PATIENCE = 3  # Ks past the best without a better held-out error before the scan stops
 
 
@@ -26,41 +26,33 @@ def held_out_k(
     demos: Sequence[Demonstration],
     groups: Sequence[int],
     k_range: range,
-    fit_data: Callable[[list[int]], np.ndarray],  # training samples of these demonstrations
+    fit_data: Callable[[list[Demonstration], list[int]], np.ndarray],
     fixed: np.ndarray,
     options,
     rng: np.random.Generator,
-    slack: float = 0.05,
+    slack: float = 0.12,
 ) -> tuple[int | None, dict[int, float]]:
     """The K to aim for, and the held-out error (RMS, / median speed) of every K tried.
 
-    Returns (None, {}) when no demonstration can be held out (each attractor's group
-    needs another demonstration left to train on).
+    `fit_data(demos, groups)` gives the joint training samples of a set of demonstrations.
+    Returns (None, {}) when nothing can be held out.
     """
-    counts = np.bincount(groups)
-    candidates = [i for i, g in enumerate(groups) if counts[g] >= 2]
-    if not candidates:
+    folds = _folds(demos, groups, options.k_selection)
+    if not folds:
         return None, {}
-    folds = [candidates[j] for j in np.linspace(0, len(candidates) - 1, MAX_FOLDS).astype(int)]
-    folds = sorted(set(folds))
     errors: dict[int, float] = {}
     for k in k_range:
         fold_errors = []
-        for held in folds:
-            data = fit_data([i for i in range(len(demos)) if i != held])
+        for train, train_groups, held in folds:
+            data = fit_data(train, train_groups)
             if len(data) > MAX_SAMPLES:
                 data = data[rng.choice(len(data), MAX_SAMPLES, replace=False)]
+            seed = int(rng.integers(2**31 - 1))
             em = GaussianMixtureEM(
-                k,
-                fixed,
-                options.reg_covar,
-                options.tol,
-                options.max_iter,
-                1,
-                int(rng.integers(2**31 - 1)),
+                k, fixed, options.reg_covar, options.tol, options.max_iter, 1, seed
             ).fit(data)
             f = GMRDynamics(em.weights_, em.means_, em.covariances_).velocity
-            X, V = stack([demos[held]])
+            X, V = stack(held)
             fold_errors.append(np.sqrt(np.mean((f(X) - V) ** 2)))
         errors[k] = float(np.mean(fold_errors))
         best_k = min(errors, key=errors.get)
@@ -70,3 +62,45 @@ def held_out_k(
     errors = {k: e / speed for k, e in errors.items()}
     best = min(errors.values())
     return min(k for k, e in errors.items() if e <= (1 + slack) * best), errors
+
+
+def _folds(demos, groups, mode: str) -> list[tuple[list, list[int], list]]:
+    """(training demos, their groups, held-out demos) per fold.
+
+    "demos": whole demonstrations are held out (one per fold; each attractor keeps at
+    least one). "segments": a contiguous stretch of every demonstration is held out, so
+    the test is on the demonstrated motion itself and still not on samples next to
+    training ones.
+    """
+    if mode == "demos":
+        counts = np.bincount(groups)
+        candidates = [i for i, g in enumerate(groups) if counts[g] >= 2]
+        if not candidates:
+            return []
+        picks = np.linspace(0, len(candidates) - 1, MAX_FOLDS).astype(int)
+        return [
+            (
+                [d for i, d in enumerate(demos) if i != held],
+                [g for i, g in enumerate(groups) if i != held],
+                [demos[held]],
+            )
+            for held in sorted({candidates[j] for j in picks})
+        ]
+    folds = []
+    for fold in range(MAX_FOLDS):
+        lo, hi = 0.15 + 0.4 * fold, 0.35 + 0.4 * fold  # shares of each demonstration
+        train, train_groups, held = [], [], []
+        for demo, group in zip(demos, groups, strict=True):
+            n = len(demo.t)
+            a, b = int(lo * n), max(int(hi * n), int(lo * n) + 1)
+            for part in (slice(0, a), slice(b, n)):
+                if part.stop - part.start >= 2:
+                    train.append(_piece(demo, part))
+                    train_groups.append(group)
+            held.append(_piece(demo, slice(a, b)))
+        folds.append((train, train_groups, held))
+    return folds
+
+
+def _piece(demo: Demonstration, part: slice) -> Demonstration:
+    return Demonstration(t=demo.t[part], x=demo.x[part], v=demo.velocities[part])

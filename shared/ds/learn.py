@@ -283,8 +283,9 @@ def train(
                 break  # more synthetic data does not bring a fit onto the paths
         if attempts[-1].passed:
             accepted = (None, attempts[-1], mixture, len(data))
-            if k_target is None or k >= k_target:
-                break
+        # Stop at the K held-out data supports even if it failed: beyond it lies overfitting.
+        if accepted is not None and (k_target is None or k >= k_target):
+            break
 
     _, chosen, mixture, n_samples = accepted or fallback or best
     warning = None

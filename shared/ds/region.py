@@ -63,7 +63,7 @@ class RegionOptions:
     mesh_per_dim: int = 10  # mesh nodes per dimension
     max_starts: int = 800  # above this, boundary starts are drawn at random instead
     interior: bool = False  # also start from the interior of C
-    shrink_fraction: float = 0.25  # a failing face moves by this share of its margin
+    shrink_fraction: float = 0.5  # a failing face moves by this share of its margin
     max_shrinks: int = 8
     convergence_tolerance: float = 0.02  # of the data's largest extent
     stall_speed: float = 1e-3  # of the demonstrations' median speed

@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench.provenance import code_version, compact_png
+
 DT = 0.01
 MOVE = 0.25  # the target moves (min-jerk) over this share of the demonstration's duration
 SHIFT = 0.3  # temporal perturbation: the target moves this share of the extent
@@ -425,7 +427,7 @@ def overlay_figure(draws: list[dict], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=65)
     plt.close(fig)
-    _compact_png(path)
+    compact_png(path)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -454,29 +456,3 @@ def run(args: argparse.Namespace) -> int:
     overlay_figure(draws, out_dir / "dmp_overlays.png")
     _log(f"figure: {out_dir / 'dmp_overlays.png'}")
     return 0
-
-
-def _compact_png(path: Path) -> None:
-    """Re-save a figure with a 64-colour palette: a few times smaller, same look."""
-    from PIL import Image
-
-    with Image.open(path) as image:
-        small = image.convert("RGB").quantize(colors=64)
-    small.save(path, optimize=True)
-
-
-def code_version() -> dict:
-    """The commit the bench ran on, and whether the learning core had uncommitted changes."""
-    import subprocess
-
-    def git(*args: str) -> str:
-        try:
-            out = subprocess.run(["git", *args], capture_output=True, text=True, timeout=10)
-            return out.stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            return ""
-
-    return {
-        "commit": git("rev-parse", "HEAD"),
-        "shared_ds_dirty": bool(git("status", "--porcelain", "shared/ds")),
-    }

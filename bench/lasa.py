@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench.provenance import code_version, compact_png
+
 # SEDS on this protocol over the 26 single shapes (DESIGN), raw LASA units.
 SEDS_REFERENCE = {
     "test": {"rmse": 6.34, "e_dot": 0.099, "dtwd": 3954.0},
@@ -347,7 +349,7 @@ def grid_figure(shapes: list[dict], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=60)
     plt.close(fig)
-    _compact_png(path)
+    compact_png(path)
 
 
 def _jsonable(shape: dict) -> dict:
@@ -414,29 +416,3 @@ def run(args: argparse.Namespace) -> int:
         _log(f"figure: {out_dir / 'lasa_grid.png'}")
     failed = sum(a["failed_fits"] for a in aggregates.values() if a)
     return 1 if failed else 0
-
-
-def _compact_png(path: Path) -> None:
-    """Re-save a figure with a 64-colour palette: a few times smaller, same look."""
-    from PIL import Image
-
-    with Image.open(path) as image:
-        small = image.convert("RGB").quantize(colors=64)
-    small.save(path, optimize=True)
-
-
-def code_version() -> dict:
-    """The commit the bench ran on, and whether the learning core had uncommitted changes."""
-    import subprocess
-
-    def git(*args: str) -> str:
-        try:
-            out = subprocess.run(["git", *args], capture_output=True, text=True, timeout=10)
-            return out.stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            return ""
-
-    return {
-        "commit": git("rev-parse", "HEAD"),
-        "shared_ds_dirty": bool(git("status", "--porcelain", "shared/ds")),
-    }

@@ -1,0 +1,31 @@
+"""What bench outputs share: where they came from, and figures small enough for the README."""
+
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+
+def compact_png(path: Path) -> None:
+    """Re-save a figure with a 64-colour palette: a few times smaller, same look."""
+    from PIL import Image
+
+    with Image.open(path) as image:
+        small = image.convert("RGB").quantize(colors=64)
+    small.save(path, optimize=True)
+
+
+def code_version() -> dict:
+    """The commit the bench ran on, and whether the learning core had uncommitted changes."""
+
+    def git(*args: str) -> str:
+        try:
+            out = subprocess.run(["git", *args], capture_output=True, text=True, timeout=10)
+            return out.stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return ""
+
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "shared_ds_dirty": bool(git("status", "--porcelain", "shared/ds")),
+    }

@@ -89,18 +89,12 @@ class Latest(Generic[M]):
         sample = self._subscriber.try_recv()
         if sample is None:
             return None
-        try:
-            self._value = self.message_type.model_validate_json(sample.payload.to_bytes())
-        except ValueError as exc:
+        message = _decode(self.message_type, sample)
+        if message is None:
             self.errors += 1
-            log.warning(
-                "dropped malformed %s on %s: %s",
-                self.message_type.__name__,
-                sample.key_expr,
-                describe_error(exc),
-            )
             return None
-        return self._value
+        self._value = message
+        return message
 
     @property
     def value(self) -> M | None:
@@ -132,16 +126,10 @@ class Inbox(Generic[M]):
                 sample = self._queue.get(timeout=timeout)
             except queue.Empty:
                 return None
-            try:
-                return self.message_type.model_validate_json(sample.payload.to_bytes())
-            except ValueError as exc:
-                self.errors += 1
-                log.warning(
-                    "dropped malformed %s on %s: %s",
-                    self.message_type.__name__,
-                    sample.key_expr,
-                    describe_error(exc),
-                )
+            message = _decode(self.message_type, sample)
+            if message is not None:
+                return message
+            self.errors += 1
 
     def qsize(self) -> int:
         return self._queue.qsize()
@@ -295,4 +283,18 @@ class Bus:
                 key,
                 reply.err.payload.to_string() if reply.err else "?",
             )
+        return None
+
+
+def _decode(message_type: type[M], sample: zenoh.Sample) -> M | None:
+    """The sample's message, or None (with a warning) when its payload is malformed."""
+    try:
+        return message_type.model_validate_json(sample.payload.to_bytes())
+    except ValueError as exc:
+        log.warning(
+            "dropped malformed %s on %s: %s",
+            message_type.__name__,
+            sample.key_expr,
+            describe_error(exc),
+        )
         return None

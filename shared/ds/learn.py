@@ -305,7 +305,11 @@ def train(
         k_target=k_target,
         held_out_error={str(k): e for k, e in held_out.items()},
     )
-    say(report.summary().splitlines()[len(attempts)])
+    say(
+        f"chose K={report.k} after {len(attempts)} attempts"
+        if report.passed
+        else f"no K passed: {report.failure}"
+    )
     k = chosen.k
     background = list(range(k, len(mixture[0])))
     return TrainedMixture(*mixture, attractors, list(range(k - m, k)), background, groups, report)

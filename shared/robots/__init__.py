@@ -1,0 +1,9 @@
+"""Robots: the catalogue (URDF, controlled joints, limits, home posture) and kinematics.
+
+No PyBullet and no Zenoh here: the controller imports this in its own process.
+"""
+
+from shared.robots.catalogue import JointSpec, RobotSpec, UnknownRobotError, get_robot, robot_names
+from shared.robots.kinematics import Kinematics
+
+__all__ = ["JointSpec", "Kinematics", "RobotSpec", "UnknownRobotError", "get_robot", "robot_names"]

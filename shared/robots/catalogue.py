@@ -1,0 +1,154 @@
+"""The robot catalogue: each robot's URDF, controlled joints in order, limits, home posture.
+
+Limits come from the URDF itself unless a robot overrides them (with the reason in
+`source`), so the numbers live in one place.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from shared.robots.urdf_limits import URDFError, read_joints, read_links
+
+
+class UnknownRobotError(ValueError):
+    """A robot name that the catalogue does not hold; the message lists the known ones."""
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    name: str
+    lower: float  # rad (m for prismatic)
+    upper: float
+    velocity: float  # rad/s
+    effort: float  # N m
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    name: str
+    urdf: Path
+    joints: tuple[JointSpec, ...]  # the controlled joints, in command order
+    ee_link: str
+    home: tuple[float, ...]  # one value per controlled joint
+    base_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    base_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)  # x, y, z, w
+    fixed_joints: Mapping[str, float] = field(default_factory=dict)  # others held here (else 0)
+    source: str = ""
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.joints)
+
+
+@dataclass(frozen=True)
+class RobotEntry:
+    """How to build a spec: the URDF path is found lazily (packages may be missing)."""
+
+    urdf: Callable[[], Path]
+    joints: tuple[str, ...]
+    ee_link: str
+    home: tuple[float, ...]
+    source: str
+    base_position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    base_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    fixed_joints: Mapping[str, float] = field(default_factory=dict)
+    velocity_override: Mapping[str, float] = field(default_factory=dict)
+
+
+def _pybullet_data(relative: str) -> Callable[[], Path]:
+    def find() -> Path:
+        import pybullet_data  # only for the path: no simulation here
+
+        return Path(pybullet_data.getDataPath()) / relative
+
+    return find
+
+
+CATALOGUE: dict[str, RobotEntry] = {
+    "kuka_iiwa": RobotEntry(
+        urdf=_pybullet_data("kuka_iiwa/model.urdf"),
+        joints=tuple(f"lbr_iiwa_joint_{i}" for i in range(1, 8)),
+        ee_link="lbr_iiwa_link_7",
+        home=(0.0, 0.5, 0.0, -1.2, 0.0, 1.0, 0.0),
+        # The URDF says 10 rad/s for every joint; KUKA's data sheet gives 85-135 deg/s.
+        velocity_override={
+            **{f"lbr_iiwa_joint_{i}": 1.48 for i in (1, 2)},
+            **{f"lbr_iiwa_joint_{i}": 1.75 for i in (3, 4)},
+            **{f"lbr_iiwa_joint_{i}": 2.27 for i in (5, 6)},
+            "lbr_iiwa_joint_7": 2.36,
+        },
+        source="pybullet_data kuka_iiwa/model.urdf; velocity limits from the LBR iiwa 7 R800 "
+        "data sheet (the URDF's 10 rad/s is not the arm's)",
+    ),
+    "panda": RobotEntry(
+        urdf=_pybullet_data("franka_panda/panda.urdf"),
+        joints=tuple(f"panda_joint{i}" for i in range(1, 8)),
+        ee_link="panda_hand",
+        home=(0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8),
+        fixed_joints={"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.02},
+        source="pybullet_data franka_panda/panda.urdf (Franka Emika); fingers held half open",
+    ),
+    "xarm6": RobotEntry(
+        urdf=_pybullet_data("xarm/xarm6_robot.urdf"),
+        joints=tuple(f"joint{i}" for i in range(1, 7)),
+        ee_link="link6",
+        home=(0.0, -0.3, -0.6, 0.0, 0.9, 0.0),
+        source="pybullet_data xarm/xarm6_robot.urdf (UFACTORY xArm 6)",
+    ),
+}
+
+
+def robot_names() -> list[str]:
+    return sorted(CATALOGUE)
+
+
+def get_robot(name: str) -> RobotSpec:
+    """The robot's spec; `UnknownRobotError` names the known robots, `URDFError` a bad file."""
+    entry = CATALOGUE.get(name)
+    if entry is None:
+        raise UnknownRobotError(f"unknown robot {name!r}; known robots: {', '.join(robot_names())}")
+    return build_spec(name, entry)
+
+
+def build_spec(name: str, entry: RobotEntry) -> RobotSpec:
+    urdf = entry.urdf()
+    if not urdf.is_file():
+        raise URDFError(f"robot {name!r}: URDF {urdf} does not exist")
+    in_file = read_joints(urdf)
+    missing = [j for j in entry.joints if j not in in_file]
+    if missing:
+        raise URDFError(f"robot {name!r}: {urdf.name} has no joint {', '.join(missing)}")
+    if entry.ee_link not in read_links(urdf):
+        raise URDFError(f"robot {name!r}: {urdf.name} has no link {entry.ee_link!r}")
+    if len(entry.home) != len(entry.joints):
+        raise URDFError(
+            f"robot {name!r}: home has {len(entry.home)} values for {len(entry.joints)} joints"
+        )
+    joints = tuple(
+        JointSpec(
+            name=j,
+            lower=in_file[j].lower,
+            upper=in_file[j].upper,
+            velocity=entry.velocity_override.get(j, in_file[j].velocity),
+            effort=in_file[j].effort,
+        )
+        for j in entry.joints
+    )
+    return RobotSpec(
+        name=name,
+        urdf=urdf,
+        joints=joints,
+        ee_link=entry.ee_link,
+        home=entry.home,
+        base_position=entry.base_position,
+        base_orientation=entry.base_orientation,
+        fixed_joints=dict(entry.fixed_joints),
+        source=entry.source,
+    )

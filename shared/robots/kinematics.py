@@ -1,0 +1,78 @@
+"""Forward kinematics of the end effector and its position Jacobian, from the URDF.
+
+Pinocchio (`pin`) rather than a kinematics-only PyBullet client: measured here, a 7-DOF
+FK + Jacobian costs a few microseconds in pinocchio against about 10 us for PyBullet's
+`calculateJacobian` alone (which also needs `resetJointState` calls first), and pinocchio
+keeps PyBullet out of the controller's process. Every joint the catalogue does not
+control is locked at its `fixed_joints` value (0 by default) in a reduced model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from scipy.spatial.transform import Rotation
+
+from shared.robots.catalogue import RobotSpec
+from shared.robots.urdf_limits import URDFError
+
+
+class Kinematics:
+    """`fk(q)` -> end-effector position (3,), `jacobian(q)` -> (3, dof), world frame."""
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        try:
+            full = pin.buildModelFromUrdf(str(spec.urdf))
+        except (RuntimeError, ValueError) as exc:
+            raise URDFError(
+                f"robot {spec.name!r}: pinocchio cannot load {spec.urdf}: {exc}"
+            ) from None
+        reference = pin.neutral(full)
+        locked = []
+        for joint_id in range(1, full.njoints):
+            name = full.names[joint_id]
+            if name in spec.joint_names:
+                continue
+            locked.append(joint_id)
+            if name in spec.fixed_joints and full.joints[joint_id].nq == 1:
+                reference[full.joints[joint_id].idx_q] = spec.fixed_joints[name]
+        self.model = pin.buildReducedModel(full, locked, reference)
+        order = [self.model.getJointId(name) for name in spec.joint_names]
+        if any(self.model.joints[j].nq != 1 for j in order):
+            raise URDFError(f"robot {spec.name!r}: only 1-DOF controlled joints are supported")
+        # Our q is in catalogue order; pinocchio's is in tree order.
+        self._q_index = np.array([self.model.joints[j].idx_q for j in order])
+        self._v_index = np.array([self.model.joints[j].idx_v for j in order])
+        self._frame = self.model.getFrameId(spec.ee_link)
+        self.data = self.model.createData()
+        self._R_base = Rotation.from_quat(spec.base_orientation).as_matrix()
+        self._p_base = np.asarray(spec.base_position, dtype=float)
+
+    @property
+    def dof(self) -> int:
+        return self.spec.dof
+
+    def _configure(self, q: np.ndarray) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.dof,):
+            raise ValueError(f"{self.spec.name}: q has shape {q.shape}, expected ({self.dof},)")
+        q_pin = np.zeros(self.model.nq)
+        q_pin[self._q_index] = q
+        return q_pin
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """End-effector (link origin) position in the world frame."""
+        pin.framesForwardKinematics(self.model, self.data, self._configure(q))
+        return self._R_base @ self.data.oMf[self._frame].translation + self._p_base
+
+    def fk_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Position (3,) and position Jacobian (3, dof), both in the world frame."""
+        J6 = pin.computeFrameJacobian(
+            self.model, self.data, self._configure(q), self._frame, pin.LOCAL_WORLD_ALIGNED
+        )
+        position = self._R_base @ self.data.oMf[self._frame].translation + self._p_base
+        return position, self._R_base @ J6[:3, self._v_index]
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        return self.fk_jacobian(q)[1]

@@ -75,37 +75,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 # ------------------------------------------------------------------------------ pieces
 def fit_options(args: argparse.Namespace):
-    from shared.ds import FitOptions
+    """The options of every fit: the core's defaults, the bench's flags, then --fit-option."""
+    from shared.ds.options import FitOptions, parse_assignments
 
-    options = FitOptions(k_max=args.k_max, random_state=args.seed)
+    overrides = {"k_max": args.k_max, "random_state": args.seed}
     if args.tracking_tolerance is not None:
-        options.tracking_tolerance = args.tracking_tolerance
+        overrides["tracking_tolerance"] = args.tracking_tolerance
     if args.quick:
-        options.restarts = 1
-    for item in getattr(args, "fit_option", []) or []:
-        key, _, text = item.partition("=")
-        target, name = options, key.strip()
-        if "." in name:
-            head, name = name.split(".", 1)
-            target = getattr(options, head)
-        if not hasattr(target, name):
-            raise SystemExit(f"--fit-option {item}: FitOptions has no field {key!r}")
-        setattr(target, name, _parse_value(text.strip()))
-    return options
-
-
-def _parse_value(text: str):
-    lowered = text.lower()
-    if lowered in ("none", "null"):
-        return None
-    if lowered in ("true", "false"):
-        return lowered == "true"
-    for kind in (int, float):
-        try:
-            return kind(text)
-        except ValueError:
-            pass
-    return text
+        overrides["restarts"] = 1
+    overrides.update(parse_assignments(getattr(args, "fit_option", []) or []))
+    return FitOptions().with_overrides(overrides)
 
 
 def region_convergence(model, system) -> tuple[float, np.ndarray, np.ndarray]:
@@ -363,8 +342,14 @@ def _public(entry: dict) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    from shared.ds.options import OptionsError
     from shared.eval.systems import SYSTEM_NAMES, get_system
 
+    try:
+        fit_options(args)
+    except OptionsError as error:  # before any fit: a typo must not cost a run
+        _log(f"error: {error}")
+        return 2
     started = time.perf_counter()
     names = [n.strip() for n in args.systems.split(",")] if args.systems else list(SYSTEM_NAMES)
     systems = [get_system(n) for n in names]
@@ -391,7 +376,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         result = {
             "bench": "systems",
-            "fit_options": _options_dict(fit_options(args)),
+            "fit_options": fit_options(args).model_dump(mode="json"),
             "subsample": args.subsample,
             "quick": bool(args.quick),
             "seed": args.seed,
@@ -406,12 +391,6 @@ def run(args: argparse.Namespace) -> int:
         Path(args.json).write_text(json.dumps(result, indent=1, default=_json_default))
         _log(f"wrote {args.json}")
     return 0 if ok else 1
-
-
-def _options_dict(options) -> dict:
-    from dataclasses import asdict
-
-    return asdict(options)
 
 
 def _json_default(value):

@@ -254,8 +254,7 @@ def two_attractor_figure(args: argparse.Namespace, path: Path, written: list[str
     # Bounded so that the whole bench stays within its time budget: one EM seed per K and
     # K <= FIG15_K_MAX; when no model passes, the figure shows the best one and says so.
     options = fit_options(args)
-    options.restarts = 1
-    options.k_max = min(options.k_max, FIG15_K_MAX)
+    options = options.with_overrides({"restarts": 1, "k_max": min(options.k_max, FIG15_K_MAX)})
     try:
         model = fit(
             subsampled(demos, args.subsample),

@@ -16,16 +16,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fit = subparsers.add_parser("fit", help="learn a stable DS from demonstrations (CSV)")
     fit.add_argument("demos", help="CSV with header demo,t,x1,...,xd[,v1,...,vd]")
     fit.add_argument("--out", required=True, help="model file to write (JSON)")
-    fit.add_argument("--k-max", type=int, default=15, help="largest K the loop tries")
-    fit.add_argument("--k-min", type=int, default=2, help="K the loop starts from")
-    fit.add_argument("--restarts", type=int, default=3, help="fits per K before K + 1")
-    fit.add_argument("--seed", type=int, default=0, help="random_state")
+    # Option flags default to None: the options model fills in its own defaults.
+    fit.add_argument("--k-max", type=int, help="largest K the loop tries (FitOptions.k_max)")
+    fit.add_argument("--k-min", type=int, help="K the loop starts from (FitOptions.k_min)")
+    fit.add_argument("--restarts", type=int, help="fits per K before K + 1 (FitOptions.restarts)")
+    fit.add_argument("--seed", type=int, help="random_state (FitOptions.random_state)")
     fit.add_argument("--target", help="X1,...,Xd: the attractor (default: mean end point)")
     fit.add_argument(
         "--multi-attractor", action="store_true", help="one attractor per group of end points"
     )
     fit.add_argument("--no-region", action="store_true", help="skip the region-of-C check")
-    fit.add_argument("--mesh", type=int, default=10, help="region mesh nodes per dimension")
+    fit.add_argument(
+        "--mesh", type=int, help="region mesh nodes per dimension (RegionOptions.mesh_per_dim)"
+    )
     fit.add_argument(
         "--region-interior", action="store_true", help="also start from C's interior nodes"
     )
@@ -61,23 +64,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_fit(args: argparse.Namespace) -> int:
-    from shared.ds import FitOptions, RegionOptions, fit, load_demos
+    from shared.ds import FitOptions, fit, load_demos
 
     try:
+        options = FitOptions.from_dict(
+            {
+                **_given(
+                    k_min=args.k_min,
+                    k_max=args.k_max,
+                    restarts=args.restarts,
+                    random_state=args.seed,
+                ),
+                "multi_attractor": args.multi_attractor,
+                "check_region": not args.no_region,
+                "region": {**_given(mesh_per_dim=args.mesh), "interior": args.region_interior},
+            }
+        )
         demos = load_demos(args.demos)
         target = _vector(args.target, "--target") if args.target else None
-        options = FitOptions(
-            k_min=args.k_min,
-            k_max=args.k_max,
-            restarts=args.restarts,
-            random_state=args.seed,
-            multi_attractor=args.multi_attractor,
-            check_region=not args.no_region,
-            region=RegionOptions(mesh_per_dim=args.mesh, interior=args.region_interior),
-        )
         progress = None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
         model = fit(demos, options=options, targets=target, progress=progress)
-    except ValueError as error:  # DemoError and malformed flags
+    except ValueError as error:  # DemoError, OptionsError and malformed flags
         return _fail(str(error))
     report = model.report
     print(report.summary())
@@ -197,6 +204,11 @@ def _dt(demos) -> float:
     import numpy as np
 
     return float(np.median([d.t[-1] - d.t[0] for d in demos])) / 300
+
+
+def _given(**flags) -> dict:
+    """The option flags the user gave (the others are None)."""
+    return {name: value for name, value in flags.items() if value is not None}
 
 
 def _vector(text: str, flag: str):

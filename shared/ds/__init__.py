@@ -6,9 +6,8 @@ model.velocity(x); model.rollout(start, dt=0.01, steps=500); model.save("model.j
 """
 
 from shared.ds.demos import DemoError, Demonstration, load_demos, save_demos
-from shared.ds.learn import FitOptions
 from shared.ds.model import ModelFileError, StableDS, fit, load_model
-from shared.ds.region import RegionOptions
+from shared.ds.options import FitOptions, OptionsError, RegionOptions
 from shared.ds.report import TrainingReport
 
 __all__ = [
@@ -16,6 +15,7 @@ __all__ = [
     "DemoError",
     "FitOptions",
     "ModelFileError",
+    "OptionsError",
     "RegionOptions",
     "StableDS",
     "TrainingReport",

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.cluster.hierarchy import fclusterdata
@@ -27,7 +27,8 @@ from shared.ds.background import add_background
 from shared.ds.demos import DemoError, Demonstration, stack, validate
 from shared.ds.gmm import GaussianMixtureEM
 from shared.ds.gmr import GMRDynamics
-from shared.ds.region import RegionOptions, verify_region
+from shared.ds.options import FitOptions, RegionOptions
+from shared.ds.region import verify_region
 from shared.ds.report import Attempt, TrainingReport
 from shared.ds.selection import held_out_k
 from shared.ds.stability import check_attractor
@@ -35,46 +36,6 @@ from shared.ds.synthetic import rotate_around_target
 from shared.ds.tracking import path_deviation
 
 Progress = Callable[[str], None]
-BACKGROUND_MODES = ("when-needed", "always", "never")
-
-
-@dataclass
-class FitOptions:
-    k_min: int = 2
-    k_max: int = 15
-    restarts: int = 3  # fits at each K before K + 1, each with a new seed and more synthetic data
-    n_init: int = 1  # k-means/EM initialisations inside one restart (best kept)
-    reg_covar: float = 1e-5  # relative to each feature's variance
-    tol: float = 1e-3
-    max_iter: int = 300
-    synthetic_radius: float = 0.1  # of the data's largest extent; grows by this at each restart
-    synthetic_copies: int = 6
-    tracking_tolerance: float | None = 0.05  # mean path deviation, share of the extent
-    select_k: bool = True  # go on past the first accepted K to the one held-out data supports
-    k_selection: str = "demos"  # what is held out: whole "demos", or "segments" of each
-    # The far-field component (background.py): "when-needed" adds it only to a fit whose
-    # region check failed without it; "always"; "never" (as does background_prior=None).
-    background: str = "when-needed"
-    background_prior: float | None = 1e-4  # weight of the far-field component
-    background_scale: float = 10.0  # its standard deviation, in data extents
-    check_region: bool = True
-    region: RegionOptions = field(default_factory=RegionOptions)
-    multi_attractor: bool = False  # group demonstrations by their end points
-    end_spread: float = 0.1  # ends farther apart than this share of the extent: not one target
-    confidence_threshold: float = -10.0  # of the confidence map (see GMRDynamics)
-    random_state: int | None = 0
-
-    def validate(self) -> None:
-        if self.k_max < 2:
-            raise DemoError(f"k_max is {self.k_max}; the Table III loop needs at least 2")
-        if self.k_min > self.k_max:
-            raise DemoError(f"k_min ({self.k_min}) is above k_max ({self.k_max})")
-        if self.background not in BACKGROUND_MODES:
-            raise DemoError(
-                f"background must be one of {BACKGROUND_MODES}, not {self.background!r}"
-            )
-        if self.restarts < 1:
-            raise DemoError(f"restarts is {self.restarts}; at least one fit per K is needed")
 
 
 @dataclass
@@ -160,7 +121,7 @@ class _Checks:
         if self.options.background == "when-needed" and not attempt.background:
             # Without the far field, a C that needs shrinking is better served by it:
             # one look first, the full search with the far field after.
-            return replace(region, max_shrinks=0)
+            return region.model_copy(update={"max_shrinks": 0})
         return region
 
     def run(self, dynamics: GMRDynamics, attempt: Attempt) -> str | None:
@@ -207,7 +168,6 @@ def train(
 ) -> TrainedMixture:
     """Run the Table III loop; see the module docstring."""
     started = time.perf_counter()
-    options.validate()
     demos = validate(demos)
     say = progress or (lambda message: None)
     attractors, groups = group_by_attractor(demos, options, targets, labels)

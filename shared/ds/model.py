@@ -10,15 +10,14 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
 from shared.ds.demos import DemoError, Demonstration, data_hash
 from shared.ds.gmr import GMRDynamics
-from shared.ds.learn import FitOptions, Progress, train
-from shared.ds.region import RegionOptions
+from shared.ds.learn import Progress, train
+from shared.ds.options import FitOptions, OptionsError
 from shared.ds.report import TrainingReport
 from shared.ds.rk4 import integrate_rk4
 
@@ -131,7 +130,7 @@ class StableDS:
             "attractors": self.attractors_.tolist(),
             "attractor_components": self.attractor_components_,
             "background_components": self.background_components_,
-            "options": asdict(self.options),
+            "options": self.options.model_dump(mode="json"),
             "report": self.report_.to_dict(),
             "data_hash": self.data_hash_,
         }
@@ -146,9 +145,11 @@ class StableDS:
         if data.get("format_version") != FORMAT_VERSION:
             version = data.get("format_version")
             raise ModelFileError(f"model format version {version}; this reads {FORMAT_VERSION}")
-        options = dict(data["options"])
-        options["region"] = RegionOptions(**options["region"])
-        model = cls(FitOptions(**options))
+        try:
+            options = FitOptions.from_dict(data["options"])
+        except OptionsError as error:
+            raise ModelFileError(f"training options: {error}") from None
+        model = cls(options)
         model.weights_ = np.array(data["priors"], dtype=float)
         model.means_ = np.array(data["means"], dtype=float)
         model.covariances_ = np.array(data["covariances"], dtype=float)

@@ -16,6 +16,8 @@ from enum import IntEnum
 import numpy as np
 from scipy.cluster.hierarchy import fclusterdata
 
+from shared.ds.options import RegionOptions
+
 Field = Callable[[np.ndarray], np.ndarray]
 
 
@@ -55,21 +57,6 @@ class Box:
 
     def copy(self) -> Box:
         return Box(self.lower.copy(), self.upper.copy())
-
-
-@dataclass
-class RegionOptions:
-    expansion: float = 0.5  # C starts as the data box widened by this fraction on each side
-    mesh_per_dim: int = 10  # mesh nodes per dimension
-    max_starts: int = 800  # above this, boundary starts are drawn at random instead
-    interior: bool = False  # also start from the interior of C
-    shrink_fraction: float = 0.5  # a failing face moves by this share of its margin
-    max_shrinks: int = 8
-    convergence_tolerance: float = 0.02  # of the data's largest extent
-    stall_speed: float = 1e-3  # of the demonstrations' median speed
-    leave_margin: float = 0.5  # of C's extent: a start this far outside C has diverged
-    max_steps: int = 1000
-    step_length: float = 0.04  # largest step, as a share of C's diagonal
 
 
 @dataclass

@@ -73,19 +73,29 @@ def _folds(demos, groups, mode: str) -> list[tuple[list, list[int], list]]:
     training ones.
     """
     if mode == "demos":
-        counts = np.bincount(groups)
-        candidates = [i for i, g in enumerate(groups) if counts[g] >= 2]
-        if not candidates:
-            return []
-        picks = np.linspace(0, len(candidates) - 1, MAX_FOLDS).astype(int)
-        return [
-            (
-                [d for i, d in enumerate(demos) if i != held],
-                [g for i, g in enumerate(groups) if i != held],
-                [demos[held]],
-            )
-            for held in sorted({candidates[j] for j in picks})
-        ]
+        return _demo_folds(demos, groups)
+    if mode == "segments":
+        return _segment_folds(demos, groups)
+    raise ValueError(f"k_selection must be 'demos' or 'segments', not {mode!r}")
+
+
+def _demo_folds(demos, groups) -> list[tuple[list, list[int], list]]:
+    counts = np.bincount(groups)
+    candidates = [i for i, g in enumerate(groups) if counts[g] >= 2]
+    if not candidates:
+        return []
+    picks = np.linspace(0, len(candidates) - 1, MAX_FOLDS).astype(int)
+    return [
+        (
+            [d for i, d in enumerate(demos) if i != held],
+            [g for i, g in enumerate(groups) if i != held],
+            [demos[held]],
+        )
+        for held in sorted({candidates[j] for j in picks})
+    ]
+
+
+def _segment_folds(demos, groups) -> list[tuple[list, list[int], list]]:
     folds = []
     for fold in range(MAX_FOLDS):
         lo, hi = 0.15 + 0.4 * fold, 0.35 + 0.4 * fold  # shares of each demonstration

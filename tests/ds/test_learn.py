@@ -3,7 +3,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shared.ds import DemoError, Demonstration, FitOptions, fit, load_demos
+from shared.ds import DemoError, Demonstration, FitOptions, OptionsError, fit, load_demos
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -76,8 +76,8 @@ def test_demonstrations_ending_far_apart_are_refused_unless_asked():
 
 
 def test_k_max_below_two_is_refused():
-    with pytest.raises(DemoError, match="k_max"):
-        fit(curve_demos(np.zeros(2)), FitOptions(k_max=1))
+    with pytest.raises(OptionsError, match="k_max"):
+        fit(curve_demos(np.zeros(2)), FitOptions.from_dict({"k_max": 1}))
 
 
 def test_an_explicit_target_becomes_the_attractor():

@@ -62,3 +62,12 @@ def test_bad_model_files_are_named(tmp_path, text, message):
         load_model(path)
     with pytest.raises(ModelFileError, match="no such file"):
         load_model(tmp_path / "missing.json")
+
+
+def test_bad_training_options_in_a_model_file_are_named(model, tmp_path):
+    data = model.to_dict()
+    data["options"]["k_selection"] = "everything"
+    path = tmp_path / "model.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(ModelFileError, match="training options: k_selection"):
+        load_model(path)

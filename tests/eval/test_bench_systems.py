@@ -26,3 +26,10 @@ def test_bench_systems_smoke(tmp_path, capsys):
     assert all(m >= 0 for m in entry["metrics"].values())
     assert (tmp_path / "fig" / "system2.png").stat().st_size > 10_000
     assert "system2" in capsys.readouterr().out
+
+
+def test_a_bad_fit_option_stops_the_bench_before_any_fit(capsys):
+    code = main(["bench", "systems", "--fit-option", "k_selection=segment", "--no-figures"])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: k_selection") and "Traceback" not in err

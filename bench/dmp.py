@@ -74,27 +74,14 @@ class Ours:
         t0 = time.perf_counter()
         self.model = fit(demos, FitOptions(random_state=seed))
         self.seconds = time.perf_counter() - t0
-        self.attractor = self.model.attractors_[0]
         self.k = int(self.model.n_components)
         self.passed = bool(getattr(self.model.report_, "passed", True))
         self.failure = getattr(self.model.report_, "failure", None)
 
     def rollout(self, x0: np.ndarray, goal, duration: float) -> np.ndarray:
-        f = self.model.velocity
-        x = np.array(x0, dtype=float)[None]
-        n = int(round(duration / DT))
-        out = np.empty((n + 1, x.shape[1]))
-        out[0] = x[0]
-        for k in range(n):
-            t = k * DT
-            shift = [self.attractor - goal(t + c * DT) for c in (0.0, 0.5, 1.0)]
-            k1 = f(x + shift[0])
-            k2 = f(x + 0.5 * DT * k1 + shift[1])
-            k3 = f(x + 0.5 * DT * k2 + shift[1])
-            k4 = f(x + DT * k3 + shift[2])
-            x = x + DT / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-            out[k + 1] = x[0]
-        return out
+        from shared.ds.moving_target import rollout_towards
+
+        return rollout_towards(self.model, x0, goal, DT, int(round(duration / DT)))
 
 
 class OurDMP:

@@ -9,7 +9,7 @@ converges; stall points are clustered and reported as spurious attractors.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from enum import IntEnum
 
@@ -17,8 +17,7 @@ import numpy as np
 from scipy.cluster.hierarchy import fclusterdata
 
 from shared.ds.options import RegionOptions
-
-Field = Callable[[np.ndarray], np.ndarray]
+from shared.ds.rk4 import Field, rk4_step
 
 
 class Outcome(IntEnum):
@@ -147,10 +146,7 @@ def integrate(
             if len(active) == 0:
                 break
         dt = np.minimum(dt_max, max_move / np.maximum(speed, 1e-300))[:, None]
-        k2 = velocity(xa + 0.5 * dt * k1)
-        k3 = velocity(xa + 0.5 * dt * k2)
-        k4 = velocity(xa + dt * k3)
-        x[active] = xa + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        x[active] = rk4_step(velocity, xa, dt, k1)
     return Integration(outcome=outcome, end=x, reached=reached)
 
 

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.optimize import root
 
 from shared.ds.demos import Demonstration
+from shared.ds.rk4 import rk4_step
 
 
 @dataclass(frozen=True)
@@ -269,11 +270,7 @@ class DynamicalSystem:
 def rk4(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, h: float, n: int) -> np.ndarray:
     """n classical Runge-Kutta steps of size h for x' = f(x), x of shape (m, d)."""
     for _ in range(n):
-        k1 = f(x)
-        k2 = f(x + 0.5 * h * k1)
-        k3 = f(x + 0.5 * h * k2)
-        k4 = f(x + h * k3)
-        x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        x = rk4_step(f, x, h)
     return x
 
 

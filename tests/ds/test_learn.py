@@ -3,7 +3,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shared.ds import DemoError, Demonstration, FitOptions, OptionsError, fit, load_demos
+from shared.ds import DemoError, FitOptions, OptionsError, fit, load_demos
+from tests.ds.conftest import curve_demos
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -38,19 +39,6 @@ def test_3d_example_converges_from_every_start():
     assert model.report.passed, model.report.summary()
     ends = model.rollout(np.array([d.x[0] for d in demos]), dt=0.01, steps=800)[-1]
     assert np.linalg.norm(ends - model.attractors[0], axis=1).max() < 0.005
-
-
-def curve_demos(target, n=4, seed=0, sign=1.0):
-    """Arcs that end at rest at `target`, from starts spread around one side."""
-    rng = np.random.default_rng(seed)
-    t = np.linspace(0.0, 2.0, 120)
-    demos = []
-    for _ in range(n):
-        start = target + np.array([sign * 4.0, 3.0]) + rng.normal(scale=0.3, size=2)
-        s = 1 - (1 - t / t[-1]) ** 3  # eases into the target
-        bend = np.sin(np.pi * s)[:, None] * np.array([0.0, 1.5 * sign])
-        demos.append(Demonstration(t=t, x=(1 - s)[:, None] * start + s[:, None] * target + bend))
-    return demos
 
 
 def test_several_attractors_each_stable_with_its_own_flow():

@@ -3,13 +3,12 @@ import json
 import numpy as np
 import pytest
 
-from shared.ds import ModelFileError, fit, load_model
-from tests.ds.test_learn import curve_demos
+from shared.ds import ModelFileError, load_model
 
 
-@pytest.fixture(scope="module")
-def model():
-    return fit(curve_demos(np.zeros(2)))
+@pytest.fixture
+def model(curve_model):
+    return curve_model
 
 
 def test_save_load_round_trip_is_exact(model, tmp_path):

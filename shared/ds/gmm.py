@@ -141,6 +141,25 @@ class GaussianMixtureEM:
         return nk / n_samples, means, covs
 
 
+def table_iii_em(
+    options,
+    n_components: int,
+    fixed_means: np.ndarray,
+    random_state: int,
+    n_init: int | None = None,
+) -> GaussianMixtureEM:
+    """The EM of the Table III loop and of the choice of K, set up from FitOptions."""
+    return GaussianMixtureEM(
+        n_components=n_components,
+        fixed_means=fixed_means,
+        reg_covar=options.reg_covar,
+        tol=options.tol,
+        max_iter=options.max_iter,
+        n_init=options.n_init if n_init is None else n_init,
+        random_state=random_state,
+    )
+
+
 def _log_joint(X: np.ndarray, weights: np.ndarray, means: np.ndarray, covs: np.ndarray):
     """log(pi_k N(x; mu_k, Sigma_k)) for every sample and component, shape (n, K)."""
     X = np.atleast_2d(X)

@@ -25,7 +25,7 @@ from scipy.cluster.hierarchy import fclusterdata
 
 from shared.ds.background import add_background
 from shared.ds.demos import DemoError, Demonstration, stack, validate
-from shared.ds.gmm import GaussianMixtureEM
+from shared.ds.gmm import table_iii_em
 from shared.ds.gmr import GMRDynamics
 from shared.ds.options import FitOptions, RegionOptions
 from shared.ds.region import verify_region
@@ -36,6 +36,7 @@ from shared.ds.synthetic import rotate_around_target
 from shared.ds.tracking import path_deviation
 
 Progress = Callable[[str], None]
+Mixture = tuple[np.ndarray, np.ndarray, np.ndarray]  # weights, means, covariances
 
 
 @dataclass
@@ -97,13 +98,14 @@ def _check_single_target(ends: np.ndarray, extent: float, spread: float) -> None
 
 @dataclass
 class _Checks:
-    """What every attempt is checked against: the data and the integration scales."""
+    """The data every attempt is fitted to and checked against, and the scales of the checks."""
 
     demos: list[Demonstration]
     groups: list[int]
     attractors: np.ndarray
     options: FitOptions
     rng: np.random.Generator
+    fixed: np.ndarray = field(init=False)  # the attractor components' means (x*, 0)
     extent: float = field(init=False)  # the data's largest extent
     extent_per_dim: np.ndarray = field(init=False)
     typical_speed: float = field(init=False)  # median demonstrated speed
@@ -111,10 +113,39 @@ class _Checks:
 
     def __post_init__(self) -> None:
         X, V = stack(self.demos)
+        self.fixed = np.hstack([self.attractors, np.zeros_like(self.attractors)])
         self.extent_per_dim = np.ptp(X, axis=0)
         self.extent = float(self.extent_per_dim.max())
         self.typical_speed = float(np.median(np.linalg.norm(V, axis=1)))
         self.dt_max = float(np.median([d.t[-1] - d.t[0] for d in self.demos])) / 50.0
+
+    def training_data(
+        self, demos: list[Demonstration], groups: list[int], radius: float
+    ) -> tuple[np.ndarray, int]:
+        """Joint (x, x_dot) samples of the demonstrations plus synthetic ones around each
+        attractor (within `radius` of the data's extent), and how many are synthetic."""
+        X, V = stack(demos)
+        radius = radius * float(np.ptp(X, axis=0).max())
+        copies = self.options.synthetic_copies
+        extra_X, extra_V = [], []
+        for i, target in enumerate(self.attractors):
+            Xi, Vi = stack([d for d, g in zip(demos, groups, strict=True) if g == i])
+            new_X, new_V = rotate_around_target(Xi, Vi, target, radius, copies, self.rng)
+            extra_X.append(new_X)
+            extra_V.append(new_V)
+        X_all = np.concatenate([X, *extra_X])
+        V_all = np.concatenate([V, *extra_V])
+        return np.hstack([X_all, V_all]), len(X_all) - len(X)
+
+    def attempt(self, mixture: Mixture, k: int, **fields) -> Attempt:
+        """The checked attempt of one mixture with K learned components."""
+        m = len(self.attractors)
+        dynamics = GMRDynamics(*mixture, confidence_components=np.arange(k))
+        stability = [check_attractor(dynamics, a, k - m + i) for i, a in enumerate(self.attractors)]
+        attempt = Attempt(k=k, seconds=0.0, stability=[s.to_dict() for s in stability], **fields)
+        attempt.failure = self._failure(dynamics, attempt)
+        attempt.passed = attempt.failure is None
+        return attempt
 
     def _region_options(self, attempt: Attempt) -> RegionOptions:
         region = self.options.region
@@ -124,7 +155,7 @@ class _Checks:
             return region.model_copy(update={"max_shrinks": 0})
         return region
 
-    def run(self, dynamics: GMRDynamics, attempt: Attempt) -> str | None:
+    def _failure(self, dynamics: GMRDynamics, attempt: Attempt) -> str | None:
         """Fill in the attempt's diagnostics; return why it fails, or None."""
         unstable = [i for i, s in enumerate(attempt.stability) if not s["locally_stable"]]
         if unstable:
@@ -159,6 +190,90 @@ class _Checks:
         return None
 
 
+@dataclass
+class Candidate:
+    """A checked attempt with its mixture: what the loop may end up returning."""
+
+    attempt: Attempt
+    mixture: Mixture
+    n_samples: int  # the samples its EM was fitted to
+
+    @property
+    def score(self) -> tuple:
+        """Orders failed attempts by how far they got: stable, share of C converged, on path."""
+        attempt = self.attempt
+        stable = all(s["locally_stable"] for s in attempt.stability)
+        fraction = min((r["converged_fraction"] for r in attempt.regions), default=0.0)
+        return (attempt.passed, stable, fraction, -attempt.mean_path_deviation)
+
+
+@dataclass
+class _Search:
+    """The K loop of Table III: every attempt, and the candidates worth returning."""
+
+    checks: _Checks
+    say: Progress
+    attempts: list[Attempt] = field(default_factory=list)
+    best: Candidate | None = None  # the one that got furthest, if none passes
+    accepted: Candidate | None = None  # the last that passed every check
+    fallback: Candidate | None = None  # stable, region verified, off the paths: the closest
+    needs_far_field: bool = False  # once C failed without the far field, later fits use it
+
+    def run(self, k_range: range, k_target: int | None) -> None:
+        for k in k_range:
+            # Past the first accepted fit a failure costs nothing: one try per K is enough.
+            for restart in range(self.checks.options.restarts if self.accepted is None else 1):
+                last = self._fit(k, restart)
+                if last.attempt.passed or last.attempt.off_path:
+                    break  # more synthetic data does not bring a fit onto the paths
+            if last.attempt.passed:
+                self.accepted = last
+            # Stop at the K held-out data supports even if it failed: beyond it lies overfitting.
+            if self.accepted is not None and (k_target is None or k >= k_target):
+                break
+
+    def _fit(self, k: int, restart: int) -> Candidate:
+        """One EM fit at K, then its far-field variants until one settles it; the last tried."""
+        checks, options = self.checks, self.checks.options
+        t0 = time.perf_counter()
+        seed = int(checks.rng.integers(2**31 - 1))
+        # Table III, row 8: when a fit fails, retrain with more data around the target.
+        radius = options.synthetic_radius * (1 + restart)
+        data, n_synthetic = checks.training_data(checks.demos, checks.groups, radius)
+        em = table_iii_em(options, k, checks.fixed, seed).fit(data)
+        m = len(checks.attractors)
+        for background in _background_variants(options, self.needs_far_field):
+            mixture = _with_background(em, k, m, checks.extent_per_dim, options, background)
+            attempt = checks.attempt(
+                mixture,
+                k,
+                restart=restart,
+                seed=seed,
+                log_likelihood=float(em.lower_bound_),
+                em_iterations=int(em.n_iter_),
+                synthetic_radius=radius,
+                n_synthetic=n_synthetic,
+                background=background,
+            )
+            attempt.seconds = time.perf_counter() - t0
+            candidate = self._record(Candidate(attempt, mixture, len(data)))
+            if attempt.off_path or attempt.passed or not attempt.regions:
+                break  # settled, or unstable: the far field cannot help
+            self.needs_far_field = True
+        return candidate
+
+    def _record(self, candidate: Candidate) -> Candidate:
+        self.attempts.append(candidate.attempt)
+        self.say(candidate.attempt.summary())
+        if self.best is None or candidate.score > self.best.score:
+            self.best = candidate
+        if candidate.attempt.off_path and (
+            self.fallback is None or candidate.score > self.fallback.score
+        ):
+            self.fallback = candidate
+        return candidate
+
+
 def train(
     demos: Sequence[Demonstration],
     options: FitOptions,
@@ -173,106 +288,60 @@ def train(
     attractors, groups = group_by_attractor(demos, options, targets, labels)
     rng = np.random.default_rng(options.random_state)
     checks = _Checks(demos, groups, attractors, options, rng)
-    fixed = np.hstack([attractors, np.zeros_like(attractors)])
     m = len(attractors)
     say(f"{len(demos)} demonstrations, {m} attractor(s), {sum(len(d.t) for d in demos)} samples")
-
     k_range = range(max(options.k_min, m + 1), options.k_max + 1)
-    k_target, held_out = None, {}
-    if options.select_k:
+    if not k_range:
+        raise DemoError(f"{m} attractors need K above {m}, but k_max is {options.k_max}")
+    k_target, held_out = _held_out_k(checks, k_range, say)
+    search = _Search(checks, say)
+    search.run(k_range, k_target)
 
-        def data_of(subset: list[Demonstration], sub_groups: list[int]) -> np.ndarray:
-            radius = options.synthetic_radius
-            return _training_data(subset, attractors, sub_groups, radius, options, rng)[0]
-
-        k_target, held_out = held_out_k(demos, groups, k_range, data_of, fixed, options, rng)
-        if k_target is not None:
-            say(f"held-out demonstrations support K={k_target}")
-
-    attempts: list[Attempt] = []
-    best: tuple | None = None  # the attempt that got furthest, if none passes
-    accepted: tuple | None = None  # the last attempt that passed every check
-    fallback: tuple | None = None  # stable, region verified, but off the paths: the closest
-    needs_far_field = False
-    for k in k_range:
-        # Past the first accepted fit a failure costs nothing: one try per K is enough.
-        for restart in range(options.restarts if accepted is None else 1):
-            t0 = time.perf_counter()
-            seed = int(rng.integers(2**31 - 1))
-            # Table III, row 8: when a fit fails, retrain with more data around the target.
-            radius = options.synthetic_radius * (1 + restart)
-            data, n_synthetic = _training_data(demos, attractors, groups, radius, options, rng)
-            em = GaussianMixtureEM(
-                k, fixed, options.reg_covar, options.tol, options.max_iter, options.n_init, seed
-            ).fit(data)
-            for background in _background_variants(options, needs_far_field):
-                mixture = _with_background(em, k, m, checks.extent_per_dim, options, background)
-                dynamics = GMRDynamics(*mixture, confidence_components=np.arange(k))
-                stability = [
-                    check_attractor(dynamics, a, k - m + i) for i, a in enumerate(attractors)
-                ]
-                attempt = Attempt(
-                    k=k,
-                    restart=restart,
-                    seed=seed,
-                    log_likelihood=float(em.lower_bound_),
-                    em_iterations=int(em.n_iter_),
-                    seconds=0.0,
-                    synthetic_radius=radius,
-                    n_synthetic=n_synthetic,
-                    stability=[s.to_dict() for s in stability],
-                    background=background,
-                )
-                attempt.failure = checks.run(dynamics, attempt)
-                attempt.passed = attempt.failure is None
-                attempt.seconds = time.perf_counter() - t0
-                attempts.append(attempt)
-                say(attempt.summary())
-                score = _score(attempt)
-                if best is None or score > best[0]:
-                    best = (score, attempt, mixture, len(data))
-                if attempt.off_path:
-                    if fallback is None or score > fallback[0]:
-                        fallback = (score, attempt, mixture, len(data))
-                    break
-                if attempt.passed or attempt.regions == []:
-                    break  # passed, or unstable: the far field cannot help
-                # Once C failed without the far field, later fits start with it.
-                needs_far_field = True
-            if attempts[-1].passed or attempts[-1].off_path:
-                break  # more synthetic data does not bring a fit onto the paths
-        if attempts[-1].passed:
-            accepted = (None, attempts[-1], mixture, len(data))
-        # Stop at the K held-out data supports even if it failed: beyond it lies overfitting.
-        if accepted is not None and (k_target is None or k >= k_target):
-            break
-
-    _, chosen, mixture, n_samples = accepted or fallback or best
+    chosen = search.accepted or search.fallback or search.best
+    attempt = chosen.attempt
     warning = None
-    if accepted is None and fallback is not None:
-        warning = f"no K met the path tolerance; kept the closest: {chosen.failure}"
+    if search.accepted is None and search.fallback is not None:
+        warning = f"no K met the path tolerance; kept the closest: {attempt.failure}"
     report = TrainingReport(
-        passed=chosen.passed or chosen.off_path,
+        passed=attempt.passed or attempt.off_path,
         warning=warning,
-        k=chosen.k,
+        k=attempt.k,
         seconds=time.perf_counter() - started,
-        stability=chosen.stability,
-        regions=chosen.regions,
-        attempts=attempts,
-        failure=None if chosen.off_path else chosen.failure,
-        n_samples=n_samples,
-        n_synthetic=chosen.n_synthetic,
+        stability=attempt.stability,
+        regions=attempt.regions,
+        attempts=search.attempts,
+        failure=None if attempt.off_path else attempt.failure,
+        n_samples=chosen.n_samples,
+        n_synthetic=attempt.n_synthetic,
         k_target=k_target,
         held_out_error={str(k): e for k, e in held_out.items()},
     )
     say(
-        f"chose K={report.k} after {len(attempts)} attempts"
+        f"chose K={report.k} after {len(search.attempts)} attempts"
         if report.passed
         else f"no K passed: {report.failure}"
     )
-    k = chosen.k
-    background = list(range(k, len(mixture[0])))
-    return TrainedMixture(*mixture, attractors, list(range(k - m, k)), background, groups, report)
+    k = attempt.k
+    background = list(range(k, len(chosen.mixture[0])))
+    return TrainedMixture(
+        *chosen.mixture, attractors, list(range(k - m, k)), background, groups, report
+    )
+
+
+def _held_out_k(checks: _Checks, k_range: range, say: Progress) -> tuple[int | None, dict]:
+    """The K held-out demonstrations support (selection.py), unless select_k is off."""
+    if not checks.options.select_k:
+        return None, {}
+
+    def data_of(subset: list[Demonstration], sub_groups: list[int]) -> np.ndarray:
+        return checks.training_data(subset, sub_groups, checks.options.synthetic_radius)[0]
+
+    k_target, errors = held_out_k(
+        checks.demos, checks.groups, k_range, data_of, checks.fixed, checks.options, checks.rng
+    )
+    if k_target is not None:
+        say(f"held-out demonstrations support K={k_target}")
+    return k_target, errors
 
 
 def _background_variants(options: FitOptions, needed: bool) -> tuple[bool, ...]:
@@ -297,26 +366,3 @@ def _with_background(em, k: int, m: int, extent: np.ndarray, options, background
         options.background_prior,
         options.background_scale,
     )
-
-
-def _training_data(demos, attractors, groups, radius, options, rng) -> tuple[np.ndarray, int]:
-    """Joint (x, x_dot) samples of every demonstration plus the synthetic ones."""
-    X, V = stack(demos)
-    radius = radius * float(np.ptp(X, axis=0).max())
-    extra_X, extra_V = [], []
-    for i, target in enumerate(attractors):
-        mine = [d for d, g in zip(demos, groups, strict=True) if g == i]
-        Xi, Vi = stack(mine)
-        new_X, new_V = rotate_around_target(Xi, Vi, target, radius, options.synthetic_copies, rng)
-        extra_X.append(new_X)
-        extra_V.append(new_V)
-    X_all = np.concatenate([X, *extra_X])
-    V_all = np.concatenate([V, *extra_V])
-    return np.hstack([X_all, V_all]), len(X_all) - len(X)
-
-
-def _score(attempt: Attempt) -> tuple:
-    """Order failed attempts by how far they got: stable, share of C converged, on the paths."""
-    stable = all(s["locally_stable"] for s in attempt.stability)
-    fraction = min((r["converged_fraction"] for r in attempt.regions), default=0.0)
-    return (attempt.passed, stable, fraction, -attempt.mean_path_deviation)

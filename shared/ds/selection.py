@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from shared.ds.demos import Demonstration, stack
-from shared.ds.gmm import GaussianMixtureEM
+from shared.ds.gmm import table_iii_em
 from shared.ds.gmr import GMRDynamics
 
 MAX_FOLDS = 3
@@ -48,9 +48,7 @@ def held_out_k(
             if len(data) > MAX_SAMPLES:
                 data = data[rng.choice(len(data), MAX_SAMPLES, replace=False)]
             seed = int(rng.integers(2**31 - 1))
-            em = GaussianMixtureEM(
-                k, fixed, options.reg_covar, options.tol, options.max_iter, 1, seed
-            ).fit(data)
+            em = table_iii_em(options, k, fixed, seed, n_init=1).fit(data)
             f = GMRDynamics(em.weights_, em.means_, em.covariances_).velocity
             X, V = stack(held)
             fold_errors.append(np.sqrt(np.mean((f(X) - V) ** 2)))

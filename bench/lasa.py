@@ -1,11 +1,12 @@
 """`attractor bench lasa`: the LASA handwriting benchmark against SEDS and plain GMR.
 
-Protocol (DESIGN, after the ds-opt evaluation scripts of the LPV-DS work): per shape,
-demonstrations 1-4 train and 5-7 test (Multi_Models: stratified, see shared.eval.lasa),
-subsampled x2, 10 repetitions with different seeds, K at most 15. Metrics, train and test:
-RMSE and e_dot of the learned velocity at the demonstrations' points, DTWD (and SEA) between
-each demonstration and the reproduction integrated (Euler, dt 0.01, up to 3000 steps) from its
-20th sample; the fraction of reproductions that converge; the training time.
+Protocol (DESIGN, after the ds-opt evaluation scripts of the LPV-DS work; the splits, the
+integration and the metrics are in shared.eval.lasa): per shape, demonstrations 1-4 train
+and 5-7 test (Multi_Models: stratified), subsampled x2, 10 repetitions with different
+seeds, K at most 15. Metrics, train and test: RMSE and e_dot of the learned velocity at the
+demonstrations' points, DTWD (and SEA) between each demonstration and the reproduction
+integrated (Euler, dt 0.01, up to 3000 steps) from its 20th sample; the fraction of
+reproductions that converge; the training time.
 
 Ours: `shared.ds.fit` (the Table III loop, its defaults, K <= 15). Plain GMR: the `gmr`
 package's GMM (EM, K = 8, kmeans++ init, no stability constraint, one BLAS thread), fitted
@@ -19,13 +20,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from bench.provenance import code_version, compact_png
+from bench.provenance import code_version, compact_png, log
 
 # SEDS on this protocol over the 26 single shapes (DESIGN), raw LASA units.
 SEDS_REFERENCE = {
@@ -39,26 +40,15 @@ DESIGN_MEASURED = {
     "plain GMR (sklearn K=8)": "test RMSE 4.53, e_dot 0.042, 5/24 converged",
 }
 QUICK_SHAPES = ("Angle", "Multi_Models_1")
-DT = 0.01
-MAX_STEPS = 3000
-START_INDEX = 19  # the 20th sample
-CONVERGED_TOL = 1.0  # mm: a reproduction converged when it ends this close to the target
-STOP_TOL = 0.1  # mm: a reproduction is cut where it first comes this close (for DTWD)
 GMR_K = 8
-ESCAPE_FACTOR = 5.0  # a reproduction this many data radii from the target has diverged
-METRICS = ("rmse", "e_dot", "dtwd", "sea")
-
-
-def _log(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("lasa", help="LASA handwriting benchmark against SEDS and plain GMR")
     p.add_argument("--quick", action="store_true", help=f"{', '.join(QUICK_SHAPES)}, 1 repetition")
     p.add_argument("--shapes", help="comma-separated shape names (default: all 30)")
-    p.add_argument("--repetitions", type=int, default=None, help="seeds per shape (default 10)")
-    p.add_argument("--k-max", type=int, default=15, help="largest K for our fit (default 15)")
+    p.add_argument("--repetitions", type=int, help="seeds per shape (default: the protocol's 10)")
+    p.add_argument("--k-max", type=int, help="largest K for our fit (default: the protocol's 15)")
     p.add_argument("--no-gmr", action="store_true", help="skip the plain GMR baseline")
     p.add_argument("--json", metavar="PATH", help="write the aggregated result as JSON")
     p.add_argument("--out-dir", default="out/lasa", help="per-shape JSON and figures")
@@ -66,65 +56,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=run)
 
 
-# ---------------------------------------------------------------------------- rollouts
-def euler_rollouts(velocity, starts: np.ndarray, target: np.ndarray, box: float):
-    """Integrate all starts at once (Euler, DT, MAX_STEPS); each path is cut where it first
-    comes within STOP_TOL of the target. A path that goes farther than `box` from the target
-    (it diverged) is frozen where it left. Returns the paths and their final distances."""
-    X = np.array(starts, dtype=float)
-    path = np.empty((MAX_STEPS + 1, *X.shape))
-    path[0] = X
-    escaped = np.zeros(len(X), dtype=bool)
-    with np.errstate(over="ignore", invalid="ignore"):
-        for k in range(MAX_STEPS):
-            step = DT * velocity(X)
-            step[escaped] = 0.0
-            X = X + step
-            out = ~np.all(np.isfinite(X), axis=1) | (np.linalg.norm(X - target, axis=1) > box)
-            new = out & ~escaped
-            X[new] = path[k][new]
-            escaped |= out
-            path[k + 1] = X
-    dist = np.linalg.norm(path - target, axis=2)  # (T, n)
-    out = []
-    for j in range(X.shape[0]):
-        close = np.nonzero(dist[:, j] < STOP_TOL)[0]
-        end = close[0] + 1 if len(close) else MAX_STEPS + 1
-        out.append(path[:end, j])
-    return out, dist[-1]
+@dataclass
+class Reproductions:
+    """What the grid figure draws of one method: its field and the reproductions of seed 0."""
+
+    velocity: object
+    train: list[np.ndarray]
+    test: list[np.ndarray]
 
 
-def _resample(P: np.ndarray, t_query: np.ndarray) -> np.ndarray:
-    t = np.arange(len(P)) * DT
-    return np.stack([np.interp(t_query, t, P[:, k]) for k in range(P.shape[1])], axis=1)
-
-
-def evaluate(velocity, demos, target) -> dict:
-    """The protocol's metrics of one velocity field on a set of demonstrations."""
-    from shared.eval import trajectory_metrics as tm
-
-    X = np.concatenate([d.x for d in demos])
-    V = np.concatenate([d.velocities for d in demos])
-    pred = velocity(X)
-    starts = np.array([d.x[START_INDEX] for d in demos])
-    box = ESCAPE_FACTOR * float(np.max(np.linalg.norm(X - target, axis=1)))
-    paths, final = euler_rollouts(velocity, starts, target, box)
-    dtwd, sea = [], []
-    for d, path in zip(demos, paths, strict=True):
-        dtwd.append(tm.dtw_distance(path, d.x, window=20))
-        ref = d.x[START_INDEX:]
-        aligned = _resample(path, d.t[START_INDEX:] - d.t[START_INDEX])
-        sea.append(tm.swept_error_area(aligned, ref))
-    return {
-        "rmse": tm.rmse(pred, V),
-        "e_dot": tm.e_dot(pred, V),
-        "dtwd": float(np.mean(dtwd)),
-        "sea": float(np.mean(sea)),
-        "converged": int(np.sum(final < CONVERGED_TOL)),
-        "n": len(demos),
-        "final_distance": [float(f) for f in final],
-        "paths": paths,
-    }
+@dataclass
+class ShapeResult:
+    summary: dict  # what the shape's JSON holds
+    train: list  # the demonstrations of the split
+    test: list
+    drawn: dict[str, Reproductions] = field(default_factory=dict)  # per method
 
 
 # ---------------------------------------------------------------------------- methods
@@ -165,14 +111,14 @@ def fit_gmr(train, seed: int, target: np.ndarray):
 
 
 # ---------------------------------------------------------------------------- one shape
-def run_shape(name: str, repetitions: int, k_max: int, with_gmr: bool) -> dict:
+def run_shape(name: str, repetitions: int, k_max: int, with_gmr: bool) -> ShapeResult:
     from shared.eval import lasa
 
     train, test = lasa.load_split(name)
     split = lasa.split_indices(name)
     target = np.mean([d.x[-1] for d in train], axis=0)
     methods = {"ours": [], "gmr": []}
-    keep = {}
+    drawn = {}
     for rep in range(repetitions):
         seed = rep
         fitters = [("ours", lambda s=seed: fit_ours(train, s, k_max))]
@@ -183,25 +129,22 @@ def run_shape(name: str, repetitions: int, k_max: int, with_gmr: bool) -> dict:
                 velocity, attractor, seconds, info = fitter()
             except Exception as error:  # a failed fit is a result, reported as such
                 methods[method].append({"seed": seed, "error": f"{type(error).__name__}: {error}"})
-                _log(f"  {name} rep {rep} {method}: FAILED {error}")
+                log(f"  {name} rep {rep} {method}: FAILED {error}")
                 continue
-            res_train = evaluate(velocity, train, attractor)
-            res_test = evaluate(velocity, test, attractor)
+            res_train, paths_train = lasa.evaluate(velocity, train, attractor)
+            res_test, paths_test = lasa.evaluate(velocity, test, attractor)
             if rep == 0:
-                keep[method] = (velocity, res_train.pop("paths"), res_test.pop("paths"))
-            else:
-                res_train.pop("paths")
-                res_test.pop("paths")
+                drawn[method] = Reproductions(velocity, paths_train, paths_test)
             methods[method].append(
                 {"seed": seed, "seconds": seconds, **info, "train": res_train, "test": res_test}
             )
-            _log(
+            log(
                 f"  {name} rep {rep} {method:4s}: {seconds:6.2f} s  K={info['k']:2d}  "
                 f"test RMSE {res_test['rmse']:6.2f}  e_dot {res_test['e_dot']:.3f}  "
                 f"DTWD {res_test['dtwd']:7.0f}  conv {res_test['converged']}/{res_test['n']}"
             )
-    summary = {m: summarise(runs) for m, runs in methods.items() if runs}
-    return {
+    summary = {m: lasa.summarise(runs) for m, runs in methods.items() if runs}
+    shape = {
         "shape": name,
         "multi_model": name in lasa.MULTI_SHAPES,
         "train_demos": [i + 1 for i in split[0]],
@@ -209,44 +152,8 @@ def run_shape(name: str, repetitions: int, k_max: int, with_gmr: bool) -> dict:
         "target": target.tolist(),
         "summary": summary,
         "runs": methods,
-        "_keep": keep,
-        "_demos": (train, test),
     }
-
-
-def summarise(runs: list[dict]) -> dict:
-    ok = [r for r in runs if "error" not in r]
-    out = {"runs": len(runs), "failed_fits": len(runs) - len(ok)}
-    if not ok:
-        return out
-    for part in ("train", "test"):
-        out[part] = {m: float(np.mean([r[part][m] for r in ok])) for m in METRICS}
-        out[part]["converged"] = int(sum(r[part]["converged"] for r in ok))
-        out[part]["n"] = int(sum(r[part]["n"] for r in ok))
-    out["seconds"] = float(np.mean([r["seconds"] for r in ok]))
-    out["seconds_max"] = float(np.max([r["seconds"] for r in ok]))
-    out["k"] = float(np.mean([r["k"] for r in ok]))
-    if "passed" in ok[0]:
-        out["checks_passed"] = int(sum(r["passed"] for r in ok))
-    return out
-
-
-def aggregate(shapes: list[dict], method: str, subset) -> dict | None:
-    rows = [s["summary"][method] for s in shapes if subset(s) and method in s["summary"]]
-    rows = [r for r in rows if "test" in r]
-    if not rows:
-        return None
-    out = {"shapes": len(rows)}
-    for part in ("train", "test"):
-        out[part] = {m: float(np.mean([r[part][m] for r in rows])) for m in METRICS}
-        out[part]["dtwd_median"] = float(np.median([r[part]["dtwd"] for r in rows]))
-        conv = sum(r[part]["converged"] for r in rows)
-        n = sum(r[part]["n"] for r in rows)
-        out[part].update(converged=conv, n=n, converged_fraction=conv / n)
-    out["seconds_mean"] = float(np.mean([r["seconds"] for r in rows]))
-    out["seconds_max"] = float(np.max([r["seconds_max"] for r in rows]))
-    out["failed_fits"] = int(sum(r["failed_fits"] for r in rows))
-    return out
+    return ShapeResult(shape, train, test, drawn)
 
 
 # ---------------------------------------------------------------------------- output
@@ -301,7 +208,7 @@ def print_table(shapes: list[dict], aggregates: dict) -> None:
         )
 
 
-def grid_figure(shapes: list[dict], path: Path) -> None:
+def grid_figure(shapes: list[ShapeResult], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -317,14 +224,15 @@ def grid_figure(shapes: list[dict], path: Path) -> None:
         ax.set_axis_on()
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.set_title(s["shape"], fontsize=8)
-        train, test = s["_demos"]
+        ax.set_title(s.summary["shape"], fontsize=8)
+        train, test = s.train, s.test
         allx = np.concatenate([d.x for d in train + test])
         lo, hi = allx.min(axis=0), allx.max(axis=0)
         pad = 0.15 * (hi - lo).max()
         lo, hi = lo - pad, hi + pad
-        if "ours" in s["_keep"]:
-            velocity, ptrain, ptest = s["_keep"]["ours"]
+        if "ours" in s.drawn:
+            ours = s.drawn["ours"]
+            velocity, ptrain, ptest = ours.velocity, ours.train, ours.test
             gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 40), np.linspace(lo[1], hi[1], 40))
             V = velocity(np.column_stack([gx.ravel(), gy.ravel()]))
             ax.streamplot(
@@ -337,7 +245,7 @@ def grid_figure(shapes: list[dict], path: Path) -> None:
             ax.plot(d.x[:, 0], d.x[:, 1], "k-", lw=0.8)
         for d in test:
             ax.plot(d.x[:, 0], d.x[:, 1], "b--", lw=0.8)
-        ax.plot(*s["target"], "k*", ms=5)
+        ax.plot(*s.summary["target"], "k*", ms=5)
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
     if n > 1:
@@ -352,10 +260,6 @@ def grid_figure(shapes: list[dict], path: Path) -> None:
     compact_png(path)
 
 
-def _jsonable(shape: dict) -> dict:
-    return {k: v for k, v in shape.items() if not k.startswith("_")}
-
-
 def run(args: argparse.Namespace) -> int:
     from shared.eval import lasa
 
@@ -363,42 +267,46 @@ def run(args: argparse.Namespace) -> int:
         try:
             names = [lasa.resolve(n) for n in args.shapes.split(",") if n.strip()]
         except lasa.LasaError as error:
-            _log(f"error: {error}")
+            log(f"error: {error}")
             return 2
     else:
         names = list(QUICK_SHAPES) if args.quick else list(lasa.SHAPES)
-    repetitions = args.repetitions or (1 if args.quick else 10)
+    repetitions = args.repetitions or (1 if args.quick else lasa.REPETITIONS)
+    k_max = lasa.K_MAX if args.k_max is None else args.k_max
     version = code_version()  # at the start: the modules are imported from this state
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     shapes = []
     for i, name in enumerate(names):
-        _log(f"[{i + 1}/{len(names)}] {name}: {repetitions} repetition(s)")
-        shape = run_shape(name, repetitions, args.k_max, not args.no_gmr)
+        log(f"[{i + 1}/{len(names)}] {name}: {repetitions} repetition(s)")
+        shape = run_shape(name, repetitions, k_max, not args.no_gmr)
         shapes.append(shape)
-        (out_dir / f"{name}.json").write_text(json.dumps(_jsonable(shape), indent=1))
-    single = set(lasa.SINGLE_SHAPES)
+        (out_dir / f"{name}.json").write_text(json.dumps(shape.summary, indent=1))
+    summaries = [s.summary for s in shapes]
+    single = [s for s in summaries if s["shape"] in lasa.SINGLE_SHAPES]
     aggregates = {}
     for method, label in (("ours", "ours"), ("gmr", "plain GMR")):
-        aggregates[f"{label}, single"] = aggregate(shapes, method, lambda s: s["shape"] in single)
-        aggregates[f"{label}, all"] = aggregate(shapes, method, lambda s: True)
+        for subset, rows in (("single", single), ("all", summaries)):
+            of_method = [r["summary"][method] for r in rows if method in r["summary"]]
+            aggregates[f"{label}, {subset}"] = lasa.aggregate(of_method)
     wall = time.perf_counter() - t_start
-    print_table(shapes, aggregates)
+    print_table(summaries, aggregates)
     print(f"\n{len(shapes)} shape(s) x {repetitions} repetition(s) in {wall:.0f} s")
     result = {
         "benchmark": "lasa",
         "protocol": {
             "train": "demonstrations 1-4 (Multi_Models: stratified by start)",
             "test": "demonstrations 5-7 (Multi_Models: stratified by start)",
-            "subsample": 2,
+            "subsample": lasa.SUBSAMPLE,
             "repetitions": repetitions,
-            "k_max": args.k_max,
-            "integration": f"Euler, dt {DT}, <= {MAX_STEPS} steps, from sample {START_INDEX + 1}",
-            "dtw_window": "20, widened to the length difference",
-            "converged_tol_mm": CONVERGED_TOL,
-            "stop_tol_mm": STOP_TOL,
-            "escape_box": f"{ESCAPE_FACTOR} x the largest data distance from the target",
+            "k_max": k_max,
+            "integration": f"Euler, dt {lasa.DT}, <= {lasa.MAX_STEPS} steps,"
+            f" from sample {lasa.START_INDEX + 1}",
+            "dtw_window": f"{lasa.DTW_WINDOW}, widened to the length difference",
+            "converged_tol_mm": lasa.CONVERGED_TOL,
+            "stop_tol_mm": lasa.STOP_TOL,
+            "escape_box": f"{lasa.ESCAPE_FACTOR} x the largest data distance from the target",
             "gmr_k": GMR_K,
         },
         "aggregate": aggregates,
@@ -406,13 +314,13 @@ def run(args: argparse.Namespace) -> int:
         "design_measured_here": DESIGN_MEASURED,
         "wall_seconds": wall,
         "code_version": version,
-        "shapes": [_jsonable(s) for s in shapes],
+        "shapes": summaries,
     }
     (out_dir / "lasa.json").write_text(json.dumps(result, indent=1))
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=1))
     if not args.no_figure:
         grid_figure(shapes, out_dir / "lasa_grid.png")
-        _log(f"figure: {out_dir / 'lasa_grid.png'}")
+        log(f"figure: {out_dir / 'lasa_grid.png'}")
     failed = sum(a["failed_fits"] for a in aggregates.values() if a)
     return 1 if failed else 0

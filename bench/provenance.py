@@ -1,17 +1,24 @@
-"""What bench outputs share: where they came from, and figures small enough for the README."""
+"""What the benches share: progress lines, where their outputs came from, and figures
+small enough for the README."""
 
 from __future__ import annotations
 
 import subprocess
+import sys
 from pathlib import Path
 
 
-def compact_png(path: Path) -> None:
-    """Re-save a figure with a 64-colour palette: a few times smaller, same look."""
+def log(message: str) -> None:
+    """A progress line on stderr (stdout holds the bench's table)."""
+    print(message, file=sys.stderr, flush=True)
+
+
+def compact_png(path: Path, colors: int = 64) -> None:
+    """Re-save a figure with a palette of `colors`: a few times smaller, same look."""
     from PIL import Image
 
     with Image.open(path) as image:
-        small = image.convert("RGB").quantize(colors=64)
+        small = image.convert("RGB").quantize(colors=colors)
     small.save(path, optimize=True)
 
 

@@ -92,6 +92,18 @@ def stack(demos: Sequence[Demonstration]) -> tuple[np.ndarray, np.ndarray]:
     return X, V
 
 
+def subsample(demo: Demonstration, factor: int) -> Demonstration:
+    """Every `factor`-th sample, the last one always kept (so the demonstration still ends
+    where it ended)."""
+    if factor < 1:
+        raise ValueError(f"subsampling factor must be >= 1, got {factor}")
+    idx = np.arange(0, len(demo.t), factor)
+    if idx[-1] != len(demo.t) - 1:
+        idx = np.append(idx, len(demo.t) - 1)
+    v = None if demo.v is None else demo.v[idx]
+    return Demonstration(t=demo.t[idx], x=demo.x[idx], v=v, label=demo.label)
+
+
 def data_hash(demos: Sequence[Demonstration]) -> str:
     """A SHA-256 of the demonstrations, stored in the model file to tie it to its data."""
     digest = hashlib.sha256()

@@ -9,6 +9,11 @@ test, subsample x2. For the Multi_Models shapes that split would test on pattern
 trained on (in Multi_Models_2-4, demonstrations 5-7 are a different pattern from 1-4), so
 there the test set takes, round-robin, the last demonstration of each start group, keeping
 at least one of every group in training (still 4 train, 3 test); see `split_indices`.
+
+Metrics, train and test (`evaluate`): RMSE and e_dot of the learned velocity at the
+demonstrations' points, DTWD (and SEA) between each demonstration and the reproduction
+integrated (Euler, dt 0.01, up to 3000 steps) from its 20th sample; how many reproductions
+converge. `summarise` averages the repetitions of one shape, `aggregate` the shapes.
 """
 
 from __future__ import annotations
@@ -20,7 +25,8 @@ from functools import cache
 
 import numpy as np
 
-from shared.ds.demos import Demonstration
+from shared.ds.demos import Demonstration, subsample
+from shared.eval import trajectory_metrics as tm
 
 SINGLE_SHAPES: tuple[str, ...] = (
     "Angle", "BendedLine", "CShape", "DoubleBendedLine", "GShape", "heee", "JShape",
@@ -34,6 +40,17 @@ N_DEMOS = 7
 TRAIN = (0, 1, 2, 3)
 TEST = (4, 5, 6)
 START_GROUP_DISTANCE = 10.0  # mm: starts closer than this belong to one group
+SUBSAMPLE = 2
+REPETITIONS = 10  # seeds per shape
+K_MAX = 15
+DT = 0.01
+MAX_STEPS = 3000
+START_INDEX = 19  # reproductions start at the 20th sample
+CONVERGED_TOL = 1.0  # mm: a reproduction converged when it ends this close to the target
+STOP_TOL = 0.1  # mm: a reproduction is cut where it first comes this close (for DTWD)
+ESCAPE_FACTOR = 5.0  # a reproduction this many data radii from the target has diverged
+DTW_WINDOW = 20
+METRICS = ("rmse", "e_dot", "dtwd", "sea")
 
 
 class LasaError(ValueError):
@@ -80,17 +97,6 @@ def load_shape(name: str) -> list[Demonstration]:
     ]
 
 
-def subsample(demo: Demonstration, factor: int = 2) -> Demonstration:
-    """Every `factor`-th sample, the last one kept so that the demonstration ends at 0."""
-    if factor < 1:
-        raise ValueError(f"subsampling factor must be >= 1, got {factor}")
-    idx = np.arange(0, len(demo.t), factor)
-    if idx[-1] != len(demo.t) - 1:
-        idx = np.append(idx, len(demo.t) - 1)
-    v = None if demo.v is None else demo.v[idx]
-    return Demonstration(t=demo.t[idx], x=demo.x[idx], v=v, label=demo.label)
-
-
 def start_groups(demos: Sequence[Demonstration], distance: float = START_GROUP_DISTANCE):
     """Group demonstrations (by index) whose starts lie within `distance` of a group's first."""
     groups: list[list[int]] = []
@@ -124,8 +130,108 @@ def split_indices(name: str, demos: Sequence[Demonstration] | None = None):
     return train, sorted(test)
 
 
-def load_split(name: str, factor: int = 2) -> tuple[list[Demonstration], list[Demonstration]]:
+def load_split(
+    name: str, factor: int = SUBSAMPLE
+) -> tuple[list[Demonstration], list[Demonstration]]:
     """Subsampled (train, test) demonstrations of a shape under the protocol."""
     demos = [subsample(d, factor) for d in load_shape(name)]
     train, test = split_indices(name, demos)
     return [demos[i] for i in train], [demos[i] for i in test]
+
+
+# ---------------------------------------------------------------------------- metrics
+def euler_rollouts(velocity, starts: np.ndarray, target: np.ndarray, box: float):
+    """Integrate all starts at once (Euler, DT, MAX_STEPS); each path is cut where it first
+    comes within STOP_TOL of the target. A path that goes farther than `box` from the target
+    (it diverged) is frozen where it left. Returns the paths and their final distances."""
+    X = np.array(starts, dtype=float)
+    path = np.empty((MAX_STEPS + 1, *X.shape))
+    path[0] = X
+    escaped = np.zeros(len(X), dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(MAX_STEPS):
+            step = DT * velocity(X)
+            step[escaped] = 0.0
+            X = X + step
+            out = ~np.all(np.isfinite(X), axis=1) | (np.linalg.norm(X - target, axis=1) > box)
+            new = out & ~escaped
+            X[new] = path[k][new]
+            escaped |= out
+            path[k + 1] = X
+    dist = np.linalg.norm(path - target, axis=2)  # (T, n)
+    out = []
+    for j in range(X.shape[0]):
+        close = np.nonzero(dist[:, j] < STOP_TOL)[0]
+        end = close[0] + 1 if len(close) else MAX_STEPS + 1
+        out.append(path[:end, j])
+    return out, dist[-1]
+
+
+def resample(P: np.ndarray, t_query: np.ndarray) -> np.ndarray:
+    """A path sampled every DT, linearly interpolated at the times t_query."""
+    t = np.arange(len(P)) * DT
+    return np.stack([np.interp(t_query, t, P[:, k]) for k in range(P.shape[1])], axis=1)
+
+
+def evaluate(velocity, demos, target) -> tuple[dict, list[np.ndarray]]:
+    """The protocol's metrics of one velocity field on a set of demonstrations, and the
+    reproductions they were measured on."""
+    X = np.concatenate([d.x for d in demos])
+    V = np.concatenate([d.velocities for d in demos])
+    pred = velocity(X)
+    starts = np.array([d.x[START_INDEX] for d in demos])
+    box = ESCAPE_FACTOR * float(np.max(np.linalg.norm(X - target, axis=1)))
+    paths, final = euler_rollouts(velocity, starts, target, box)
+    dtwd, sea = [], []
+    for d, path in zip(demos, paths, strict=True):
+        dtwd.append(tm.dtw_distance(path, d.x, window=DTW_WINDOW))
+        ref = d.x[START_INDEX:]
+        aligned = resample(path, d.t[START_INDEX:] - d.t[START_INDEX])
+        sea.append(tm.swept_error_area(aligned, ref))
+    metrics = {
+        "rmse": tm.rmse(pred, V),
+        "e_dot": tm.e_dot(pred, V),
+        "dtwd": float(np.mean(dtwd)),
+        "sea": float(np.mean(sea)),
+        "converged": int(np.sum(final < CONVERGED_TOL)),
+        "n": len(demos),
+        "final_distance": [float(f) for f in final],
+    }
+    return metrics, paths
+
+
+def summarise(runs: list[dict]) -> dict:
+    """One method on one shape: means over its repetitions ({seed, seconds, k, train, test}
+    each, or {seed, error} for a failed fit)."""
+    ok = [r for r in runs if "error" not in r]
+    out = {"runs": len(runs), "failed_fits": len(runs) - len(ok)}
+    if not ok:
+        return out
+    for part in ("train", "test"):
+        out[part] = {m: float(np.mean([r[part][m] for r in ok])) for m in METRICS}
+        out[part]["converged"] = int(sum(r[part]["converged"] for r in ok))
+        out[part]["n"] = int(sum(r[part]["n"] for r in ok))
+    out["seconds"] = float(np.mean([r["seconds"] for r in ok]))
+    out["seconds_max"] = float(np.max([r["seconds"] for r in ok]))
+    out["k"] = float(np.mean([r["k"] for r in ok]))
+    if "passed" in ok[0]:
+        out["checks_passed"] = int(sum(r["passed"] for r in ok))
+    return out
+
+
+def aggregate(summaries: list[dict]) -> dict | None:
+    """One method over shapes: means of the shapes' `summarise` results (None if none)."""
+    rows = [r for r in summaries if "test" in r]
+    if not rows:
+        return None
+    out = {"shapes": len(rows)}
+    for part in ("train", "test"):
+        out[part] = {m: float(np.mean([r[part][m] for r in rows])) for m in METRICS}
+        out[part]["dtwd_median"] = float(np.median([r[part]["dtwd"] for r in rows]))
+        conv = sum(r[part]["converged"] for r in rows)
+        n = sum(r[part]["n"] for r in rows)
+        out[part].update(converged=conv, n=n, converged_fraction=conv / n)
+    out["seconds_mean"] = float(np.mean([r["seconds"] for r in rows]))
+    out["seconds_max"] = float(np.max([r["seconds_max"] for r in rows]))
+    out["failed_fits"] = int(sum(r["failed_fits"] for r in rows))
+    return out

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from shared.ds import DemoError, Demonstration, load_demos, save_demos
-from shared.ds.demos import validate
+from shared.ds.demos import subsample, validate
 
 
 def write(tmp_path, text):
@@ -67,3 +67,16 @@ def test_bad_sets_built_in_code():
         validate([good, Demonstration(t=np.arange(20.0), x=np.zeros((20, 3)))])
     with pytest.raises(DemoError, match="demonstration 0 is empty"):
         validate([Demonstration(t=np.zeros(0), x=np.zeros((0, 2)))])
+
+
+def test_subsample_keeps_the_end_point():
+    from shared.eval.lasa import load_shape
+
+    d = load_shape("Sshape")[0]
+    s = subsample(d, 2)
+    assert len(s.t) == 501
+    np.testing.assert_array_equal(s.x[:-1], d.x[::2])
+    np.testing.assert_array_equal(s.x[-1], d.x[-1])
+    np.testing.assert_array_equal(s.v[1], d.v[2])
+    with pytest.raises(ValueError):
+        subsample(d, 0)

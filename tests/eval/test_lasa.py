@@ -29,17 +29,6 @@ def test_load_shape_gives_seven_demonstrations_ending_at_the_origin():
     assert lasa.load_shape("Angle")[0].x[0, 0] != 1e6
 
 
-def test_subsample_keeps_the_end_point():
-    d = lasa.load_shape("Sshape")[0]
-    s = lasa.subsample(d, 2)
-    assert len(s.t) == 501
-    np.testing.assert_array_equal(s.x[:-1], d.x[::2])
-    np.testing.assert_array_equal(s.x[-1], d.x[-1])
-    np.testing.assert_array_equal(s.v[1], d.v[2])
-    with pytest.raises(ValueError):
-        lasa.subsample(d, 0)
-
-
 def test_protocol_split_single_and_multi_model():
     train, test = lasa.load_split("CShape")
     assert [d.label for d in train] == [1, 2, 3, 4]
@@ -61,21 +50,25 @@ def test_unknown_shape():
         lasa.load_shape("Circle")
 
 
-def test_bench_lasa_runs_one_shape_end_to_end(tmp_path):
-    """`attractor bench lasa` on one shape, one seed: the real fit, JSON per shape and total."""
-    import json
+def test_euler_rollouts_stop_at_the_target_and_freeze_where_they_escape():
+    target = np.zeros(2)
+    starts = np.array([[10.0, 0.0], [0.0, 5.0]])
+    paths, final = lasa.euler_rollouts(lambda X: -X, starts, target, box=20.0)
+    assert np.linalg.norm(paths[0][-1]) < lasa.STOP_TOL <= np.linalg.norm(paths[0][-2])
+    assert final.max() < lasa.CONVERGED_TOL
+    paths, final = lasa.euler_rollouts(lambda X: X, starts, target, box=20.0)
+    assert len(paths[0]) == lasa.MAX_STEPS + 1
+    assert np.linalg.norm(paths[0][-1]) <= 20.0 and final[0] == pytest.approx(paths[0][-1][0])
 
-    from cli.main import main
 
-    out = tmp_path / "lasa"
-    code = main(
-        ["bench", "lasa", "--shapes", "line", "--repetitions", "1", "--no-figure",
-         "--out-dir", str(out), "--json", str(tmp_path / "r.json")]
-    )  # fmt: skip
-    assert code == 0
-    result = json.loads((tmp_path / "r.json").read_text())
-    assert json.loads((out / "Line.json").read_text())["shape"] == "Line"
-    ours = result["aggregate"]["ours, single"]["test"]
-    assert ours["n"] == 3 and 0 <= ours["converged"] <= 3
-    assert ours["rmse"] > 0 and ours["dtwd"] > 0
-    assert result["aggregate"]["plain GMR, single"]["test"]["n"] == 3
+def test_evaluate_scores_a_field_on_its_own_demonstrations():
+    train, _ = lasa.load_split("Line")
+    target = np.mean([d.x[-1] for d in train], axis=0)
+    metrics, paths = lasa.evaluate(lambda X: -(X - target), train, target)
+    assert len(paths) == metrics["n"] == 4 and metrics["converged"] == 4
+    assert set(lasa.METRICS) <= set(metrics) and metrics["e_dot"] < 0.2
+    summary = lasa.summarise([{"seed": 0, "seconds": 1.0, "k": 1, "train": metrics,
+                               "test": metrics}, {"seed": 1, "error": "boom"}])  # fmt: skip
+    assert summary["failed_fits"] == 1 and summary["test"]["converged"] == 4
+    total = lasa.aggregate([summary, summary])
+    assert total["shapes"] == 2 and total["test"]["converged_fraction"] == 1.0

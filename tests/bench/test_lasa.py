@@ -1,0 +1,20 @@
+"""`attractor bench lasa` on one shape, one seed: the real fit, JSON per shape and total."""
+
+import json
+
+from cli.main import main
+
+
+def test_bench_lasa_runs_one_shape_end_to_end(tmp_path):
+    out = tmp_path / "lasa"
+    code = main(
+        ["bench", "lasa", "--shapes", "line", "--repetitions", "1", "--no-figure",
+         "--out-dir", str(out), "--json", str(tmp_path / "r.json")]
+    )  # fmt: skip
+    assert code == 0
+    result = json.loads((tmp_path / "r.json").read_text())
+    assert json.loads((out / "Line.json").read_text())["shape"] == "Line"
+    ours = result["aggregate"]["ours, single"]["test"]
+    assert ours["n"] == 3 and 0 <= ours["converged"] <= 3
+    assert ours["rmse"] > 0 and ours["dtwd"] > 0
+    assert result["aggregate"]["plain GMR, single"]["test"]["n"] == 3

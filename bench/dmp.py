@@ -25,21 +25,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from bench.provenance import code_version, compact_png
+from bench.provenance import code_version, compact_png, log
 
 DT = 0.01
 MOVE = 0.25  # the target moves (min-jerk) over this share of the demonstration's duration
 SHIFT = 0.3  # temporal perturbation: the target moves this share of the extent
-
-
-def _log(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -51,18 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=run)
 
 
-# ---------------------------------------------------------------------------- set-up
-def min_jerk_move(g0: np.ndarray, g1: np.ndarray, t0: float, duration: float):
-    """A goal that moves smoothly from g0 to g1 over [t0, t0 + duration]."""
-    g0, g1 = np.asarray(g0, float), np.asarray(g1, float)
-
-    def goal(t: float) -> np.ndarray:
-        r = np.clip((t - t0) / duration, 0.0, 1.0)
-        return g0 + (10 * r**3 - 15 * r**4 + 6 * r**5) * (g1 - g0)
-
-    return goal
-
-
+# ---------------------------------------------------------------------------- methods
 class Ours:
     """The learned DS run in the frame of a (moving) target."""
 
@@ -147,77 +132,37 @@ class ReferenceDMP:
         return np.array(out)
 
 
-def cut_at_arrival(X: np.ndarray, goal: np.ndarray, tol: float) -> np.ndarray:
-    """The trajectory up to the first sample within tol of the goal (all of it if never)."""
-    close = np.nonzero(np.linalg.norm(X - goal, axis=1) < tol)[0]
-    return X[: close[0] + 1] if len(close) else X
-
-
-# ---------------------------------------------------------------------------- data sets
-def dataset(name: str, seed: int, quick: bool) -> dict:
-    from shared.eval import pingpong
-
-    if name == "curved_2d":
-        demos = pingpong.curved_2d(n_demos=4)
-        radius = 10.0
-        angles = (95.0, 175.0) if quick else (95.0, 175.0, 135.0)
-        radii = (radius, radius) if quick else (radius, radius, 13.0)
-        unseen = []
-        for a, r in zip(angles, radii, strict=True):
-            start = r * np.array([np.cos(np.radians(a)), np.sin(np.radians(a))])
-            path = pingpong.curved_2d_trajectory(start)[1]
-            unseen.append((f"start at {a:.0f} deg, r={r:.0f}", path))
-        return {
-            "name": name,
-            "title": "(a) 2-D curved motion (noise-free)",
-            "train": demos,
-            "dmp_demo": demos[1],
-            "unseen": unseen,
-            "extent": radius,
-            "units": "",
-        }
-    if name == "pingpong_3d":
-        demos = pingpong.pingpong_3d(n_demos=6, seed=seed)
-        held = demos[4:] if not quick else demos[4:5]
-        unseen = [(f"held-out demonstration {d.label}", d.x) for d in held]
-        # Starts outside the demonstrated area; the reference is the noise-free forehand
-        # generator (the same one the demonstrations were drawn from) from that start.
-        offsets = ((0.0, 0.10, 0.08), (-0.08, -0.10, 0.0))
-        for off in offsets[: 1 if quick else 2]:
-            start = pingpong.pingpong_start() + np.array(off)
-            p = np.linspace(0.0, 1.0, 121)
-            p = 10 * p**3 - 15 * p**4 + 6 * p**5
-            unseen.append((f"unseen start {tuple(off)}", pingpong.pingpong_path(start, p)))
-        return {
-            "name": name,
-            "title": "(b) 3-D ping-pong forehand (synthetic, m)",
-            "train": demos[:4],
-            "dmp_demo": demos[0],
-            "unseen": unseen,
-            "extent": float(np.linalg.norm(demos[0].x[0])),
-            "units": "m",
-        }
-    raise ValueError(name)
-
-
 # ---------------------------------------------------------------------------- scenarios
-def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
-    from shared.eval import trajectory_metrics as tm
+@dataclass
+class Overlay:
+    """What the overlay figure draws of one data set."""
 
-    demo = ds["dmp_demo"]
+    data: object  # pingpong.ComparisonData
+    paths: dict[str, dict[str, np.ndarray]]  # scenario -> method -> trajectory
+    goal0: np.ndarray  # the demonstrated target
+    sides: dict[str, np.ndarray]  # spatial scenario -> its moved target
+    along: np.ndarray  # the temporal scenarios' target shift
+
+
+def run_dataset(ds, seed: int) -> tuple[dict, Overlay]:
+    """Every method on every scenario of one data set (a pingpong.ComparisonData)."""
+    from shared.eval import trajectory_metrics as tm
+    from shared.eval.pingpong import min_jerk_move
+
+    demo = ds.dmp_demo
     goal0 = demo.x[-1]
     tau = float(demo.t[-1] - demo.t[0])
-    extent = ds["extent"]
+    extent = ds.extent
     tol = 0.01 * extent  # "at the target": within 1% of the motion's extent
     radius = 0.15 * extent  # arrival direction measured where the path enters this ball
     duration = 3.0 * tau
     arrival_dir = tm.approach_direction(demo.x, goal0, radius)
 
-    methods = [Ours(ds["train"], seed), OurDMP(demo), PooledDMP(ds["train"])]
+    methods = [Ours(ds.train, seed), OurDMP(demo), PooledDMP(ds.train)]
     try:
         methods.append(ReferenceDMP(demo, methods[1]))
     except ImportError:
-        _log("  movement_primitives not installed: no cross-check")
+        log("  movement_primitives not installed: no cross-check")
     fixed = min_jerk_move(goal0, goal0, 0.0, 1.0)
     scen: dict[str, dict] = {}
     paths: dict[str, dict] = {}
@@ -228,7 +173,7 @@ def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
 
     # 0. reproduction from the demonstration's start
     for m in methods:
-        X = cut_at_arrival(m.rollout(demo.x[0], fixed, duration), goal0, tol)
+        X = tm.cut_at_arrival(m.rollout(demo.x[0], fixed, duration), goal0, tol)
         record("reproduce", m, X, {
             "dtw": tm.dtw_distance(X, demo.x, window=None),
             "hausdorff": tm.hausdorff_distance(X, demo.x),
@@ -237,11 +182,11 @@ def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
 
     # 1. generalisation: unseen starts and a start in the middle of the demonstration
     mid = int(0.4 * len(demo.x))
-    cases = list(ds["unseen"]) + [("middle of the demonstration", demo.x[mid:])]
+    cases = list(ds.unseen) + [("middle of the demonstration", demo.x[mid:])]
     for i, (label, ref) in enumerate(cases):
         key = f"generalise_{i}" if i < len(cases) - 1 else "generalise_middle"
         for m in methods:
-            X = cut_at_arrival(m.rollout(ref[0], fixed, duration), goal0, tol)
+            X = tm.cut_at_arrival(m.rollout(ref[0], fixed, duration), goal0, tol)
             record(key, m, X, {
                 "case": label,
                 "dtw": tm.dtw_distance(X, ref, window=None),
@@ -260,7 +205,7 @@ def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
         moving = min_jerk_move(goal0, g_side, 0.2 * tau, MOVE * tau)
         for m in methods:
             X = m.rollout(demo.x[0], moving, duration)
-            Xc = cut_at_arrival(X, g_side, tol)
+            Xc = tm.cut_at_arrival(X, g_side, tol)
             record(key, m, Xc, {
                 "overshoot": tm.overshoot(X, g_side, direction=arrival_dir, radius=radius),
                 "max_curvature": tm.max_curvature(X[: len(Xc)], DT),
@@ -277,7 +222,7 @@ def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
         moving = min_jerk_move(goal0, g_new, 0.2 * tau, MOVE * tau)
         for m in methods:
             X = m.rollout(demo.x[0], moving, duration)
-            Xc = cut_at_arrival(X, g_new, tol)
+            Xc = tm.cut_at_arrival(X, g_new, tol)
             record(key, m, Xc, {
                 "time_to_target": tm.time_to_target(X, g_new, DT, tol),
                 "rms_jerk": tm.rms_jerk(Xc, DT),
@@ -294,9 +239,9 @@ def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
             n = min(len(a), len(b), int(round(tau / DT)) + 1)
             cross[key] = float(np.max(np.linalg.norm(a[:n] - b[:n], axis=1)) / extent)
     result = {
-        "dataset": ds["name"],
-        "title": ds["title"],
-        "n_train": len(ds["train"]),
+        "dataset": ds.name,
+        "title": ds.title,
+        "n_train": len(ds.train),
         "dmp_demonstration": int(demo.label),
         "extent": extent,
         "tolerance": tol,
@@ -313,8 +258,7 @@ def run_dataset(ds: dict, seed: int, quick: bool) -> tuple[dict, dict]:
         "scenarios": scen,
         "dmp_vs_movement_primitives_max_gap_over_extent": cross,
     }
-    draw = {"ds": ds, "paths": paths, "goal0": goal0, "sides": sides, "along": along}
-    return result, draw
+    return result, Overlay(ds, paths, goal0, sides, along)
 
 
 # ---------------------------------------------------------------------------- output
@@ -357,7 +301,7 @@ def print_table(results: list[dict]) -> None:
             )
 
 
-def overlay_figure(draws: list[dict], path: Path) -> None:
+def overlay_figure(draws: list[Overlay], path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -379,34 +323,34 @@ def overlay_figure(draws: list[dict], path: Path) -> None:
     styles = {"ours": "-", "dmp": "-", "dmp pooled": "--", "dmp (movement_primitives)": ":"}
     fig, axes = plt.subplots(len(draws), 5, figsize=(17, 3.4 * len(draws)), squeeze=False)
     for row, dr in zip(axes, draws, strict=True):
-        ds = dr["ds"]
+        ds = dr.data
         for ax, (key, title) in zip(row, panels, strict=True):
-            for d in ds["train"]:
+            for d in ds.train:
                 ax.plot(d.x[:, 0], d.x[:, 1], color="0.7", lw=1)
-            keys = [k for k in dr["paths"] if k.startswith(key)]
+            keys = [k for k in dr.paths if k.startswith(key)]
             seen = set()
             for k in keys:
-                for name, X in dr["paths"][k].items():
+                for name, X in dr.paths[k].items():
                     ax.plot(X[:, 0], X[:, 1], styles[name], color=colors[name], lw=1.3,
                             label=None if name in seen else name)  # fmt: skip
                     ax.plot(X[0, 0], X[0, 1], "ko", ms=3)
                     seen.add(name)
-            g0 = dr["goal0"]
+            g0 = dr.goal0
             ax.plot(g0[0], g0[1], "k*", ms=9)
             if key.startswith("spatial"):
-                g = dr["sides"][key]
+                g = dr.sides[key]
             elif key.startswith("temporal"):
-                g = g0 + (1.0 if key.endswith("farther") else -1.0) * dr["along"]
+                g = g0 + (1.0 if key.endswith("farther") else -1.0) * dr.along
             else:
                 g = None
             if g is not None:
                 ax.annotate("", xy=g[:2], xytext=g0[:2], arrowprops={"arrowstyle": "->"})
                 ax.plot(g[0], g[1], "g*", ms=9)
-            ax.set_title(f"{ds['title'].split(' ')[0]} {title}", fontsize=9)
+            ax.set_title(f"{ds.title.split(' ')[0]} {title}", fontsize=9)
             ax.set_aspect("equal", adjustable="datalim")
             ax.tick_params(labelsize=7)
         row[0].legend(fontsize=7, loc="best")
-        if len(dr["goal0"]) == 3:
+        if len(dr.goal0) == 3:
             row[0].set_ylabel("x-y projection", fontsize=8)
     fig.suptitle("Ours (red) vs DMP on one demonstration (blue; movement_primitives dotted) and"
                  " pooled (green dashed); demonstrations grey; targets (1) black, (2) green",
@@ -418,14 +362,16 @@ def overlay_figure(draws: list[dict], path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from shared.eval import pingpong
+
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     version = code_version()  # at the start: the modules are imported from this state
     t0 = time.perf_counter()
     results, draws = [], []
-    for name in ("curved_2d", "pingpong_3d"):
-        _log(f"{name}: fitting and running the scenarios")
-        result, draw = run_dataset(dataset(name, args.seed, args.quick), args.seed, args.quick)
+    for name in pingpong.DATASETS:
+        log(f"{name}: fitting and running the scenarios")
+        result, draw = run_dataset(pingpong.comparison_data(name, args.seed, args.quick), args.seed)
         results.append(result)
         draws.append(draw)
     wall = time.perf_counter() - t0
@@ -441,5 +387,5 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps(payload, indent=1))
     overlay_figure(draws, out_dir / "dmp_overlays.png")
-    _log(f"figure: {out_dir / 'dmp_overlays.png'}")
+    log(f"figure: {out_dir / 'dmp_overlays.png'}")
     return 0

@@ -11,28 +11,28 @@ start, sampled at the same times (the learned one by the model's RK4 at the syst
 (its volume ratio and spurious attractors) comes from the model's training report.
 
 With `--noise`, the same again on demonstrations corrupted by Table IV's note [1]
-(xi_dot = f(xi) + sigma^2 gamma xi), scored against the clean true trajectories.
+(xi_dot = f(xi) + sigma^2 gamma xi), scored against the clean true trajectories. Without
+`--quick`, System 5 is also learned around both of its stable equilibria (Fig. 15).
+The figures are drawn by bench/systems_figures.py from the results here.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
+from bench.provenance import code_version, log
+from bench.systems_results import Fit, SystemRun, TwoAttractors
+
 QUICK_TESTS = 5
 DEFAULT_SIGMA2 = 1.0  # see the README: the printed 20 swamps the signal
 PRINTED_SIGMA2 = 20.0
-MESH_PER_DIM = 10
-CONVERGED_TOL = 1e-2  # of the region's extent, per dimension, at the end of the check
-
-
-def _log(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
+FIG15_K_MAX = 8
+FIG15_TESTS = 8  # test starts per attractor
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -50,7 +50,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--systems", help="comma-separated names (default: system1,...,system5)")
     p.add_argument("--tests", type=int, default=20, help="R, test trajectories (default 20)")
-    p.add_argument("--k-max", type=int, default=15, help="largest K for the fit (default 15)")
+    p.add_argument("--k-max", type=int, help="largest K for the fit (default: FitOptions')")
     p.add_argument(
         "--tracking-tolerance",
         type=float,
@@ -78,114 +78,49 @@ def fit_options(args: argparse.Namespace):
     """The options of every fit: the core's defaults, the bench's flags, then --fit-option."""
     from shared.ds.options import FitOptions, parse_assignments
 
-    overrides = {"k_max": args.k_max, "random_state": args.seed}
+    overrides = {"random_state": args.seed}
+    if args.k_max is not None:
+        overrides["k_max"] = args.k_max
     if args.tracking_tolerance is not None:
         overrides["tracking_tolerance"] = args.tracking_tolerance
     if args.quick:
         overrides["restarts"] = 1
-    overrides.update(parse_assignments(getattr(args, "fit_option", []) or []))
+    overrides.update(parse_assignments(args.fit_option))
     return FitOptions().with_overrides(overrides)
 
 
-def region_convergence(model, system) -> tuple[float, np.ndarray, np.ndarray]:
-    """Share of a boundary mesh of the system's region that the model brings to its target.
-
-    Fixed-step RK4 at the system's dt for three times its demonstration duration; a start has
-    converged when it ends within CONVERGED_TOL of the region's extent, in every dimension.
-    Returns the fraction, the starts and their end points.
-    """
-    axes = [
-        np.linspace(a, b, MESH_PER_DIM)
-        for a, b in zip(system.region_lo, system.region_hi, strict=True)
-    ]
-    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, system.dim)
-    inside = np.all((grid > system.region_lo) & (grid < system.region_hi), axis=1)
-    starts = grid[~inside]
-    steps = int(round(3 * system.duration / system.dt))
-    with np.errstate(all="ignore"):
-        path = model.rollout(starts, system.dt, steps)
-    end = path[-1]
-    dist = np.max(np.abs(end - system.target) / system.extent, axis=1)
-    ok = np.isfinite(dist) & (dist < CONVERGED_TOL)
-    return float(ok.mean()), starts, end
-
-
-def score(model, system, n_tests: int, seed: int) -> tuple[dict, list]:
-    """Table IV metrics over n_tests random starts; also returns the paired trajectories."""
-    from shared.eval.table_iv import table_iv_metrics
-
-    starts = system.random_starts(n_tests, np.random.default_rng([seed, 7]))
-    true = system.trajectories(starts)
-    pairs = []
-    with np.errstate(all="ignore"):
-        for t, X, V in true:
-            P = model.rollout(X[0], system.dt, len(t) - 1)
-            pairs.append((t, X, V, P, model.velocity(P)))
-    metrics = table_iv_metrics(
-        [p[3] for p in pairs], [p[1] for p in pairs], [p[4] for p in pairs], [p[2] for p in pairs]
-    )
-    return metrics, pairs
-
-
-def noise_quality(system, demos_clean, demos_noisy) -> dict:
-    """How much the noise corrupts the data: velocity noise / signal, position deviation."""
-    ratios, devs, diverged = [], [], 0
-    for a, b in zip(demos_clean, demos_noisy, strict=True):
-        if not np.all(np.isfinite(b.x)):
-            diverged += 1
-            continue
-        f = system.f(b.x)
-        ratios.append(
-            np.median(
-                np.linalg.norm(b.v - f, axis=1) / np.maximum(np.linalg.norm(f, axis=1), 1e-12)
-            )
-        )
-        m = min(len(a.x), len(b.x))
-        length = np.sum(np.linalg.norm(np.diff(a.x, axis=0), axis=1))
-        devs.append(np.sqrt(np.mean(np.sum((a.x[:m] - b.x[:m]) ** 2, axis=1))) / length)
-    return {
-        "velocity_noise_to_signal": float(np.median(ratios)) if ratios else float("nan"),
-        "position_rms_deviation_over_length": float(np.mean(devs)) if devs else float("nan"),
-        "diverged_demos": diverged,
-    }
-
-
-def subsampled(demos, step: int):
-    """Every step-th sample of each demonstration, the last one always kept."""
-    from shared.ds import Demonstration
-
-    if step <= 1:
-        return list(demos)
-    out = []
-    for d in demos:
-        keep = np.unique(np.r_[np.arange(0, len(d.t), step), len(d.t) - 1])
-        out.append(Demonstration(t=d.t[keep], x=d.x[keep], v=d.velocities[keep], label=d.label))
-    return out
-
-
-def learn_and_score(system, demos, args, label: str) -> dict:
-    """Fit with the Table III loop and score; every failure is reported, never hidden."""
+def _fit(demos, options, targets: np.ndarray, subsample: int, label: str):
+    """The Table III fit of a bench run: the model and its seconds, or the error's text."""
     from shared.ds import DemoError, fit
+    from shared.ds.demos import subsample as every
 
-    demos = subsampled(demos, args.subsample)
-
-    n_tests = QUICK_TESTS if args.quick else args.tests
     t0 = time.perf_counter()
     try:
         model = fit(
-            demos,
-            fit_options(args),
-            targets=system.target[None],
-            progress=lambda m: _log(f"  [{label}] {m}"),
+            [every(d, subsample) for d in demos],
+            options,
+            targets=targets,
+            progress=lambda m: log(f"  [{label}] {m}"),
         )
     except (DemoError, ValueError, np.linalg.LinAlgError) as error:
-        _log(f"  [{label}] fit failed: {error}")
-        return {"error": str(error), "fit_seconds": time.perf_counter() - t0}
-    seconds = time.perf_counter() - t0
+        log(f"  [{label}] fit failed: {error}")
+        return str(error), time.perf_counter() - t0
+    return model, time.perf_counter() - t0
+
+
+def learn_and_score(system, demos, options, args, label: str) -> Fit:
+    """Fit with the Table III loop and score; every failure is reported, never hidden."""
+    from shared.eval.systems import region_convergence
+    from shared.eval.table_iv import score
+
+    n_tests = QUICK_TESTS if args.quick else args.tests
+    model, seconds = _fit(demos, options, system.target[None], args.subsample, label)
+    if isinstance(model, str):
+        return Fit({"error": model, "fit_seconds": seconds}, demos)
     report = model.report
     fraction, _, _ = region_convergence(model, system)
     metrics, pairs = score(model, system, n_tests, args.seed)
-    return {
+    summary = {
         "K": model.n_components,
         "passed": bool(report.passed),
         "failure": report.failure,
@@ -198,20 +133,20 @@ def learn_and_score(system, demos, args, label: str) -> dict:
         "fit_seconds": seconds,
         "n_tests": n_tests,
         "core_region": report.regions[0] if report.regions else None,
-        "_model": model,
-        "_pairs": pairs,
     }
+    return Fit(summary, demos, model, pairs)
 
 
-def run_system(system, args) -> dict:
+def run_system(system, options, args) -> SystemRun:
+    from shared.eval.systems import noise_quality
     from shared.eval.table_iv import PAPER_TABLE_IV
 
-    _log(
+    log(
         f"{system.name}: {system.n_demos} demonstrations, region"
         f" {system.region_lo.tolist()} - {system.region_hi.tolist()}"
     )
     demos = system.demonstrations(random_state=args.seed)
-    clean = learn_and_score(system, demos, args, system.name)
+    clean = learn_and_score(system, demos, options, args, system.name)
     paper = PAPER_TABLE_IV[system.name]
     entry = {
         "name": system.name,
@@ -228,28 +163,65 @@ def run_system(system, args) -> dict:
             }
             for e in system.equilibria
         ],
-        **{k: v for k, v in clean.items() if not k.startswith("_")},
+        **clean.summary,
         "noisy": None,
         "paper": {"K": paper["K"], **paper["metrics"], "noisy": paper["noisy"]},
-        "_clean": clean,
-        "_demos": demos,
     }
     entry.setdefault("metrics", None)
+    result = SystemRun(system, entry, clean)
     if args.noise:
         noisy_demos = system.demonstrations(random_state=args.seed, noise_sigma2=args.sigma2)
         quality = noise_quality(system, demos, noisy_demos)
-        _log(f"  [{system.name} noisy] sigma^2={args.sigma2}: {quality}")
+        log(f"  [{system.name} noisy] sigma^2={args.sigma2}: {quality}")
         finite = [d for d in noisy_demos if np.all(np.isfinite(d.x)) and np.all(np.isfinite(d.v))]
-        noisy = learn_and_score(system, finite, args, f"{system.name} noisy")
+        result.noisy = learn_and_score(system, finite, options, args, f"{system.name} noisy")
         entry["noisy"] = {
             "sigma2": args.sigma2,
             "data": quality,
             "n_demos": len(finite),
-            **{k: v for k, v in noisy.items() if not k.startswith("_")},
+            **result.noisy.summary,
         }
-        entry["_noisy"] = noisy
-        entry["_noisy_demos"] = finite
-    return entry
+    return result
+
+
+def two_attractors(options, args: argparse.Namespace) -> TwoAttractors:
+    """Fig. 15: demonstrations near both stable equilibria of System 5, one model.
+
+    Bounded so that the whole bench stays within its time budget: one EM seed per K and
+    K <= FIG15_K_MAX; when no model passes, the result shows the best one and says so.
+    """
+    from shared.eval.systems import get_system, system5_second_attractor
+
+    sys_b, sys_a = get_system("system5"), system5_second_attractor()
+    demos = sys_b.demonstrations(random_state=args.seed) + sys_a.demonstrations(
+        random_state=args.seed
+    )
+    targets = np.stack([sys_b.target, sys_a.target])
+    options = options.with_overrides({"restarts": 1, "k_max": min(options.k_max, FIG15_K_MAX)})
+    model, _ = _fit(demos, options, targets, args.subsample, "fig15")
+    if isinstance(model, str):
+        return TwoAttractors({"error": model}, (sys_b, sys_a), demos)
+    report = model.report
+    summary = {
+        "K": model.n_components,
+        "passed": bool(report.passed),
+        "failure": report.failure,
+        "locally_stable": bool(report.locally_stable),
+        "converged_fraction": float(report.converged_fraction),
+        "fit_seconds": float(report.seconds),
+        "options": {"restarts": options.restarts, "k_max": options.k_max},
+    }
+    result = TwoAttractors(summary, (sys_b, sys_a), demos, model)
+    rng = np.random.default_rng([args.seed, 15])
+    for k, system in enumerate(result.systems):
+        starts = system.random_starts(FIG15_TESTS, rng)
+        steps = int(round(system.duration / system.dt))
+        learned = model.rollout(starts, system.dt, steps)
+        true = system.integrate(starts, steps=steps)[0]
+        reached = np.linalg.norm(learned[-1][:, None] - targets[None], axis=2).argmin(axis=1)
+        summary[f"tests_reaching_own_attractor_{system.name}"] = float(np.mean(reached == k))
+        result.tests.append((learned, true))
+    return result
 
 
 # ----------------------------------------------------------------------------- output
@@ -337,23 +309,29 @@ def goal_check(entries: list[dict]) -> list[str]:
     return notes
 
 
-def _public(entry: dict) -> dict:
-    return {k: v for k, v in entry.items() if not k.startswith("_")}
-
-
 def run(args: argparse.Namespace) -> int:
     from shared.ds.options import OptionsError
     from shared.eval.systems import SYSTEM_NAMES, get_system
 
     try:
-        fit_options(args)
+        options = fit_options(args)
     except OptionsError as error:  # before any fit: a typo must not cost a run
-        _log(f"error: {error}")
+        log(f"error: {error}")
         return 2
+    version = code_version()  # at the start: the modules are imported from this state
     started = time.perf_counter()
     names = [n.strip() for n in args.systems.split(",")] if args.systems else list(SYSTEM_NAMES)
-    systems = [get_system(n) for n in names]
-    entries = [run_system(s, args) for s in systems]
+    runs = [run_system(get_system(n), options, args) for n in names]
+    fig15 = None
+    for system_run in runs:
+        if system_run.system.name != "system5":
+            continue
+        if args.quick:
+            system_run.entry["two_attractors"] = {"skipped": "--quick"}
+        else:
+            fig15 = two_attractors(options, args)
+            system_run.entry["two_attractors"] = fig15.summary
+    entries = [r.entry for r in runs]
     print(table(entries))
     shortfalls = goal_check(entries)
     ok = all(
@@ -364,8 +342,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.no_figures:
         from bench.systems_figures import write_figures
 
-        _log(f"figures -> {args.out_dir}")
-        figures = write_figures(entries, args, Path(args.out_dir))
+        log(f"figures -> {args.out_dir}")
+        figures = write_figures(runs, fig15, Path(args.out_dir))
     seconds = time.perf_counter() - started
     print(
         f"\n{len(entries)} systems in {seconds:.1f}s;"
@@ -376,7 +354,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         result = {
             "bench": "systems",
-            "fit_options": fit_options(args).model_dump(mode="json"),
+            "code_version": version,
+            "fit_options": options.model_dump(mode="json"),
             "subsample": args.subsample,
             "quick": bool(args.quick),
             "seed": args.seed,
@@ -385,11 +364,11 @@ def run(args: argparse.Namespace) -> int:
             "all_stable_and_converged": ok,
             "short_of_paper": shortfalls,
             "figures": figures,
-            "systems": [_public(e) for e in entries],
+            "systems": entries,
         }
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(result, indent=1, default=_json_default))
-        _log(f"wrote {args.json}")
+        log(f"wrote {args.json}")
     return 0 if ok else 1
 
 

@@ -6,12 +6,12 @@
 - `region_system4.png` (Fig. 13): the region C verified by the core, with the data box.
 - `noisy_system4.png` (Fig. 14): noisy training data, learned over noisy, learned over true.
 - `system5_two_attractors.png` (Fig. 15): System 5 learned around both stable equilibria.
+
+Drawing only: every fit and score comes from bench/systems.py (see systems_results.py).
 """
 
 from __future__ import annotations
 
-import argparse
-import sys
 from pathlib import Path
 
 import matplotlib
@@ -19,14 +19,13 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.patches import Ellipse, Rectangle  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+
+from bench.provenance import compact_png, log  # noqa: E402
+from bench.systems_results import SystemRun, TwoAttractors  # noqa: E402
+from shared.ds.plot import draw_ellipses  # noqa: E402
 
 DPI = 70
-FIG15_K_MAX = 8
-
-
-def _log(message: str) -> None:
-    print(message, file=sys.stderr, flush=True)
 
 
 def _grid(system, pad: float = 0.15, n: int = 60):
@@ -41,19 +40,8 @@ def _box(ax, lo, hi, **kw):
     ax.add_patch(Rectangle(lo[:2], hi[0] - lo[0], hi[1] - lo[1], fill=False, **kw))
 
 
-def _ellipses(ax, model, dims=(0, 1), color="tab:orange"):
-    i, j = dims
-    skip = set(getattr(model, "background_components_", []) or [])  # the far-field ones
-    for k, (mean, cov) in enumerate(zip(model.means_, model.covariances_, strict=True)):
-        if k in skip:
-            continue
-        C = cov[np.ix_([i, j], [i, j])]
-        vals, vecs = np.linalg.eigh(C)
-        angle = np.degrees(np.arctan2(vecs[1, 1], vecs[0, 1]))
-        w, h = 2 * 2 * np.sqrt(np.maximum(vals[::-1], 0))
-        ax.add_patch(
-            Ellipse((mean[i], mean[j]), w, h, angle=angle, fc=color, ec="k", alpha=0.35, lw=0.8)
-        )
+def _ellipses(ax, model, dims=(0, 1)):
+    draw_ellipses(ax, model, *dims, alpha=0.35, linewidth=0.8)
 
 
 def _stream(ax, f, system, color, density=1.0, lw=0.7):
@@ -64,34 +52,20 @@ def _stream(ax, f, system, color, density=1.0, lw=0.7):
     ax.streamplot(xs, ys, U, W, color=color, density=density, linewidth=lw, arrowsize=0.7)
 
 
-def _shrink_png(path: Path) -> None:
-    """Re-save with a 256-colour palette: a third of the size, same look for line art."""
-    try:
-        from PIL import Image
-    except ImportError:  # matplotlib depends on Pillow, but stay safe
-        return
-    with Image.open(path) as image:
-        small = image.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT)
-    small.save(path, optimize=True)
-
-
 def _finish(fig, path: Path, written: list[str]) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
-    _shrink_png(path)
+    compact_png(path, colors=256)  # a third of the size, same look for line art
     written.append(str(path))
-    _log(f"  wrote {path} ({path.stat().st_size // 1024} kB)")
+    log(f"  wrote {path} ({path.stat().st_size // 1024} kB)")
 
 
-def system_figure(entry: dict, path: Path, written: list[str]) -> None:
-    from shared.eval.systems import get_system
-
-    system = get_system(entry["name"])
-    run = entry["_clean"]
-    if "_model" not in run:
+def system_figure(run: SystemRun, path: Path, written: list[str]) -> None:
+    system, fit = run.system, run.clean
+    if fit.model is None:
         return
-    model, pairs, demos = run["_model"], run["_pairs"], entry["_demos"]
+    model, pairs, demos = fit.model, fit.pairs, fit.demos
     title = f"{system.name}: K={model.n_components}"
     if system.dim == 2:
         fig, axes = plt.subplots(2, 2, figsize=(10, 8))
@@ -152,23 +126,21 @@ def system_figure(entry: dict, path: Path, written: list[str]) -> None:
 
 
 def confidence_figure(
-    entries: list[dict], path: Path, written: list[str], threshold: float = -10.0
+    runs: list[SystemRun], path: Path, written: list[str], threshold: float = -10.0
 ):
-    from shared.eval.systems import get_system
-
-    two_d = [e for e in entries if e["dim"] == 2 and "_model" in e["_clean"]]
+    two_d = [r for r in runs if r.system.dim == 2 and r.clean.model is not None]
     if not two_d:
         return
     fig, axes = plt.subplots(1, len(two_d), figsize=(4.2 * len(two_d), 3.8), squeeze=False)
-    for ax, e in zip(axes[0], two_d, strict=True):
-        system, model = get_system(e["name"]), e["_clean"]["_model"]
+    for ax, run in zip(axes[0], two_d, strict=True):
+        system, model = run.system, run.clean.model
         lo, hi = system.region_lo - 0.6 * system.extent, system.region_hi + 0.6 * system.extent
         xs, ys = np.linspace(lo[0], hi[0], 120), np.linspace(lo[1], hi[1], 120)
         XX, YY = np.meshgrid(xs, ys)
         L = model.likelihood(np.column_stack([XX.ravel(), YY.ravel()])).reshape(XX.shape)
         im = ax.pcolormesh(XX, YY, np.maximum(L, -40), cmap="jet", shading="auto")
         ax.contour(XX, YY, L, levels=[threshold], colors="w", linewidths=1.5, linestyles="solid")
-        for demo in e["_demos"]:
+        for demo in run.clean.demos:
             ax.plot(demo.x[:, 0], demo.x[:, 1], "k", lw=1)
         _box(ax, system.region_lo, system.region_hi, ec="w", lw=1, ls="--")
         ax.set_title(f"{system.name}: log max density (white: {threshold:g})", fontsize=9)
@@ -176,18 +148,16 @@ def confidence_figure(
     _finish(fig, path, written)
 
 
-def region_figure(entry: dict, path: Path, written: list[str]) -> None:
-    from shared.eval.systems import get_system
-
-    run = entry["_clean"]
-    if "_model" not in run or not run.get("core_region"):
+def region_figure(run: SystemRun, path: Path, written: list[str]) -> None:
+    fit = run.clean
+    if fit.model is None or not fit.summary.get("core_region"):
         return
-    system, model, region = get_system(entry["name"]), run["_model"], run["core_region"]
+    system, model, region = run.system, fit.model, fit.summary["core_region"]
     lo, hi = np.array(region["initial_lower"]), np.array(region["initial_upper"])
     view = type("V", (), {"region_lo": lo, "region_hi": hi, "extent": hi - lo})
     fig, ax = plt.subplots(figsize=(7, 5.5))
     _stream(ax, model.velocity, view, "tab:blue", density=1.1)
-    for demo in entry["_demos"]:
+    for demo in fit.demos:
         ax.plot(demo.x[:, 0], demo.x[:, 1], "r", lw=1.5)
     _box(ax, region["initial_lower"], region["initial_upper"], ec="0.5", ls=":", lw=1.5)
     _box(ax, region["data_lower"], region["data_upper"], ec="k", ls="--", lw=1)
@@ -207,14 +177,10 @@ def region_figure(entry: dict, path: Path, written: list[str]) -> None:
     _finish(fig, path, written)
 
 
-def noisy_figure(entry: dict, path: Path, written: list[str]) -> None:
-    from shared.eval.systems import get_system
-
-    run = entry.get("_noisy")
-    if not run or "_model" not in run:
+def noisy_figure(run: SystemRun, path: Path, written: list[str]) -> None:
+    if run.noisy is None or run.noisy.model is None:
         return
-    system, model = get_system(entry["name"]), run["_model"]
-    demos = entry["_noisy_demos"]
+    system, model, demos = run.system, run.noisy.model, run.noisy.demos
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
     starts = np.array([demo.x[0] for demo in demos])
     steps = int(round(system.duration / system.dt))
@@ -228,7 +194,7 @@ def noisy_figure(entry: dict, path: Path, written: list[str]) -> None:
         axes[2].plot(true[j, :, 0], true[j, :, 1], "k--", lw=1)
         axes[2].plot(learned[:, j, 0], learned[:, j, 1], "tab:green", lw=1.5)
     titles = (
-        f"(a) training data, sigma^2={run.get('sigma2', entry['noisy']['sigma2'])}",
+        f"(a) training data, sigma^2={run.entry['noisy']['sigma2']}",
         "(b) learned (green) over the noisy data",
         "(c) learned (green) vs true (dashed)",
     )
@@ -240,56 +206,23 @@ def noisy_figure(entry: dict, path: Path, written: list[str]) -> None:
     _finish(fig, path, written)
 
 
-def two_attractor_figure(args: argparse.Namespace, path: Path, written: list[str]) -> dict | None:
-    """Fig. 15: demonstrations near both stable equilibria of System 5, one model."""
-    from bench.systems import fit_options, subsampled
-    from shared.ds import DemoError, fit
-    from shared.eval.systems import get_system, system5_second_attractor
-
-    sys_b, sys_a = get_system("system5"), system5_second_attractor()
-    demos = sys_b.demonstrations(random_state=args.seed) + sys_a.demonstrations(
-        random_state=args.seed
-    )
-    targets = np.stack([sys_b.target, sys_a.target])
-    # Bounded so that the whole bench stays within its time budget: one EM seed per K and
-    # K <= FIG15_K_MAX; when no model passes, the figure shows the best one and says so.
-    options = fit_options(args)
-    options = options.with_overrides({"restarts": 1, "k_max": min(options.k_max, FIG15_K_MAX)})
-    try:
-        model = fit(
-            subsampled(demos, args.subsample),
-            options,
-            targets=targets,
-            progress=lambda m: _log(f"  [fig15] {m}"),
-        )
-    except (DemoError, ValueError) as error:
-        _log(f"  [fig15] fit failed: {error}")
-        return {"error": str(error)}
-    rng = np.random.default_rng([args.seed, 15])
+def two_attractor_figure(result: TwoAttractors, path: Path, written: list[str]) -> None:
+    """Fig. 15: the demonstrations near both stable equilibria of System 5, one model."""
+    if result.model is None:
+        return
+    model, demos = result.model, result.demos
     fig = plt.figure(figsize=(11, 5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     bx = fig.add_subplot(1, 2, 2)
-    summary = {
-        "K": model.n_components,
-        "passed": bool(model.report.passed),
-        "failure": model.report.failure,
-        "locally_stable": bool(model.report.locally_stable),
-        "converged_fraction": float(model.report.converged_fraction),
-        "fit_seconds": float(model.report.seconds),
-        "options": {"restarts": options.restarts, "k_max": options.k_max},
-    }
-    for k, (system, color) in enumerate(((sys_b, "tab:blue"), (sys_a, "tab:purple"))):
-        starts = system.random_starts(8, rng)
-        steps = int(round(system.duration / system.dt))
-        learned = model.rollout(starts, system.dt, steps)
-        true = system.integrate(starts, steps=steps)[0]
-        ends = learned[-1]
-        reached = np.linalg.norm(ends[:, None] - targets[None], axis=2).argmin(axis=1)
-        summary[f"tests_reaching_own_attractor_{system.name}"] = float(np.mean(reached == k))
-        for demo in demos[k * 10 : (k + 1) * 10]:
+    colors = ("tab:blue", "tab:purple")
+    n = len(demos) // 2
+    for k, (system, color, (learned, true)) in enumerate(
+        zip(result.systems, colors, result.tests, strict=True)
+    ):
+        for demo in demos[k * n : (k + 1) * n]:
             ax.plot(*demo.x.T, "r", lw=0.8)
             bx.plot(demo.x[:, 0], demo.x[:, 1], "r", lw=0.8)
-        for j in range(len(starts)):
+        for j in range(learned.shape[1]):
             ax.plot(*true[j].T, "k--", lw=0.7)
             ax.plot(*learned[:, j].T, color=color, lw=1.2)
             bx.plot(true[j, :, 0], true[j, :, 1], "k--", lw=0.7)
@@ -302,22 +235,20 @@ def two_attractor_figure(args: argparse.Namespace, path: Path, written: list[str
     bx.set_title(f"x1-x2; K={model.n_components}, report passed={model.report.passed}", fontsize=9)
     fig.suptitle("System 5 with two attractors (Fig. 15)")
     _finish(fig, path, written)
-    return summary
 
 
-def write_figures(entries: list[dict], args: argparse.Namespace, out_dir: Path) -> list[str]:
+def write_figures(
+    runs: list[SystemRun], two_attractors: TwoAttractors | None, out_dir: Path
+) -> list[str]:
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
-    for entry in entries:
-        system_figure(entry, out_dir / f"{entry['name']}.png", written)
-    confidence_figure(entries, out_dir / "confidence.png", written)
-    for entry in entries:
-        if entry["name"] == "system4":
-            region_figure(entry, out_dir / "region_system4.png", written)
-            noisy_figure(entry, out_dir / "noisy_system4.png", written)
-        if entry["name"] == "system5" and args.quick:
-            entry["two_attractors"] = {"skipped": "--quick"}
-        elif entry["name"] == "system5":
-            path = out_dir / "system5_two_attractors.png"
-            entry["two_attractors"] = two_attractor_figure(args, path, written)
+    for run in runs:
+        system_figure(run, out_dir / f"{run.system.name}.png", written)
+    confidence_figure(runs, out_dir / "confidence.png", written)
+    for run in runs:
+        if run.system.name == "system4":
+            region_figure(run, out_dir / "region_system4.png", written)
+            noisy_figure(run, out_dir / "noisy_system4.png", written)
+    if two_attractors is not None:
+        two_attractor_figure(two_attractors, out_dir / "system5_two_attractors.png", written)
     return written

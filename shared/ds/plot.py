@@ -79,6 +79,32 @@ def _slice_grid(model, lower, upper, i, j):
     return A, B, points
 
 
+def draw_ellipses(
+    ax, model: StableDS, i: int = 0, j: int = 1, color=lambda k: "tab:orange", **style
+) -> None:
+    """The learned components as 2-sd ellipses of their (x_i, x_j) marginals.
+
+    The far-field (background) components are left out: they would cover the plot.
+    `color(k)` gives the face colour of component k; `style` goes to the patches.
+    """
+    for k in range(model.n_components):
+        cov = model.covariances_[k][np.ix_([i, j], [i, j])]
+        values, vectors = np.linalg.eigh(cov)
+        angle = np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1]))
+        width, height = 4.0 * np.sqrt(np.maximum(values[::-1], 0))
+        ax.add_patch(
+            Ellipse(
+                model.means_[k, [i, j]],
+                width,
+                height,
+                angle=angle,
+                facecolor=color(k),
+                edgecolor="k",
+                **style,
+            )
+        )
+
+
 def _field_panel(ax, model, demos, lower, upper, i, j) -> None:
     A, B, points = _slice_grid(model, lower, upper, i, j)
     V = model.velocity(points)
@@ -95,24 +121,15 @@ def _field_panel(ax, model, demos, lower, upper, i, j) -> None:
         arrowsize=0.7,
     )
     d = model.dim
-    for k in range(model.n_components):  # background components are off the plot
-        cov = model.covariances_[k][np.ix_([i, j], [i, j])]
-        values, vectors = np.linalg.eigh(cov)
-        angle = np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1]))
-        width, height = 4.0 * np.sqrt(np.maximum(values[::-1], 0))
-        fixed = k in model.attractor_components_
-        ax.add_patch(
-            Ellipse(
-                model.means_[k, [i, j]],
-                width,
-                height,
-                angle=angle,
-                facecolor="tab:orange" if fixed else "tab:green",
-                alpha=0.25,
-                edgecolor="k",
-                linewidth=0.5,
-            )
-        )
+    draw_ellipses(
+        ax,
+        model,
+        i,
+        j,
+        lambda k: "tab:orange" if k in model.attractor_components_ else "tab:green",
+        alpha=0.25,
+        linewidth=0.5,
+    )
     for region in model.report.regions:
         lo, hi = np.array(region["lower"]), np.array(region["upper"])
         colour = "tab:red" if region["passed"] else "tab:gray"

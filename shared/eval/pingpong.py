@@ -21,9 +21,14 @@ not available here), so both sets are SYNTHESISED:
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 
 from shared.ds.demos import Demonstration
+
+DATASETS = ("curved_2d", "pingpong_3d")
 
 # 2-D node: fast eigenvalue -6 along (0.35, 1), slow -1.2 along (1, -0.25): a swing, then a
 # slow arrival from the left-above, nearly horizontally.
@@ -74,8 +79,23 @@ def curved_2d(
     return demos
 
 
-def _min_jerk(r: np.ndarray) -> np.ndarray:
+def min_jerk(r: np.ndarray) -> np.ndarray:
+    """The minimum-jerk profile 10 r^3 - 15 r^4 + 6 r^5: 0 to 1 at rest at both ends."""
     return 10 * r**3 - 15 * r**4 + 6 * r**5
+
+
+def min_jerk_move(
+    g0: np.ndarray, g1: np.ndarray, t0: float, duration: float
+) -> Callable[[float], np.ndarray]:
+    """A target that moves smoothly from g0 to g1 over [t0, t0 + duration] (as a tracked
+    ball moves): a function of time."""
+    g0, g1 = np.asarray(g0, float), np.asarray(g1, float)
+
+    def goal(t: float) -> np.ndarray:
+        r = np.clip((t - t0) / duration, 0.0, 1.0)
+        return g0 + min_jerk(r) * (g1 - g0)
+
+    return goal
 
 
 def _smooth_noise(rng: np.random.Generator, p: np.ndarray, scale: float) -> np.ndarray:
@@ -113,10 +133,54 @@ def pingpong_3d(
         start = pingpong_start(rng)
         duration = rng.uniform(1.0, 1.3)
         t = np.arange(0.0, duration + 1e-9, dt)
-        p = _min_jerk(t / t[-1])
+        p = min_jerk(t / t[-1])
         x = pingpong_path(start, p, swing=rng.uniform(0.15, 0.21))
         x += _smooth_noise(rng, p, 0.01)
         x[1:-1] += rng.normal(scale=noise, size=(len(t) - 2, 3))
         x[-1] = 0.0
         demos.append(Demonstration(t=t, x=x, label=i + 1))
     return demos
+
+
+@dataclass
+class ComparisonData:
+    """One data set of the DMP comparison."""
+
+    name: str
+    title: str
+    train: list[Demonstration]  # what our model learns from
+    dmp_demo: Demonstration  # the one demonstration DMP learns from
+    unseen: list[tuple[str, np.ndarray]]  # (what it is, reference path from an unseen start)
+    extent: float  # the motion's size: tolerances are shares of it
+    units: str
+
+
+def comparison_data(name: str, seed: int = 0, quick: bool = False) -> ComparisonData:
+    """The data set `name` (one of DATASETS); `quick` keeps fewer unseen starts."""
+    if name == "curved_2d":
+        demos = curved_2d(n_demos=4)
+        radius = 10.0
+        angles = (95.0, 175.0) if quick else (95.0, 175.0, 135.0)
+        radii = (radius, radius) if quick else (radius, radius, 13.0)
+        unseen = []
+        for a, r in zip(angles, radii, strict=True):
+            start = r * np.array([np.cos(np.radians(a)), np.sin(np.radians(a))])
+            unseen.append((f"start at {a:.0f} deg, r={r:.0f}", curved_2d_trajectory(start)[1]))
+        return ComparisonData(
+            name, "(a) 2-D curved motion (noise-free)", demos, demos[1], unseen, radius, ""
+        )
+    if name == "pingpong_3d":
+        demos = pingpong_3d(n_demos=6, seed=seed)
+        held = demos[4:] if not quick else demos[4:5]
+        unseen = [(f"held-out demonstration {d.label}", d.x) for d in held]
+        # Starts outside the demonstrated area; the reference is the noise-free forehand
+        # generator (the same one the demonstrations were drawn from) from that start.
+        offsets = ((0.0, 0.10, 0.08), (-0.08, -0.10, 0.0))
+        for off in offsets[: 1 if quick else 2]:
+            start = pingpong_start() + np.array(off)
+            p = min_jerk(np.linspace(0.0, 1.0, 121))
+            unseen.append((f"unseen start {tuple(off)}", pingpong_path(start, p)))
+        extent = float(np.linalg.norm(demos[0].x[0]))
+        title = "(b) 3-D ping-pong forehand (synthetic, m)"
+        return ComparisonData(name, title, demos[:4], demos[0], unseen, extent, "m")
+    raise ValueError(f"unknown data set {name!r}; known: {', '.join(DATASETS)}")

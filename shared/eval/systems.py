@@ -35,6 +35,10 @@ from scipy.optimize import root
 
 from shared.ds.demos import Demonstration
 from shared.ds.rk4 import rk4_step
+from shared.eval.trajectory_metrics import path_length
+
+MESH_PER_DIM = 10  # of the boundary mesh on which region_convergence measures a model
+CONVERGED_TOL = 1e-2  # of the region's extent, per dimension, at the end of that check
 
 
 @dataclass(frozen=True)
@@ -455,3 +459,56 @@ def get_system(name: str | int) -> DynamicalSystem:
     if key not in systems:
         raise KeyError(f"unknown system {name!r}; choose from {', '.join(SYSTEM_NAMES)}")
     return systems[key]
+
+
+# --- measuring a learned model on a system -----------------------------------------------
+
+
+def region_convergence(model, system: DynamicalSystem) -> tuple[float, np.ndarray, np.ndarray]:
+    """Share of a boundary mesh of the system's region that the model brings to its target.
+
+    Fixed-step RK4 at the system's dt for three times its demonstration duration; a start has
+    converged when it ends within CONVERGED_TOL of the region's extent, in every dimension.
+    Returns the fraction, the starts and their end points.
+    """
+    axes = [
+        np.linspace(a, b, MESH_PER_DIM)
+        for a, b in zip(system.region_lo, system.region_hi, strict=True)
+    ]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, system.dim)
+    inside = np.all((grid > system.region_lo) & (grid < system.region_hi), axis=1)
+    starts = grid[~inside]
+    steps = int(round(3 * system.duration / system.dt))
+    with np.errstate(all="ignore"):
+        path = model.rollout(starts, system.dt, steps)
+    end = path[-1]
+    dist = np.max(np.abs(end - system.target) / system.extent, axis=1)
+    ok = np.isfinite(dist) & (dist < CONVERGED_TOL)
+    return float(ok.mean()), starts, end
+
+
+def noise_quality(
+    system: DynamicalSystem,
+    demos_clean: Sequence[Demonstration],
+    demos_noisy: Sequence[Demonstration],
+) -> dict:
+    """How much the noise corrupts the data: velocity noise / signal, position deviation."""
+    ratios, devs, diverged = [], [], 0
+    for a, b in zip(demos_clean, demos_noisy, strict=True):
+        if not np.all(np.isfinite(b.x)):
+            diverged += 1
+            continue
+        f = system.f(b.x)
+        ratios.append(
+            np.median(
+                np.linalg.norm(b.v - f, axis=1) / np.maximum(np.linalg.norm(f, axis=1), 1e-12)
+            )
+        )
+        m = min(len(a.x), len(b.x))
+        length = path_length(a.x)
+        devs.append(np.sqrt(np.mean(np.sum((a.x[:m] - b.x[:m]) ** 2, axis=1))) / length)
+    return {
+        "velocity_noise_to_signal": float(np.median(ratios)) if ratios else float("nan"),
+        "position_rms_deviation_over_length": float(np.mean(devs)) if devs else float("nan"),
+        "diverged_demos": diverged,
+    }

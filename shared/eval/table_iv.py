@@ -24,15 +24,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from shared.eval.trajectory_metrics import path_length
+
 METRIC_NAMES = ("MPP", "APP", "CPP", "MPV", "APV", "CPV")
-
-
-def path_length(X: np.ndarray) -> float:
-    """Length of a polyline X of shape (M_j, d): the sum of its segment lengths."""
-    X = np.asarray(X, dtype=float)
-    if X.ndim == 1:
-        X = X[:, None]
-    return float(np.sum(np.linalg.norm(np.diff(X, axis=0), axis=1)))
 
 
 def _triple(learned: Sequence[np.ndarray], true: Sequence[np.ndarray]) -> tuple[float, ...]:
@@ -72,6 +66,25 @@ def table_iv_metrics(
     mpp, app, cpp = _triple(learned_x, true_x)
     mpv, apv, cpv = _triple(learned_v, true_v)
     return {"MPP": mpp, "APP": app, "CPP": cpp, "MPV": mpv, "APV": apv, "CPV": cpv}
+
+
+def score(model, system, n_tests: int, seed: int) -> tuple[dict[str, float], list[tuple]]:
+    """Table IV metrics of a model of `system` over n_tests uniform random starts in its
+    region, each against the true trajectory from the same start at the same times.
+
+    Also returns the pairs (t, X, V, X_learned, V_learned), one per test trajectory.
+    """
+    starts = system.random_starts(n_tests, np.random.default_rng([seed, 7]))
+    true = system.trajectories(starts)
+    pairs = []
+    with np.errstate(all="ignore"):
+        for t, X, V in true:
+            P = model.rollout(X[0], system.dt, len(t) - 1)
+            pairs.append((t, X, V, P, model.velocity(P)))
+    metrics = table_iv_metrics(
+        [p[3] for p in pairs], [p[1] for p in pairs], [p[4] for p in pairs], [p[2] for p in pairs]
+    )
+    return metrics, pairs
 
 
 # The paper's Table IV, theoretical systems (clean and noisy columns).

@@ -116,6 +116,12 @@ def converged(X: np.ndarray, goal: np.ndarray, tol: float) -> bool:
     return final_error(X, goal) < tol
 
 
+def cut_at_arrival(X: np.ndarray, goal: np.ndarray, tol: float) -> np.ndarray:
+    """The trajectory up to the first sample within tol of the goal (all of it if never)."""
+    close = np.nonzero(np.linalg.norm(X - goal, axis=1) < tol)[0]
+    return X[: close[0] + 1] if len(close) else X
+
+
 def time_to_target(X: np.ndarray, goal: np.ndarray, dt: float, tol: float) -> float:
     """First time after which the trajectory stays within tol of the goal (inf if never)."""
     dist = np.linalg.norm(_traj(X) - np.asarray(goal, dtype=float), axis=1)

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from shared.eval.table_iv import METRIC_NAMES, path_length, table_iv_metrics
+from shared.eval.table_iv import METRIC_NAMES, table_iv_metrics
+from shared.eval.trajectory_metrics import path_length
 
 
 def test_path_length_is_the_sum_of_segment_lengths():

@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from shared.ds.dmp import DMP
+from shared.eval.pingpong import min_jerk, pingpong_3d
 from shared.eval.trajectory_metrics import path_length
 
 
 def curved_demo(n: int = 400, duration: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
     """A smooth 2-D curve from (-10, 5) to (0, 0), minimum-jerk timed, at rest at both ends."""
     t = np.linspace(0.0, duration, n)
-    r = t / duration
-    p = 10 * r**3 - 15 * r**4 + 6 * r**5
+    p = min_jerk(t / duration)
     x = np.stack([-10.0 + 10.0 * p, 5.0 * (1 - p) + 6.0 * np.sin(np.pi * p)], axis=1)
     return t, x
 
@@ -98,8 +98,6 @@ def test_bad_input():
 
 
 def test_fits_a_noisy_3d_pingpong_demonstration():
-    from shared.eval.pingpong import pingpong_3d
-
     demo = pingpong_3d(n_demos=1, seed=1)[0]
     np.testing.assert_allclose(demo.x[-1], 0.0)
     dmp = DMP().fit(demo.x, demo.t)

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
+
+from bench.provenance import log
 
 BUDGETS = {  # seconds, from the learning-core issue
     "velocity, one point": 20e-6,
@@ -57,9 +58,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     repeats = 3 if args.quick else 7
-    say = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
-    say(f"timing with {repeats} repeats (medians); shape {args.shape}")
-    rows = runtime_rows(args.shape, repeats, say)
+    log(f"timing with {repeats} repeats (medians); shape {args.shape}")
+    rows = runtime_rows(args.shape, repeats, log)
     print(
         f"{'measure':47s} {'ours':>9s}  {'baseline':40s} {'time':>9s}"
         f"  {'ratio':>8s}  {'budget':>9s}"

@@ -74,11 +74,11 @@ class ShapeResult:
 
 
 # ---------------------------------------------------------------------------- methods
-def fit_ours(train, seed: int, k_max: int):
-    from shared.ds import FitOptions, fit
+def fit_ours(train, options):
+    from shared.ds import fit
 
     t0 = time.perf_counter()
-    model = fit(train, FitOptions(k_max=k_max, random_state=seed))
+    model = fit(train, options)
     seconds = time.perf_counter() - t0
     report = model.report_
     info = {
@@ -111,7 +111,9 @@ def fit_gmr(train, seed: int, target: np.ndarray):
 
 
 # ---------------------------------------------------------------------------- one shape
-def run_shape(name: str, repetitions: int, k_max: int, with_gmr: bool) -> ShapeResult:
+def run_shape(name: str, repetitions: int, options, with_gmr: bool) -> ShapeResult:
+    """Both methods on one shape, `repetitions` seeds each; ours with `options` (FitOptions)
+    and the seed as random_state."""
     from shared.eval import lasa
 
     train, test = lasa.load_split(name)
@@ -121,7 +123,8 @@ def run_shape(name: str, repetitions: int, k_max: int, with_gmr: bool) -> ShapeR
     drawn = {}
     for rep in range(repetitions):
         seed = rep
-        fitters = [("ours", lambda s=seed: fit_ours(train, s, k_max))]
+        seeded = options.with_overrides({"random_state": seed})
+        fitters = [("ours", lambda o=seeded: fit_ours(train, o))]
         if with_gmr:
             fitters.append(("gmr", lambda s=seed: fit_gmr(train, s, target)))
         for method, fitter in fitters:
@@ -261,6 +264,7 @@ def grid_figure(shapes: list[ShapeResult], path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from shared.ds.options import FitOptions, OptionsError
     from shared.eval import lasa
 
     if args.shapes:
@@ -273,6 +277,11 @@ def run(args: argparse.Namespace) -> int:
         names = list(QUICK_SHAPES) if args.quick else list(lasa.SHAPES)
     repetitions = args.repetitions or (1 if args.quick else lasa.REPETITIONS)
     k_max = lasa.K_MAX if args.k_max is None else args.k_max
+    try:
+        options = FitOptions.from_dict({"k_max": k_max})
+    except OptionsError as error:
+        log(f"error: --k-max: {error}")
+        return 2
     version = code_version()  # at the start: the modules are imported from this state
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -280,7 +289,7 @@ def run(args: argparse.Namespace) -> int:
     shapes = []
     for i, name in enumerate(names):
         log(f"[{i + 1}/{len(names)}] {name}: {repetitions} repetition(s)")
-        shape = run_shape(name, repetitions, k_max, not args.no_gmr)
+        shape = run_shape(name, repetitions, options, not args.no_gmr)
         shapes.append(shape)
         (out_dir / f"{name}.json").write_text(json.dumps(shape.summary, indent=1))
     summaries = [s.summary for s in shapes]

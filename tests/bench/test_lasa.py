@@ -18,3 +18,8 @@ def test_bench_lasa_runs_one_shape_end_to_end(tmp_path):
     assert ours["n"] == 3 and 0 <= ours["converged"] <= 3
     assert ours["rmse"] > 0 and ours["dtwd"] > 0
     assert result["aggregate"]["plain GMR, single"]["test"]["n"] == 3
+
+
+def test_a_bad_k_max_stops_before_any_fit(capsys):
+    assert main(["bench", "lasa", "--shapes", "line", "--k-max", "1", "--no-figure"]) == 2
+    assert capsys.readouterr().err.startswith("error: --k-max: k_max")

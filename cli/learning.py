@@ -17,17 +17,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fit.add_argument("demos", help="CSV with header demo,t,x1,...,xd[,v1,...,vd]")
     fit.add_argument("--out", required=True, help="model file to write (JSON)")
     # Option flags default to None: the options model fills in its own defaults.
-    fit.add_argument("--k-max", type=int, help="largest K the loop tries (FitOptions.k_max)")
-    fit.add_argument("--k-min", type=int, help="K the loop starts from (FitOptions.k_min)")
-    fit.add_argument("--restarts", type=int, help="fits per K before K + 1 (FitOptions.restarts)")
-    fit.add_argument("--seed", type=int, help="random_state (FitOptions.random_state)")
+    fit.add_argument(
+        "--k-max", type=int, help="largest K the loop tries (default: FitOptions.k_max)"
+    )
+    fit.add_argument("--k-min", type=int, help="K the loop starts from (default: FitOptions.k_min)")
+    fit.add_argument(
+        "--restarts", type=int, help="fits per K before K + 1 (default: FitOptions.restarts)"
+    )
+    fit.add_argument("--seed", type=int, help="random_state (default: FitOptions.random_state)")
     fit.add_argument("--target", help="X1,...,Xd: the attractor (default: mean end point)")
     fit.add_argument(
         "--multi-attractor", action="store_true", help="one attractor per group of end points"
     )
     fit.add_argument("--no-region", action="store_true", help="skip the region-of-C check")
     fit.add_argument(
-        "--mesh", type=int, help="region mesh nodes per dimension (RegionOptions.mesh_per_dim)"
+        "--mesh",
+        type=int,
+        help="region mesh nodes per dimension (default: RegionOptions.mesh_per_dim)",
     )
     fit.add_argument(
         "--region-interior", action="store_true", help="also start from C's interior nodes"

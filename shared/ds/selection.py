@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from shared.ds.demos import Demonstration, stack
-from shared.ds.gmm import GaussianMixtureEM
+from shared.ds.gmm import table_iii_em
 from shared.ds.gmr import GMRDynamics
 
 MAX_FOLDS = 3
@@ -48,9 +48,7 @@ def held_out_k(
             if len(data) > MAX_SAMPLES:
                 data = data[rng.choice(len(data), MAX_SAMPLES, replace=False)]
             seed = int(rng.integers(2**31 - 1))
-            em = GaussianMixtureEM(
-                k, fixed, options.reg_covar, options.tol, options.max_iter, 1, seed
-            ).fit(data)
+            em = table_iii_em(options, k, fixed, seed, n_init=1).fit(data)
             f = GMRDynamics(em.weights_, em.means_, em.covariances_).velocity
             X, V = stack(held)
             fold_errors.append(np.sqrt(np.mean((f(X) - V) ** 2)))
@@ -73,19 +71,29 @@ def _folds(demos, groups, mode: str) -> list[tuple[list, list[int], list]]:
     training ones.
     """
     if mode == "demos":
-        counts = np.bincount(groups)
-        candidates = [i for i, g in enumerate(groups) if counts[g] >= 2]
-        if not candidates:
-            return []
-        picks = np.linspace(0, len(candidates) - 1, MAX_FOLDS).astype(int)
-        return [
-            (
-                [d for i, d in enumerate(demos) if i != held],
-                [g for i, g in enumerate(groups) if i != held],
-                [demos[held]],
-            )
-            for held in sorted({candidates[j] for j in picks})
-        ]
+        return _demo_folds(demos, groups)
+    if mode == "segments":
+        return _segment_folds(demos, groups)
+    raise ValueError(f"k_selection must be 'demos' or 'segments', not {mode!r}")
+
+
+def _demo_folds(demos, groups) -> list[tuple[list, list[int], list]]:
+    counts = np.bincount(groups)
+    candidates = [i for i, g in enumerate(groups) if counts[g] >= 2]
+    if not candidates:
+        return []
+    picks = np.linspace(0, len(candidates) - 1, MAX_FOLDS).astype(int)
+    return [
+        (
+            [d for i, d in enumerate(demos) if i != held],
+            [g for i, g in enumerate(groups) if i != held],
+            [demos[held]],
+        )
+        for held in sorted({candidates[j] for j in picks})
+    ]
+
+
+def _segment_folds(demos, groups) -> list[tuple[list, list[int], list]]:
     folds = []
     for fold in range(MAX_FOLDS):
         lo, hi = 0.15 + 0.4 * fold, 0.35 + 0.4 * fold  # shares of each demonstration

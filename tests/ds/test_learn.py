@@ -3,7 +3,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shared.ds import DemoError, Demonstration, FitOptions, fit, load_demos
+from shared.ds import DemoError, FitOptions, OptionsError, fit, load_demos
+from tests.ds.conftest import curve_demos
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -40,19 +41,6 @@ def test_3d_example_converges_from_every_start():
     assert np.linalg.norm(ends - model.attractors[0], axis=1).max() < 0.005
 
 
-def curve_demos(target, n=4, seed=0, sign=1.0):
-    """Arcs that end at rest at `target`, from starts spread around one side."""
-    rng = np.random.default_rng(seed)
-    t = np.linspace(0.0, 2.0, 120)
-    demos = []
-    for _ in range(n):
-        start = target + np.array([sign * 4.0, 3.0]) + rng.normal(scale=0.3, size=2)
-        s = 1 - (1 - t / t[-1]) ** 3  # eases into the target
-        bend = np.sin(np.pi * s)[:, None] * np.array([0.0, 1.5 * sign])
-        demos.append(Demonstration(t=t, x=(1 - s)[:, None] * start + s[:, None] * target + bend))
-    return demos
-
-
 def test_several_attractors_each_stable_with_its_own_flow():
     left, right = np.array([-5.0, 0.0]), np.array([5.0, 0.0])
     demos = curve_demos(left, sign=-1.0) + curve_demos(right, seed=1)
@@ -76,8 +64,8 @@ def test_demonstrations_ending_far_apart_are_refused_unless_asked():
 
 
 def test_k_max_below_two_is_refused():
-    with pytest.raises(DemoError, match="k_max"):
-        fit(curve_demos(np.zeros(2)), FitOptions(k_max=1))
+    with pytest.raises(OptionsError, match="k_max"):
+        fit(curve_demos(np.zeros(2)), FitOptions.from_dict({"k_max": 1}))
 
 
 def test_an_explicit_target_becomes_the_attractor():

@@ -51,6 +51,10 @@ class Keys:
     def target_pose(self, target: str) -> str:
         return self.key(f"targets/{_segment(target, 'target')}/pose")
 
+    def object_pose(self, name: str) -> str:
+        """Pose of a simulated scene object (the tracker's camera finds the ball by it)."""
+        return self.key(f"objects/{_segment(name, 'object')}/pose")
+
     def controller_status(self, robot: str) -> str:
         return self.key(f"controllers/{_segment(robot, 'robot')}/status")
 

@@ -104,6 +104,10 @@ class TargetPose(PoseInFrameMessage):
     """Pose of a target the controller should reach (from the tracker or a user)."""
 
 
+class ObjectPose(PoseInFrameMessage):
+    """Pose of a scene object (a task's ball, brick, box), as the simulator measures it."""
+
+
 def _check_same_length(names: list[str], values: list[float], what: str) -> None:
     if len(names) != len(values):
         raise ValueError(f"{len(names)} names but {len(values)} {what}")
@@ -196,4 +200,5 @@ MESSAGE_TYPES: tuple[type[Message], ...] = (
     ControllerStatus,
     ModelEvent,
     SimClock,
+    ObjectPose,
 )

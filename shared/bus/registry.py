@@ -17,6 +17,7 @@ from shared.bus.messages import (
     JointVelocityCommand,
     Message,
     ModelEvent,
+    ObjectPose,
     Perturbation,
     SimClock,
     TargetPose,
@@ -46,6 +47,7 @@ ROUTES: tuple[Route, ...] = (
     Route("controllers/*/status", ControllerStatus, lossless=True),
     Route("models/*/events", ModelEvent, lossless=True),
     Route("sim/clock", SimClock, lossless=True),
+    Route("objects/*/pose", ObjectPose, lossless=False),
 )
 
 

@@ -17,6 +17,7 @@ from shared.bus.messages import (
     JointState,
     JointVelocityCommand,
     ModelEvent,
+    ObjectPose,
     Perturbation,
     Pose,
     Quaternion,
@@ -47,6 +48,7 @@ EXAMPLES = [
         header=H, name="reach", version=3, event="published", key="attractor/models/reach/3"
     ),
     SimClock(header=H, sim_time_ns=1_000_000, step=1, dt_s=0.001),
+    ObjectPose(header=H, pose=Pose(position=Vector3(x=1.0, z=0.02))),
 ]
 
 
@@ -104,6 +106,7 @@ def test_keys_and_registry_agree():
         keys.controller_status("iiwa"): ControllerStatus,
         keys.model_events("reach"): ModelEvent,
         keys.sim_clock(): SimClock,
+        keys.object_pose("ball"): ObjectPose,
     }
     for key, message_type in expected.items():
         assert key.startswith("lab1/")

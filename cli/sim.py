@@ -1,0 +1,25 @@
+"""`attractor simulator | tracker`: the PyBullet simulator and the target tracker services.
+
+Heavy imports (PyBullet, Zenoh) happen inside the services' `run` so that `attractor
+--help` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _simulator_handler(args: argparse.Namespace) -> int:
+    from services.simulator.main import run
+
+    return run(args)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from services.simulator.main import add_arguments as add_simulator_arguments
+
+    simulator = subparsers.add_parser(
+        "simulator", help="simulate robots in PyBullet on the bus (--robot NAME, --lockstep)"
+    )
+    add_simulator_arguments(simulator)
+    simulator.set_defaults(handler=_simulator_handler)

@@ -1,0 +1,5 @@
+import sys
+
+from services.simulator.main import main
+
+sys.exit(main())

@@ -1,0 +1,424 @@
+"""Wiring of the simulator: flags, bus topics, and the two timing loops.
+
+Real time: one tick per control period on absolute deadlines (monotonic clock), states
+stamped with the wall clock. Lock-step (`--lockstep`): a tick waits for every commander's
+answer to the last state (shared.sim.lockstep) and stamps are simulation time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import queue
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+
+if TYPE_CHECKING:
+    from shared.bus.lifecycle import ServiceContext
+    from shared.bus.session import Bus, Publisher
+    from shared.sim.world import World
+
+log = logging.getLogger("services.simulator")
+
+MAX_RATE_HZ = 240
+REPUBLISH_S = 0.1  # a paused or waiting lock-step tick is re-sent this often (late joiners)
+
+
+def robot_list(values: Sequence[str] | None) -> list[str]:
+    """`--robot a --robot b,c` -> [a, b, c]."""
+    return [name.strip() for value in values or [] for name in value.split(",") if name.strip()]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--robot",
+        action="append",
+        default=None,
+        help="robot to simulate, repeatable or comma-separated (ATTRACTOR_ROBOT; kuka_iiwa)",
+    )
+    parser.add_argument("--task", default=env_default("--task"), help="add a task's objects")
+    parser.add_argument(
+        "--scene",
+        default=env_default("--scene"),
+        help="YAML/JSON file with more objects: {objects: [{name, shape, size, position, "
+        "orientation, colour, mass}]} (ATTRACTOR_SCENE)",
+    )
+    parser.add_argument(
+        "--spacing",
+        type=float,
+        default=env_default("--spacing", "1.5"),
+        help="robot i is placed i * SPACING m along y from its catalogue base (1.5)",
+    )
+    parser.add_argument(
+        "--rate",
+        type=int,
+        default=env_default("--rate", "50"),
+        help=f"state rate, Hz, up to {MAX_RATE_HZ} (physics runs at 240 Hz) (ATTRACTOR_RATE; 50)",
+    )
+    parser.add_argument(
+        "--lockstep",
+        action="store_true",
+        default=env_default("--lockstep", "0").lower() in ("1", "true", "yes"),
+        help="advance one period per answered state, as fast as possible (ATTRACTOR_LOCKSTEP)",
+    )
+    parser.add_argument(
+        "--lockstep-timeout",
+        type=float,
+        default=env_default("--lockstep-timeout", "1.0"),
+        help="wall seconds to wait for a commander's answer before it counts as holding (1.0)",
+    )
+    parser.add_argument(
+        "--command-timeout",
+        type=float,
+        default=env_default("--command-timeout", "0.1"),
+        help="hold a robot whose last command is this old, s (simulation time in lock-step)",
+    )
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=env_default("--duration"),
+        help="stop after this many seconds (simulation time in lock-step; default: SIGTERM)",
+    )
+    parser.add_argument("--gui", action="store_true", help="PyBullet's GUI (needs a display)")
+    parser.add_argument("--json", default=None, help="write the run's counts as JSON on exit")
+    add_bus_arguments(parser)
+
+
+@dataclass
+class Runner:
+    """The service body: the world, its publishers and the inbound event queue."""
+
+    ctx: ServiceContext
+    world: World
+    lockstep: bool
+    duration_s: float | None
+    lockstep_timeout_s: float
+    command_timeout_ns: int
+    events: queue.SimpleQueue = field(default_factory=queue.SimpleQueue)
+    stats: dict[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        from shared.sim.commands import CommandSlot
+        from shared.sim.ratelog import RateLimitedLog
+
+        bus, keys = self.ctx.bus, self.ctx.bus.keys
+        # In lock-step every state must arrive (the controller answers each one).
+        lossless = True if self.lockstep else None
+        self.slots = {
+            name: CommandSlot(robot.spec.dof, self.command_timeout_ns)
+            for name, robot in self.world.robots.items()
+        }
+        self.state_pubs = {
+            name: (
+                bus.publisher(keys.joint_state(name), lossless=lossless),
+                bus.publisher(keys.ee_pose(name), lossless=lossless),
+            )
+            for name in self.world.robots
+        }
+        self.object_pubs = {
+            name: bus.publisher(keys.object_pose(name), lossless=lossless)
+            for name in self.world.objects
+        }
+        self.clock_pub = bus.publisher(keys.sim_clock())
+        self.subscribers = []
+        for name in self.world.robots:
+            self.subscribers.append(self._subscribe_commands(bus, name))
+            self.subscribers.append(
+                bus.subscribe(
+                    keys.perturbation(name),
+                    lambda m, n=name: self.events.put(("perturbation", n, m)),
+                    on_error=lambda _k, e, n=name: self.events.put(("bad_perturbation", n, e)),
+                )
+            )
+        self.ratelog = RateLimitedLog(log)
+        self.perturbations = 0
+
+    def _subscribe_commands(self, bus: Bus, name: str):
+        return bus.subscribe(
+            bus.keys.command(name),
+            lambda m: self.events.put(("command", name, m)),
+            on_error=lambda _k, e: self.events.put(("bad_command", name, e)),
+        )
+
+    # -- inbound ---------------------------------------------------------------------
+
+    def handle(self, event: tuple, issued_ns: int, gate=None) -> None:
+        """Apply one inbound event; `issued_ns`: the command's time in this mode's clock."""
+        from shared.bus.session import describe_error
+        from shared.sim.commands import CommandRejectedError, command_velocities
+        from shared.sim.lockstep import issued_at
+        from shared.sim.perturbations import PerturbationRejectedError
+
+        kind, robot, payload = event
+        slot = self.slots[robot]
+        if kind == "command":
+            if gate is not None:
+                gate.on_command(robot, payload.state_stamp_ns)
+                issued_ns = issued_at(payload.state_stamp_ns, issued_ns)
+            try:
+                velocities = command_velocities(self.world.robots[robot].spec.joint_names, payload)
+            except CommandRejectedError as exc:
+                self._reject(robot, str(exc))
+                return
+            slot.accept(velocities, issued_ns)
+        elif kind == "bad_command":
+            if gate is not None:
+                gate.on_command(robot, None)
+            self._reject(robot, f"malformed: {describe_error(payload)}")
+        elif kind == "perturbation":
+            try:
+                self.world.perturb(robot, payload)
+            except PerturbationRejectedError as exc:
+                self.ratelog.warning(
+                    f"perturbation/{robot}", "robot %s: perturbation ignored: %s", robot, exc
+                )
+                return
+            self.perturbations += 1
+            log.info(
+                "robot %s: %s perturbation at t=%.3f s",
+                robot,
+                payload.kind,
+                self.world.time_ns / 1e9,
+            )
+        else:
+            self.ratelog.warning(
+                f"perturbation/{robot}",
+                "robot %s: malformed perturbation ignored: %s",
+                robot,
+                describe_error(payload),
+            )
+
+    def _reject(self, robot: str, why: str) -> None:
+        slot = self.slots[robot]
+        slot.reject()
+        self.ratelog.warning(
+            f"command/{robot}",
+            "robot %s: command rejected (%s); holding; %d rejected so far",
+            robot,
+            why,
+            slot.rejected,
+        )
+
+    def drain(self, issued_ns: int, gate=None) -> None:
+        while True:
+            try:
+                event = self.events.get_nowait()
+            except queue.Empty:
+                return
+            self.handle(event, issued_ns, gate)
+
+    # -- outbound --------------------------------------------------------------------
+
+    def payloads(self, stamp_ns: int) -> list[tuple[Publisher, bytes]]:
+        """Every message of this tick, serialised once (so a re-send is byte-identical)."""
+        from shared.sim import snapshot
+        from shared.sim.snapshot import WORLD_FRAME
+
+        def header(pub: Publisher, frame: str = ""):
+            return pub.header(frame).model_copy(update={"stamp_ns": stamp_ns})
+
+        out: list[tuple[Publisher, object]] = []
+        if self.lockstep:
+            from shared.bus.messages import SimClock
+
+            clock = SimClock(
+                header=header(self.clock_pub),
+                sim_time_ns=stamp_ns,
+                step=self.world.tick,
+                dt_s=self.world.schedule.period_s,
+            )
+            out.append((self.clock_pub, clock))
+        for name, (js_pub, ee_pub) in self.state_pubs.items():
+            out.append((js_pub, snapshot.joint_state(self.world, name, header(js_pub))))
+            out.append((ee_pub, snapshot.ee_pose(self.world, name, header(ee_pub, WORLD_FRAME))))
+        for name, pub in self.object_pubs.items():
+            out.append((pub, snapshot.object_pose(self.world, name, header(pub, WORLD_FRAME))))
+        return [(pub, message.model_dump_json().encode()) for pub, message in out]
+
+    @staticmethod
+    def send(payloads: list[tuple[Publisher, bytes]]) -> None:
+        for pub, payload in payloads:
+            pub.put_raw(payload)
+
+    def apply(self, now_ns: int) -> None:
+        for name, slot in self.slots.items():
+            self.world.command(name, slot.velocities(now_ns))
+
+    # -- loops -----------------------------------------------------------------------
+
+    def run(self) -> None:
+        self.ctx.ready()
+        started = time.perf_counter()
+        if self.lockstep:
+            self.run_lockstep()
+        else:
+            self.run_realtime()
+        wall = time.perf_counter() - started
+        self.stats.update(
+            ticks=self.world.tick,
+            physics_steps=self.world.steps,
+            sim_time_s=self.world.time_ns / 1e9,
+            wall_s=wall,
+            steps_per_s=self.world.steps / wall if wall > 0 else None,
+            velocity_caps=self.world.counters.velocity_caps,
+            perturbations=self.perturbations,
+            commands={
+                n: {"accepted": s.accepted, "rejected": s.rejected} for n, s in self.slots.items()
+            },
+        )
+        log.info(
+            "simulated %.3f s in %.3f s wall (%d ticks, %d physics steps)",
+            self.world.time_ns / 1e9,
+            wall,
+            self.world.tick,
+            self.world.steps,
+        )
+
+    def _done(self) -> bool:
+        return self.duration_s is not None and self.world.time_ns >= self.duration_s * 1e9
+
+    def run_realtime(self) -> None:
+        period_ns = round(self.world.schedule.period_s * 1e9)
+        start = time.monotonic_ns()
+        self.send(self.payloads(time.time_ns()))
+        late_ticks = 0
+        while not self.ctx.stop.is_set():
+            deadline = start + (self.world.tick + 1) * period_ns
+            while (remaining := deadline - time.monotonic_ns()) > 0:
+                try:
+                    event = self.events.get(timeout=remaining / 1e9)
+                except queue.Empty:
+                    break
+                self.handle(event, time.monotonic_ns())
+            now = time.monotonic_ns()
+            self.apply(now)
+            self.world.advance()
+            self.send(self.payloads(time.time_ns()))
+            if now - deadline > 5 * period_ns:
+                # Far behind (a stalled machine): start counting again from now rather
+                # than running a burst of ticks to catch up.
+                late_ticks += 1
+                start = now - self.world.tick * period_ns
+                self.ratelog.warning(
+                    "late",
+                    "more than 5 periods behind real time; resynchronised (%d times)",
+                    late_ticks,
+                )
+            if self._done() or (
+                self.duration_s is not None and now - (start) >= self.duration_s * 1e9
+            ):
+                return
+
+    def run_lockstep(self) -> None:
+        from shared.sim.lockstep import Lockstep
+
+        gate = Lockstep(self.world.robots)
+        timeout_ns = round(self.lockstep_timeout_s * 1e9)
+        while not self.ctx.stop.is_set():
+            stamp = self.world.time_ns
+            payloads = self.payloads(stamp)
+            self.send(payloads)
+            gate.begin(stamp)
+            if not self._wait_for_answers(gate, payloads, stamp, timeout_ns):
+                return
+            self.apply(stamp)
+            self.world.advance()
+            if self._done():
+                self.send(self.payloads(self.world.time_ns))
+                return
+
+    def _wait_for_answers(self, gate, payloads, stamp: int, timeout_ns: int) -> bool:
+        """Until every commander answered tick `stamp`; False when asked to stop."""
+        sent = deadline = None
+        sent = time.monotonic()
+        while not gate.complete:
+            if self.ctx.stop.is_set():
+                return False
+            now = time.monotonic_ns()
+            if not gate.paused:
+                deadline = deadline or now + timeout_ns
+                if now >= deadline:
+                    late = gate.give_up()
+                    log.warning(
+                        "lock-step: no answer to t=%.3f s from %s within %.1f s; holding it",
+                        stamp / 1e9,
+                        ", ".join(sorted(late)),
+                        timeout_ns / 1e9,
+                    )
+                    deadline = None
+                    if not gate.paused:
+                        return True
+                    continue
+            else:
+                deadline = None
+            try:
+                event = self.events.get(timeout=0.02)
+            except queue.Empty:
+                event = None
+            if event is not None:
+                self.handle(event, stamp, gate)
+            if time.monotonic() - sent >= REPUBLISH_S:
+                self.send(payloads)
+                sent = time.monotonic()
+        self.drain(stamp, gate)
+        return True
+
+
+def run(args: argparse.Namespace) -> int:
+    from shared.bus.lifecycle import run_service
+    from shared.robots.catalogue import UnknownRobotError, get_robot
+    from shared.robots.urdf_limits import URDFError
+    from shared.sim.scene import SceneError, scene_objects
+    from shared.sim.schedule import StepSchedule
+    from shared.sim.world import World
+
+    setup_logging(args.log_level)
+    names = robot_list(args.robot) or robot_list([env_default("--robot", "kuka_iiwa")])
+    try:
+        if not 0 < args.rate <= MAX_RATE_HZ:
+            raise ValueError(f"--rate must be in 1..{MAX_RATE_HZ} Hz, got {args.rate}")
+        if args.lockstep_timeout <= 0 or args.command_timeout <= 0:
+            raise ValueError("--lockstep-timeout and --command-timeout must be positive")
+        specs = [get_robot(n) for n in names]
+        objects = scene_objects(args.task, Path(args.scene) if args.scene else None)
+        world = World(specs, StepSchedule(rate_hz=args.rate), objects, args.spacing, gui=args.gui)
+    except (UnknownRobotError, URDFError, SceneError, ValueError) as exc:
+        log.error("%s", exc)
+        return 2
+    for name, robot in world.robots.items():
+        log.info("robot %s (%d joints) at base %s", name, robot.spec.dof, robot.base_position)
+    stats: dict[str, object] = {}
+
+    def body(ctx: ServiceContext) -> None:
+        runner = Runner(
+            ctx,
+            world,
+            lockstep=args.lockstep,
+            duration_s=args.duration,
+            lockstep_timeout_s=args.lockstep_timeout,
+            command_timeout_ns=round(args.command_timeout * 1e9),
+            stats=stats,
+        )
+        runner.run()
+
+    try:
+        code = run_service("simulator", body, settings_from_args(args), ready_at_start=False)
+    finally:
+        world.close()
+    if args.json and stats:
+        Path(args.json).write_text(json.dumps(stats, indent=2))
+    return code
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m services.simulator", description="Simulate robots on the bus (PyBullet)."
+    )
+    add_arguments(parser)
+    return run(parser.parse_args(argv))

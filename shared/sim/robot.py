@@ -10,13 +10,16 @@ limiter would.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 import numpy as np
 
 from shared.robots.catalogue import RobotSpec
 from shared.robots.urdf_limits import URDFError
-from shared.sim.pybullet_quiet import p
+from shared.sim.pybullet_quiet import native_output_captured, p
+
+log = logging.getLogger(__name__)
 
 # Holding force of a non-controlled joint whose URDF gives no effort, N m.
 DEFAULT_HOLD_FORCE = 1000.0
@@ -47,18 +50,25 @@ class SimRobot:
         self.spec = spec
         self.client = client
         self.base_position = tuple(base_position or spec.base_position)
-        try:
-            self.body = p.loadURDF(
-                str(spec.urdf),
-                basePosition=self.base_position,
-                baseOrientation=spec.base_orientation,
-                useFixedBase=True,
-                physicsClientId=client,
-            )
-        except p.error as exc:
+        with native_output_captured() as chatter:
+            try:
+                self.body = p.loadURDF(
+                    str(spec.urdf),
+                    basePosition=self.base_position,
+                    baseOrientation=spec.base_orientation,
+                    useFixedBase=True,
+                    physicsClientId=client,
+                )
+            except p.error:
+                self.body = -1
+        if self.body < 0:
+            said = "; ".join(chatter.lines())
             raise URDFError(
-                f"robot {spec.name!r}: PyBullet cannot load {spec.urdf}: {exc}"
-            ) from None
+                f"robot {spec.name!r}: PyBullet cannot load {spec.urdf}"
+                + (f" ({said[:400]})" if said else "")
+            )
+        for line in chatter.lines():
+            log.debug("PyBullet loading %s: %s", spec.name, line)
         self._joint_index: dict[str, int] = {}
         self._link_index: dict[str, int] = {
             p.getBodyInfo(self.body, physicsClientId=client)[0].decode(): -1

@@ -1,0 +1,1 @@
+"""The tracker service: target poses from a scenario or a simulated camera."""

@@ -1,0 +1,286 @@
+"""Wiring of the tracker: flags, a clock (wall or the simulator's), and a source.
+
+Each tick (50 Hz of the chosen clock) the source gives a position: the scenario's at the
+scenario time, or the camera's estimate of the ball. It is published on
+`targets/{target}/pose` once the latency has passed, stamped with the time it describes
+(simulation time with `--clock sim`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import time
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from shared.bus.lifecycle import ServiceContext
+    from shared.targets.scenario import ScenarioBase
+
+log = logging.getLogger("services.tracker")
+
+SCENARIO_FLAGS = {
+    # flag -> (scenario field, parser): each given flag overrides the kind's default
+    "--position": ("position", "vec"),
+    "--positions": ("positions", "vecs"),
+    "--times": ("times", "floats"),
+    "--start": ("start", "vec"),
+    "--end": ("end", "vec"),
+    "--center": ("center", "vec"),
+    "--normal": ("normal", "vec"),
+    "--radius": ("radius", "float"),
+    "--speed": ("speed", "float"),
+    "--sigma": ("sigma", "float"),
+    "--seed": ("seed", "int"),
+}
+
+
+def parse_value(text: str, kind: str) -> object:
+    if kind == "float":
+        return float(text)
+    if kind == "int":
+        return int(text)
+    if kind == "floats":
+        return [float(x) for x in text.split(",")]
+    if kind == "vec":
+        return tuple(float(x) for x in text.split(","))
+    return [tuple(float(x) for x in part.split(",")) for part in text.split(";")]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--scenario",
+        default=env_default("--scenario", "static"),
+        help="static | shifts | line | circle | random-walk, or a YAML/JSON scenario file "
+        "(ATTRACTOR_SCENARIO; static)",
+    )
+    parser.add_argument("--target", default=env_default("--target", "target"), help="target name")
+    parser.add_argument("--rate", type=float, default=env_default("--rate", "50"), help="Hz (50)")
+    parser.add_argument(
+        "--clock",
+        choices=["wall", "sim"],
+        default=env_default("--clock", "wall"),
+        help="scenario time from the wall clock, or from the simulator's sim/clock (lock-step)",
+    )
+    group = parser.add_argument_group("scenario options (override the kind's defaults)")
+    for flag, (name, kind) in SCENARIO_FLAGS.items():
+        hint = {"vec": "X,Y,Z", "vecs": "X,Y,Z;X,Y,Z;...", "floats": "T1,T2,..."}.get(kind, "")
+        group.add_argument(flag, default=None, metavar=hint or None, help=f"scenario {name}")
+    cam = parser.add_argument_group("camera source")
+    cam.add_argument(
+        "--source",
+        choices=["scenario", "camera"],
+        default=env_default("--source", "scenario"),
+        help="scripted positions, or a simulated camera finding the ball (scenario)",
+    )
+    cam.add_argument("--task", default=env_default("--task"), help="task whose objects to build")
+    cam.add_argument("--scene", default=env_default("--scene"), help="scene file (as simulator)")
+    cam.add_argument("--ball", default=env_default("--ball", "ball"), help="ball object (ball)")
+    cam.add_argument("--camera-position", default=None, metavar="X,Y,Z", help="default: 1 m off")
+    cam.add_argument("--camera-target", default=None, metavar="X,Y,Z", help="default: the ball")
+    cam.add_argument("--camera-fov", type=float, default=60.0, help="vertical, degrees (60)")
+    cam.add_argument("--camera-size", default="320x240", help="WIDTHxHEIGHT pixels (320x240)")
+    cam.add_argument("--noise", type=float, default=0.0, help="measurement noise std, m (0)")
+    cam.add_argument("--latency", type=float, default=0.0, help="measurement latency, s (0)")
+    cam.add_argument("--noise-seed", type=int, default=0, help="seed of the noise (0)")
+    parser.add_argument("--duration", type=float, default=env_default("--duration"))
+    parser.add_argument("--json", default=None, help="write the run's counts as JSON on exit")
+    add_bus_arguments(parser)
+
+
+def build_scenario(args: argparse.Namespace) -> ScenarioBase:
+    from shared.targets.loading import ScenarioError, load_scenario, scenario_from_options
+    from shared.targets.scenario import KINDS
+
+    given = {}
+    for flag, (name, kind) in SCENARIO_FLAGS.items():
+        text = getattr(args, flag.lstrip("-").replace("-", "_"))
+        if text is not None:
+            try:
+                given[name] = parse_value(text, kind)
+            except ValueError:
+                raise ScenarioError(f"{flag} {text!r}: not a valid value ({kind})") from None
+    if args.scenario in KINDS:
+        return scenario_from_options(args.scenario, given)
+    path = Path(args.scenario)
+    if not path.suffix and not path.exists():
+        return scenario_from_options(args.scenario, given)  # a misspelt kind: name them
+    if given:
+        raise ScenarioError(f"{', '.join(given)}: options apply to a named kind, not a file")
+    return load_scenario(path)
+
+
+def build_camera_source(args: argparse.Namespace):
+    import numpy as np
+
+    from shared.sim.scene import scene_objects
+    from shared.targets.camera import PinholeCamera
+    from shared.targets.camera_tracker import DEFAULT_CAMERA_OFFSET, CameraTracker, pick_ball
+
+    objects = scene_objects(args.task, Path(args.scene) if args.scene else None)
+    ball = pick_ball(objects, args.ball)
+    target = parse_value(args.camera_target, "vec") if args.camera_target else ball.position
+    position = (
+        parse_value(args.camera_position, "vec")
+        if args.camera_position
+        else tuple(np.add(ball.position, DEFAULT_CAMERA_OFFSET))
+    )
+    width, _, height = args.camera_size.partition("x")
+    camera = PinholeCamera(
+        position=position,
+        target=target,
+        fov_deg=args.camera_fov,
+        width=int(width),
+        height=int(height),
+    )
+    return CameraTracker(objects, args.ball, camera, args.noise, args.noise_seed)
+
+
+def wall_ticks(ctx: ServiceContext, period_s: float) -> Iterator[tuple[float, int]]:
+    """(scenario time s, stamp ns) on absolute deadlines of the monotonic clock."""
+    start = time.monotonic()
+    k = 0
+    while not ctx.stop.is_set():
+        yield k * period_s, time.time_ns()
+        k += 1
+        delay = start + k * period_s - time.monotonic()
+        if delay < -5 * period_s:  # far behind: count again from now, no burst
+            start, k = time.monotonic(), 0
+        elif ctx.stop.wait(max(delay, 0.0)):
+            return
+
+
+def sim_ticks(ctx: ServiceContext, period_s: float) -> Iterator[tuple[float, int]]:
+    """(scenario time s, stamp ns) at the simulation clock's ticks, one per period.
+
+    The simulator's ticks sit on its 240 Hz physics steps, up to 2 ms off the period's
+    multiples, so a tick counts for the nearest multiple.
+    """
+    inbox = ctx.bus.inbox(ctx.bus.keys.sim_clock())
+    ctx.ready()
+    period_ns = round(period_s * 1e9)
+    due = 0
+    while not ctx.stop.is_set():
+        clock = inbox.get(timeout=0.1)
+        if clock is None or clock.sim_time_ns < due - period_ns // 2:
+            continue
+        due = ((2 * clock.sim_time_ns + period_ns) // (2 * period_ns) + 1) * period_ns
+        yield clock.sim_time_ns / 1e9, clock.sim_time_ns
+
+
+def run_tracker(ctx: ServiceContext, args: argparse.Namespace, measure, stats: dict) -> None:
+    """Publish what `measure(t)` returns at each tick (None: nothing this tick)."""
+    from shared.bus.messages import Pose, Quaternion, TargetPose, Vector3
+    from shared.targets.camera_tracker import DelayLine
+
+    publisher = ctx.bus.publisher(ctx.bus.keys.target_pose(args.target))
+    delay = DelayLine(round(args.latency * 1e9))
+    period = 1.0 / args.rate
+    ticks = sim_ticks(ctx, period) if args.clock == "sim" else wall_ticks(ctx, period)
+    if args.clock == "wall":
+        ctx.ready()
+    published = 0
+    for t, stamp in ticks:
+        value = measure(t)
+        if value is not None:
+            delay.push(stamp, (stamp, value))
+        for captured, (position, orientation) in delay.due(stamp):
+            x, y, z = (float(c) for c in position)
+            qx, qy, qz, qw = orientation
+            publisher.put(
+                TargetPose(
+                    header=publisher.header("world").model_copy(update={"stamp_ns": captured}),
+                    pose=Pose(
+                        position=Vector3(x=x, y=y, z=z),
+                        orientation=Quaternion(x=qx, y=qy, z=qz, w=qw),
+                    ),
+                )
+            )
+            published += 1
+        stats["published"] = published
+        if args.duration is not None and t >= args.duration:
+            return
+
+
+def scenario_measure(scenario: ScenarioBase) -> Callable[[float], tuple]:
+    return lambda t: (scenario.position(t), scenario.orientation)
+
+
+def camera_measure(
+    ctx: ServiceContext, source, args, stats: dict
+) -> Callable[[float], tuple | None]:
+    from shared.sim.ratelog import RateLimitedLog
+    from shared.targets.camera_tracker import BallNotFoundError
+
+    truth = ctx.bus.latest(ctx.bus.keys.object_pose(args.ball))
+    ratelog = RateLimitedLog(log, interval_s=5.0)
+    stats.update(frames=0, not_found=0)
+
+    def measure(_t: float) -> tuple | None:
+        message = truth.value
+        position: np.ndarray | tuple = source.ball.position
+        if message is not None:
+            q = message.pose.position
+            position = (q.x, q.y, q.z)
+        stats["frames"] += 1
+        try:
+            return source.measure(position), (0.0, 0.0, 0.0, 1.0)
+        except BallNotFoundError as exc:
+            stats["not_found"] += 1
+            ratelog.warning("lost", "camera: %s", exc)
+            return None
+
+    return measure
+
+
+def run(args: argparse.Namespace) -> int:
+    from shared.bus.lifecycle import run_service
+    from shared.sim.scene import SceneError
+    from shared.targets.loading import ScenarioError
+
+    setup_logging(args.log_level)
+    source = None
+    try:
+        if not 0 < args.rate <= 1000:
+            raise ValueError(f"--rate must be in (0, 1000] Hz, got {args.rate}")
+        if args.noise < 0 or args.latency < 0:
+            raise ValueError("--noise and --latency must not be negative")
+        if args.source == "camera":
+            source = build_camera_source(args)
+        else:
+            scenario = build_scenario(args)
+    except (ScenarioError, SceneError, ValueError) as exc:
+        log.error("%s", exc)
+        return 2
+    stats: dict[str, object] = {}
+
+    def body(ctx: ServiceContext) -> None:
+        if source is not None:
+            measure = camera_measure(ctx, source, args, stats)
+        else:
+            measure = scenario_measure(scenario)
+        run_tracker(ctx, args, measure, stats)
+
+    try:
+        code = run_service("tracker", body, settings_from_args(args), ready_at_start=False)
+    finally:
+        if source is not None:
+            source.close()
+    if args.json and stats:
+        Path(args.json).write_text(json.dumps(stats, indent=2))
+    return code
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m services.tracker", description="Publish target poses on the bus."
+    )
+    add_arguments(parser)
+    return run(parser.parse_args(argv))

@@ -62,6 +62,19 @@ class RobotEntry:
     velocity_override: Mapping[str, float] = field(default_factory=dict)
 
 
+URDF_DIR = Path(__file__).parent / "urdf"  # our own URDFs, shipped as package data
+
+
+def _bundled(name: str) -> Callable[[], Path]:
+    return lambda: URDF_DIR / name
+
+
+def _icub() -> Path:
+    from shared.robots.icub import icub_urdf  # writes the rewritten copy on first use
+
+    return icub_urdf()
+
+
 def _pybullet_data(relative: str) -> Callable[[], Path]:
     def find() -> Path:
         import pybullet_data  # only for the path: no simulation here
@@ -72,6 +85,72 @@ def _pybullet_data(relative: str) -> Callable[[], Path]:
 
 
 CATALOGUE: dict[str, RobotEntry] = {
+    # The paper's three arms.
+    "icub": RobotEntry(
+        urdf=_icub,
+        joints=(
+            "r_shoulder_pitch",
+            "r_shoulder_roll",
+            "r_shoulder_yaw",
+            "r_elbow",
+            "r_wrist_prosup",
+            "r_wrist_pitch",
+            "r_wrist_yaw",
+        ),
+        ee_link="r_hand_dh_frame",
+        home=(-0.52, 0.52, 0.0, 0.79, 0.0, 0.0, 0.0),  # the iCub's home: -30, 30, 0, 45 deg
+        # The root link (waist) at the standing height: soles on the plane. Its x axis
+        # points backward, so a half turn about z makes the robot face +x.
+        base_position=(0.0, 0.0, 0.6194),
+        base_orientation=(0.0, 0.0, 1.0, 0.0),
+        # The URDF's 50000 rad/s is a placeholder; jntVelMax of icub-models'
+        # conf/gazebo_icub_right_arm_*.ini is 100 deg/s for every arm joint.
+        velocity_override={
+            j: 1.7453292519943295
+            for j in (
+                "r_shoulder_pitch",
+                "r_shoulder_roll",
+                "r_shoulder_yaw",
+                "r_elbow",
+                "r_wrist_prosup",
+                "r_wrist_pitch",
+                "r_wrist_yaw",
+            )
+        },
+        source="icub-models 3.2.0 iCubGazeboV2_7/model.urdf (official), rewritten: mesh "
+        "paths resolved, every joint but the 7 right-arm ones fixed (legs, torso, head at 0; "
+        "left arm at -30, 30, 0, 45 deg); velocity limits 100 deg/s from its gazebo conf",
+    ),
+    "katana": RobotEntry(
+        urdf=_bundled("katana.urdf"),
+        joints=(
+            "katana_motor1_pan_joint",
+            "katana_motor2_lift_joint",
+            "katana_motor3_lift_joint",
+            "katana_motor4_lift_joint",
+            "katana_motor5_wrist_roll_joint",
+        ),
+        ee_link="katana_gripper_tool_frame",
+        home=(0.0, 1.2, -1.4, -1.3, 0.0),
+        # The gripper (motor 6, two finger joints) is the paper's 6th DOF. It is held open,
+        # not commanded: it does not move the tool point, so a Cartesian model of the
+        # end effector has nothing to say about it (its Jacobian column is zero).
+        fixed_joints={"katana_r_finger_joint": 0.3, "katana_l_finger_joint": 0.3},
+        source="our URDF (shared/robots/urdf/katana.urdf) from uos/katana_driver "
+        "katana_description/urdf/katana_300_6m180.urdf.xacro: origins, axes, limits, "
+        "inertias; primitive geometry; 5 arm joints commanded, gripper held open",
+    ),
+    "hoap3": RobotEntry(
+        urdf=_bundled("hoap3_arm.urdf"),
+        joints=("r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow"),
+        ee_link="r_hand",
+        home=(0.5, -0.3, 0.0, -1.0),
+        base_position=(0.0, 0.0, 0.305),  # the waist above the soles
+        source="our URDF (shared/robots/urdf/hoap3_arm.urdf) from the HOAP-3 manual's link "
+        "lengths and joint ranges as quoted in public MATLAB models; velocity limits assumed "
+        "(3 rad/s), inertias approximated (see the file)",
+    ),
+    # Arms shipped with PyBullet.
     "kuka_iiwa": RobotEntry(
         urdf=_pybullet_data("kuka_iiwa/model.urdf"),
         joints=tuple(f"lbr_iiwa_joint_{i}" for i in range(1, 8)),
@@ -152,3 +231,24 @@ def build_spec(name: str, entry: RobotEntry) -> RobotSpec:
         fixed_joints=dict(entry.fixed_joints),
         source=entry.source,
     )
+
+
+def describe(spec: RobotSpec) -> dict:
+    """The catalogue entry as plain data: what `attractor robots --json` writes."""
+    return {
+        "name": spec.name,
+        "dof": spec.dof,
+        "joints": [
+            {
+                "name": j.name,
+                "lower": j.lower,
+                "upper": j.upper,
+                "velocity": j.velocity,
+                "effort": j.effort,
+            }
+            for j in spec.joints
+        ],
+        "ee_link": spec.ee_link,
+        "urdf": str(spec.urdf),
+        "source": spec.source,
+    }

@@ -28,7 +28,8 @@ def read_joints(urdf: Path) -> dict[str, URDFJoint]:
     except (OSError, ET.ParseError) as exc:
         raise URDFError(f"{urdf}: cannot read the URDF ({exc})") from None
     joints = {}
-    for joint in root.iter("joint"):
+    # Direct children only: <transmission> elements hold <joint name=...> too (xarm6).
+    for joint in root.findall("joint"):
         limit = joint.find("limit")
         attrs = limit.attrib if limit is not None else {}
         joints[joint.get("name", "")] = URDFJoint(
@@ -47,4 +48,4 @@ def read_links(urdf: Path) -> set[str]:
         root = ET.parse(urdf).getroot()
     except (OSError, ET.ParseError) as exc:
         raise URDFError(f"{urdf}: cannot read the URDF ({exc})") from None
-    return {link.get("name", "") for link in root.iter("link")}
+    return {link.get("name", "") for link in root.findall("link")}

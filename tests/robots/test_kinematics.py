@@ -30,13 +30,15 @@ def pybullet_fk_jacobian(spec, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         movable = [info[0] for info in infos if info[2] != p.JOINT_FIXED]
         q_all = [p.getJointState(body, j, physicsClientId=client)[0] for j in movable]
         ee = by_link[spec.ee_link]
-        position = p.getLinkState(body, ee, computeForwardKinematics=True, physicsClientId=client)[
-            4
-        ]
+        state = p.getLinkState(body, ee, computeForwardKinematics=True, physicsClientId=client)
+        position = state[4]
         zeros = [0.0] * len(q_all)
         J, _ = p.calculateJacobian(body, ee, [0, 0, 0], q_all, zeros, zeros, physicsClientId=client)
         columns = [movable.index(by_joint[name]) for name in spec.joint_names]
-        return np.array(position), np.array(J)[:, columns]
+        # PyBullet gives J in its base frame, which is the root link's inertial frame.
+        _, base_orientation = p.getBasePositionAndOrientation(body, physicsClientId=client)
+        R = np.array(p.getMatrixFromQuaternion(base_orientation)).reshape(3, 3)
+        return np.array(position), R @ np.array(J)[:, columns]
     finally:
         p.disconnect(client)
 

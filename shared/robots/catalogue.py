@@ -10,6 +10,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from shared.robots import icub
 from shared.robots.urdf_limits import URDFError, read_joints, read_links
 
 
@@ -69,12 +70,6 @@ def _bundled(name: str) -> Callable[[], Path]:
     return lambda: URDF_DIR / name
 
 
-def _icub() -> Path:
-    from shared.robots.icub import icub_urdf  # writes the rewritten copy on first use
-
-    return icub_urdf()
-
-
 def _pybullet_data(relative: str) -> Callable[[], Path]:
     def find() -> Path:
         import pybullet_data  # only for the path: no simulation here
@@ -87,17 +82,9 @@ def _pybullet_data(relative: str) -> Callable[[], Path]:
 CATALOGUE: dict[str, RobotEntry] = {
     # The paper's three arms.
     "icub": RobotEntry(
-        urdf=_icub,
-        joints=(
-            "r_shoulder_pitch",
-            "r_shoulder_roll",
-            "r_shoulder_yaw",
-            "r_elbow",
-            "r_wrist_prosup",
-            "r_wrist_pitch",
-            "r_wrist_yaw",
-        ),
-        ee_link="r_hand_dh_frame",
+        urdf=icub.icub_urdf,  # writes the rewritten copy on first use
+        joints=icub.ARM_JOINTS,
+        ee_link=icub.EE_LINK,
         home=(-0.52, 0.52, 0.0, 0.79, 0.0, 0.0, 0.0),  # the iCub's home: -30, 30, 0, 45 deg
         # The root link (waist) at the standing height: soles on the plane. Its x axis
         # points backward, so a half turn about z makes the robot face +x.
@@ -105,18 +92,7 @@ CATALOGUE: dict[str, RobotEntry] = {
         base_orientation=(0.0, 0.0, 1.0, 0.0),
         # The URDF's 50000 rad/s is a placeholder; jntVelMax of icub-models'
         # conf/gazebo_icub_right_arm_*.ini is 100 deg/s for every arm joint.
-        velocity_override={
-            j: 1.7453292519943295
-            for j in (
-                "r_shoulder_pitch",
-                "r_shoulder_roll",
-                "r_shoulder_yaw",
-                "r_elbow",
-                "r_wrist_prosup",
-                "r_wrist_pitch",
-                "r_wrist_yaw",
-            )
-        },
+        velocity_override={j: 1.7453292519943295 for j in icub.ARM_JOINTS},
         source="icub-models 3.2.0 iCubGazeboV2_7/model.urdf (official), rewritten: mesh "
         "paths resolved, every joint but the 7 right-arm ones fixed (legs, torso, head at 0; "
         "left arm at -30, 30, 0, 45 deg); velocity limits 100 deg/s from its gazebo conf",

@@ -14,6 +14,7 @@ import pytest
 from shared.robots import Kinematics, get_robot, robot_names
 from shared.robots.catalogue import CATALOGUE, RobotEntry, build_spec
 from shared.robots.urdf_limits import URDFError, read_joints
+from tests.robots.pybullet_body import loaded
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -21,25 +22,8 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.mark.parametrize("name", robot_names())
 def test_robot_loads_in_pybullet_with_the_catalogue_limits(name: str) -> None:
     spec = get_robot(name)
-    client = p.connect(p.DIRECT)
-    try:
-        body = p.loadURDF(
-            str(spec.urdf),
-            spec.base_position,
-            spec.base_orientation,
-            useFixedBase=True,
-            physicsClientId=client,
-        )
-        infos = {
-            info[1].decode(): info
-            for info in (
-                p.getJointInfo(body, j, physicsClientId=client)
-                for j in range(p.getNumJoints(body, physicsClientId=client))
-            )
-        }
-        links = {info[12].decode() for info in infos.values()}
-    finally:
-        p.disconnect(client)
+    with loaded(spec) as body:
+        infos, links = body.infos, body.links
     assert spec.ee_link in links
     in_urdf = read_joints(spec.urdf)
     for joint in spec.joints:

@@ -7,40 +7,26 @@ import pybullet as p
 import pytest
 
 from shared.robots import Kinematics, get_robot, robot_names
+from tests.robots.pybullet_body import loaded
 
 
 def pybullet_fk_jacobian(spec, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    client = p.connect(p.DIRECT)
-    try:
-        body = p.loadURDF(
-            str(spec.urdf),
-            spec.base_position,
-            spec.base_orientation,
-            useFixedBase=True,
-            physicsClientId=client,
-        )
-        infos = [
-            p.getJointInfo(body, j, physicsClientId=client)
-            for j in range(p.getNumJoints(body, physicsClientId=client))
-        ]
-        by_joint = {info[1].decode(): info[0] for info in infos}
-        by_link = {info[12].decode(): info[0] for info in infos}
+    with loaded(spec) as b:
+        client, body = b.client, b.body
+        by_joint = {name: info[0] for name, info in b.infos.items()}
         for name, value in [*zip(spec.joint_names, q, strict=True), *spec.fixed_joints.items()]:
             p.resetJointState(body, by_joint[name], value, physicsClientId=client)
-        movable = [info[0] for info in infos if info[2] != p.JOINT_FIXED]
+        movable = sorted(info[0] for info in b.infos.values() if info[2] != p.JOINT_FIXED)
         q_all = [p.getJointState(body, j, physicsClientId=client)[0] for j in movable]
-        ee = by_link[spec.ee_link]
+        ee = b.links[spec.ee_link]
         state = p.getLinkState(body, ee, computeForwardKinematics=True, physicsClientId=client)
-        position = state[4]
         zeros = [0.0] * len(q_all)
         J, _ = p.calculateJacobian(body, ee, [0, 0, 0], q_all, zeros, zeros, physicsClientId=client)
         columns = [movable.index(by_joint[name]) for name in spec.joint_names]
         # PyBullet gives J in its base frame, which is the root link's inertial frame.
         _, base_orientation = p.getBasePositionAndOrientation(body, physicsClientId=client)
         R = np.array(p.getMatrixFromQuaternion(base_orientation)).reshape(3, 3)
-        return np.array(position), R @ np.array(J)[:, columns]
-    finally:
-        p.disconnect(client)
+        return np.array(state[4]), R @ np.array(J)[:, columns]
 
 
 @pytest.mark.parametrize("name", robot_names())

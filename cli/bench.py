@@ -10,7 +10,7 @@ import argparse
 import importlib
 
 # Module names under `bench/`; each registers one `attractor bench NAME` subcommand.
-BENCH_MODULES: list[str] = ["runtime", "lasa", "bus", "systems", "dmp"]
+BENCH_MODULES: list[str] = ["runtime", "lasa", "bus", "systems", "dmp", "kinematics"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

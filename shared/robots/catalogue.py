@@ -61,6 +61,7 @@ class RobotEntry:
     base_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
     fixed_joints: Mapping[str, float] = field(default_factory=dict)
     velocity_override: Mapping[str, float] = field(default_factory=dict)
+    effort_override: Mapping[str, float] = field(default_factory=dict)
 
 
 URDF_DIR = Path(__file__).parent / "urdf"  # our own URDFs, shipped as package data
@@ -112,9 +113,21 @@ CATALOGUE: dict[str, RobotEntry] = {
         # not commanded: it does not move the tool point, so a Cartesian model of the
         # end effector has nothing to say about it (its Jacobian column is zero).
         fixed_joints={"katana_r_finger_joint": 0.3, "katana_l_finger_joint": 0.3},
+        # The source's efforts (1.5, 0.6, 0.25, 0.1, 0.01 N m) are what its Gazebo
+        # controller used, not the motors' torque: under gravity the arm collapses with
+        # them in PyBullet. These are twice the largest gravity torque over the joint
+        # ranges (0, 6.9, 2.8, 0.92, 0.01 N m, pinocchio, no payload), at least 0.5.
+        effort_override={
+            "katana_motor1_pan_joint": 8.0,
+            "katana_motor2_lift_joint": 14.0,
+            "katana_motor3_lift_joint": 6.0,
+            "katana_motor4_lift_joint": 2.0,
+            "katana_motor5_wrist_roll_joint": 0.5,
+        },
         source="our URDF (shared/robots/urdf/katana.urdf) from uos/katana_driver "
         "katana_description/urdf/katana_300_6m180.urdf.xacro: origins, axes, limits, "
-        "inertias; primitive geometry; 5 arm joints commanded, gripper held open",
+        "inertias; primitive geometry; 5 arm joints commanded, gripper held open; efforts "
+        "raised to hold the arm against gravity",
     ),
     "hoap3": RobotEntry(
         urdf=_bundled("hoap3_arm.urdf"),
@@ -192,7 +205,7 @@ def build_spec(name: str, entry: RobotEntry) -> RobotSpec:
             lower=in_file[j].lower,
             upper=in_file[j].upper,
             velocity=entry.velocity_override.get(j, in_file[j].velocity),
-            effort=in_file[j].effort,
+            effort=entry.effort_override.get(j, in_file[j].effort),
         )
         for j in entry.joints
     )

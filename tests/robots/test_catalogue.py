@@ -30,11 +30,13 @@ def test_robot_loads_in_pybullet_with_the_catalogue_limits(name: str) -> None:
         info = infos[joint.name]
         assert info[2] == p.JOINT_REVOLUTE
         assert (info[8], info[9]) == pytest.approx((joint.lower, joint.upper))
-        assert info[10] == pytest.approx(joint.effort)
+        # Velocity and effort are the URDF's unless an override says why they differ.
+        entry = CATALOGUE[name]
+        assert joint.effort == pytest.approx(entry.effort_override.get(joint.name) or info[10])
         assert joint.lower < joint.upper and joint.velocity > 0
-        # The catalogue's velocity is the URDF's unless an override says why it differs.
-        override = CATALOGUE[name].velocity_override.get(joint.name)
-        assert joint.velocity == pytest.approx(override or in_urdf[joint.name].velocity)
+        assert joint.velocity == pytest.approx(
+            entry.velocity_override.get(joint.name) or in_urdf[joint.name].velocity
+        )
     home = np.array(spec.home)
     assert np.all((home >= spec_lower(spec)) & (home <= spec_upper(spec)))
 

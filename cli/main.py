@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, learning, sim
+from cli import bench, bus, learning, robots, sim
 
-COMMAND_MODULES = [learning, bench, bus, sim]
+COMMAND_MODULES = [learning, bench, bus, robots, sim]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -10,7 +10,7 @@ import argparse
 import importlib
 
 # Module names under `bench/`; each registers one `attractor bench NAME` subcommand.
-BENCH_MODULES: list[str] = ["runtime", "lasa", "bus", "systems", "dmp", "kinematics"]
+BENCH_MODULES: list[str] = ["runtime", "lasa", "bus", "systems", "dmp", "kinematics", "sim"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -83,7 +83,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--duration",
         type=float,
         default=env_default("--duration"),
-        help="stop after this many seconds (simulation time in lock-step; default: SIGTERM)",
+        help="stop after this many seconds of simulation time (in real time, about as many "
+        "wall seconds; default: until SIGTERM) (ATTRACTOR_DURATION)",
     )
     parser.add_argument("--gui", action="store_true", help="PyBullet's GUI (needs a display)")
     parser.add_argument("--json", default=None, help="write the run's counts as JSON on exit")
@@ -310,9 +311,7 @@ class Runner:
                     "more than 5 periods behind real time; resynchronised (%d times)",
                     late_ticks,
                 )
-            if self._done() or (
-                self.duration_s is not None and now - (start) >= self.duration_s * 1e9
-            ):
+            if self._done():
                 return
 
     def run_lockstep(self) -> None:
@@ -335,7 +334,7 @@ class Runner:
 
     def _wait_for_answers(self, gate, payloads, stamp: int, timeout_ns: int) -> bool:
         """Until every commander answered tick `stamp`; False when asked to stop."""
-        sent = deadline = None
+        deadline = None
         sent = time.monotonic()
         while not gate.complete:
             if self.ctx.stop.is_set():

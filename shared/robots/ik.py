@@ -84,11 +84,43 @@ def ik_step(
     return scale_to_limits(q_dot, limits.velocity)
 
 
+# For the offline solve, each iteration is a whole step: a strong pull toward home or a
+# large step leaves the linearisation and can throw the solution far from the target.
+SOLVE_OPTIONS = IKOptions(null_gain=0.05, limit_margin=0.02)
+
+
 @dataclass(frozen=True)
 class IKSolution:
     q: np.ndarray
     error: float  # m, distance from the target at the end
     iterations: int
+
+
+def clamped_step(
+    J: np.ndarray,
+    v: np.ndarray,
+    q: np.ndarray,
+    q_home: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    options: IKOptions,
+) -> np.ndarray:
+    """An IK step that leaves out the joints it would push past a limit and solves again
+    with the others (Jacobian clamping), so the task part of the step stays exact where
+    clipping would distort it."""
+    free = np.ones(len(q), dtype=bool)
+    step = np.zeros(len(q))
+    for _ in range(len(q)):
+        Jf = J * free
+        J_pinv = damped_pinv(Jf, options)
+        null = (np.eye(len(q)) - J_pinv @ Jf) * free[:, None] * free[None, :]
+        step = J_pinv @ v + null @ (options.null_gain * (q_home - q))
+        after = q + step
+        over = free & ((after > upper) | (after < lower))
+        if not over.any():
+            break
+        free &= ~over
+    return np.clip(q + step, np.minimum(lower, q), np.maximum(upper, q)) - q
 
 
 def solve_position(
@@ -99,16 +131,18 @@ def solve_position(
     tolerance: float = 1e-4,
     max_iterations: int = 200,
     gain: float = 0.8,
-    options: IKOptions = IKOptions(),
+    max_step: float = 0.2,
+    options: IKOptions = SOLVE_OPTIONS,
 ) -> IKSolution:
-    """A joint posture that puts the end effector at `target`, by repeated `ik_step`s.
-
-    Limits are respected (velocity limits do not apply to this offline solve).
-    """
+    """A joint posture that puts the end effector at `target`, by clamped damped
+    least-squares steps of at most `max_step` rad per joint, `options.limit_margin` inside
+    the position limits (velocity limits do not apply to this offline solve). A local
+    method: start it near the answer."""
     spec = kinematics.spec
     limits = JointLimits.of(spec)
-    free = JointLimits(limits.lower, limits.upper, np.full(spec.dof, np.inf))
-    q_home = np.asarray(spec.home, dtype=float)
+    lower = limits.lower + options.limit_margin
+    upper = limits.upper - options.limit_margin
+    q_home = np.clip(np.asarray(spec.home, dtype=float), lower, upper)
     q = np.asarray(q0, dtype=float).copy()
     error = np.inf
     for iteration in range(1, max_iterations + 1):
@@ -117,5 +151,6 @@ def solve_position(
         error = float(np.linalg.norm(delta))
         if error <= tolerance:
             return IKSolution(q, error, iteration - 1)
-        q = q + ik_step(J, gain * delta, q, q_home, free, 1.0, options)
+        step = clamped_step(J, gain * delta, q, q_home, lower, upper, options)
+        q = q + scale_to_limits(step, np.full(spec.dof, max_step))
     return IKSolution(q, error, max_iterations)

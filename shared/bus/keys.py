@@ -67,6 +67,10 @@ class Keys:
             f"models/{_segment(name, 'model name')}/{_segment(str(version), 'version')}"
         )
 
+    def demo_marker(self, robot: str) -> str:
+        """Where teaching marks the start and end of each demonstration."""
+        return self.key(f"teach/{_segment(robot, 'robot')}/demo")
+
     def sim_clock(self) -> str:
         return self.key("sim/clock")
 

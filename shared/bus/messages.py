@@ -191,6 +191,19 @@ class SimClock(Message):
     dt_s: float = Field(gt=0.0)
 
 
+class DemoMarker(Message):
+    """Teaching: where demonstration `demo` of `robot` starts or ends in a recording.
+
+    `header.stamp_ns` is the stamp of the robot state (`joint_state` / `ee_pose`) at which
+    it starts or ends, so that the recording's own states, stamped the same way, fall
+    inside [start, end] exactly (simulation time in lock-step).
+    """
+
+    robot: str
+    demo: int = Field(ge=0)
+    event: Literal["start", "end"]
+
+
 MESSAGE_TYPES: tuple[type[Message], ...] = (
     JointState,
     EndEffectorPose,
@@ -201,4 +214,5 @@ MESSAGE_TYPES: tuple[type[Message], ...] = (
     ModelEvent,
     SimClock,
     ObjectPose,
+    DemoMarker,
 )

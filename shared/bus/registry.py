@@ -12,6 +12,7 @@ import zenoh
 
 from shared.bus.messages import (
     ControllerStatus,
+    DemoMarker,
     EndEffectorPose,
     JointState,
     JointVelocityCommand,
@@ -48,6 +49,7 @@ ROUTES: tuple[Route, ...] = (
     Route("models/*/events", ModelEvent, lossless=True),
     Route("sim/clock", SimClock, lossless=True),
     Route("objects/*/pose", ObjectPose, lossless=False),
+    Route("teach/*/demo", DemoMarker, lossless=True),
 )
 
 

@@ -40,9 +40,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--robot",
         action="append",
         default=None,
-        help="robot to simulate, repeatable or comma-separated (ATTRACTOR_ROBOT; kuka_iiwa)",
+        help="robot to simulate, repeatable or comma-separated (ATTRACTOR_ROBOT; the task's "
+        "robot with --task, else kuka_iiwa)",
     )
-    parser.add_argument("--task", default=env_default("--task"), help="add a task's objects")
+    parser.add_argument(
+        "--task",
+        default=env_default("--task"),
+        help="add a task's objects: katana_brick, hoap3_box, icub_pingpong (ATTRACTOR_TASK)",
+    )
     parser.add_argument(
         "--scene",
         default=env_default("--scene"),
@@ -373,19 +378,22 @@ def run(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import run_service
     from shared.robots.catalogue import UnknownRobotError, get_robot
     from shared.robots.urdf_limits import URDFError
-    from shared.sim.scene import SceneError, scene_objects
+    from shared.sim.scene import SceneError, scene_objects, task_robot
     from shared.sim.schedule import StepSchedule
     from shared.sim.world import World
 
     setup_logging(args.log_level)
-    names = robot_list(args.robot) or robot_list([env_default("--robot", "kuka_iiwa")])
     try:
+        names = robot_list(args.robot) or robot_list([env_default("--robot", "")])
+        if not names:  # a task alone brings its own robot
+            names = [task_robot(args.task) if args.task else "kuka_iiwa"]
         if not 0 < args.rate <= MAX_RATE_HZ:
             raise ValueError(f"--rate must be in 1..{MAX_RATE_HZ} Hz, got {args.rate}")
         if args.lockstep_timeout <= 0 or args.command_timeout <= 0:
             raise ValueError("--lockstep-timeout and --command-timeout must be positive")
         specs = [get_robot(n) for n in names]
-        objects = scene_objects(args.task, Path(args.scene) if args.scene else None)
+        scene = Path(args.scene) if args.scene else None
+        objects = scene_objects(args.task, scene, specs, args.spacing)
         world = World(specs, StepSchedule(rate_hz=args.rate), objects, args.spacing, gui=args.gui)
     except (UnknownRobotError, URDFError, SceneError, ValueError) as exc:
         log.error("%s", exc)

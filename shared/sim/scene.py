@@ -3,29 +3,62 @@ and the objects of a scene file. The tracker's camera builds the same objects.""
 
 from __future__ import annotations
 
+import dataclasses
 import json
+from collections.abc import Sequence
 from pathlib import Path
 
 import yaml
 
+from shared.robots.catalogue import RobotSpec
 from shared.robots.scene import SceneObject
+
+Vec3 = tuple[float, float, float]
 
 
 class SceneError(ValueError):
     """A scene file that cannot be read, or an unknown task; one line for the user."""
 
 
-def known_tasks() -> dict[str, tuple[SceneObject, ...]]:
-    """Task name -> its scene objects (the robots' task definitions, once they exist)."""
-    return {}
+def placements(specs: Sequence[RobotSpec], spacing: float) -> list[Vec3]:
+    """Base positions: robot i at its catalogue base pose shifted by i * spacing along y."""
+    return [
+        (s.base_position[0], s.base_position[1] + i * spacing, s.base_position[2])
+        for i, s in enumerate(specs)
+    ]
 
 
-def task_objects(task: str) -> tuple[SceneObject, ...]:
-    tasks = known_tasks()
-    if task not in tasks:
-        known = ", ".join(sorted(tasks)) or "none defined yet"
-        raise SceneError(f"unknown task {task!r}; known tasks: {known}")
-    return tasks[task]
+def _task(task: str):
+    from shared.robots.tasks import UnknownTaskError, get_task  # brings in shared.ds
+
+    try:
+        return get_task(task)
+    except UnknownTaskError as exc:
+        raise SceneError(str(exc)) from None
+
+
+def task_robot(task: str) -> str:
+    """The robot a task is defined for (what `--task` alone simulates)."""
+    return _task(task).robot
+
+
+def task_objects(
+    task: str, specs: Sequence[RobotSpec] = (), spacing: float = 0.0
+) -> tuple[SceneObject, ...]:
+    """The task's objects, moved with its robot when that robot is placed off its
+    catalogue base pose (not the first of several robots)."""
+    definition = _task(task)
+    shift = (0.0, 0.0, 0.0)
+    for spec, base in zip(specs, placements(specs, spacing), strict=True):
+        if spec.name == definition.robot:
+            shift = tuple(b - c for b, c in zip(base, spec.base_position, strict=True))
+            break
+    return tuple(
+        dataclasses.replace(
+            o, position=tuple(p + d for p, d in zip(o.position, shift, strict=True))
+        )
+        for o in definition.objects
+    )
 
 
 def read_mapping(path: Path, what: str) -> dict:
@@ -64,8 +97,13 @@ def load_scene_file(path: Path) -> tuple[SceneObject, ...]:
     return tuple(objects)
 
 
-def scene_objects(task: str | None, scene_file: Path | None) -> tuple[SceneObject, ...]:
-    objects = task_objects(task) if task else ()
+def scene_objects(
+    task: str | None,
+    scene_file: Path | None,
+    specs: Sequence[RobotSpec] = (),
+    spacing: float = 0.0,
+) -> tuple[SceneObject, ...]:
+    objects = task_objects(task, specs, spacing) if task else ()
     if scene_file is not None:
         objects += load_scene_file(scene_file)
     names = [o.name for o in objects]

@@ -20,19 +20,12 @@ from shared.sim.objects import SceneBody, add_object
 from shared.sim.perturbations import Push, resolve
 from shared.sim.pybullet_quiet import p
 from shared.sim.robot import LinkPose, SimRobot
+from shared.sim.scene import placements
 from shared.sim.schedule import StepSchedule
 
 log = logging.getLogger(__name__)
 
 GRAVITY = (0.0, 0.0, -9.81)
-
-
-def placements(specs: Sequence[RobotSpec], spacing: float) -> list[tuple[float, float, float]]:
-    """Base positions: robot i at its catalogue base pose shifted by i * spacing along y."""
-    return [
-        (s.base_position[0], s.base_position[1] + i * spacing, s.base_position[2])
-        for i, s in enumerate(specs)
-    ]
 
 
 @dataclass

@@ -46,7 +46,7 @@ def test_unknown_robot_names_the_known_ones():
 
 def test_unknown_task_names_the_known_ones():
     result = run(["-m", "cli", "simulator", "--task", "juggling"])
-    assert_one_clear_line(result, "unknown task 'juggling'; known tasks:")
+    assert_one_clear_line(result, "unknown task 'juggling'; known tasks:", "katana_brick")
 
 
 @pytest.mark.parametrize(

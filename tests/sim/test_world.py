@@ -11,9 +11,11 @@ import pytest
 from shared.bus.messages import Header, JointVelocityCommand, Perturbation, Vector3
 from shared.robots.catalogue import get_robot, robot_names
 from shared.robots.kinematics import Kinematics
+from shared.robots.tasks import get_task, task_names
 from shared.robots.urdf_limits import URDFError
 from shared.sim.commands import CommandRejectedError, CommandSlot, command_velocities
 from shared.sim.perturbations import PerturbationRejectedError
+from shared.sim.scene import task_objects
 from shared.sim.schedule import StepSchedule
 from shared.sim.world import World
 
@@ -171,3 +173,25 @@ def test_a_urdf_that_does_not_load_is_one_clear_error(tmp_path: Path):
     spec = dataclasses.replace(get_robot("kuka_iiwa"), urdf=broken)
     with pytest.raises(URDFError, match="PyBullet cannot load .*broken.urdf"):
         World([spec])
+
+
+@pytest.mark.parametrize("task", task_names())
+def test_every_task_scene_builds_with_its_robot(task):
+    definition = get_task(task)
+    spec = get_robot(definition.robot)
+    objects = task_objects(task, [spec])
+    with World([spec], objects=objects) as world:
+        for _ in range(50):
+            world.advance()
+        for obj in objects:
+            settled = world.object_pose(obj.name).position
+            # static parts stay put; loose ones (the brick) settle where they were put
+            np.testing.assert_allclose(settled, obj.position, atol=2e-3 if obj.mass else 1e-9)
+
+
+def test_task_objects_move_with_their_robot_when_it_is_not_first():
+    specs = [get_robot("panda"), get_robot("katana")]
+    alone = task_objects("katana_brick", specs[1:])
+    second = task_objects("katana_brick", specs, spacing=1.5)
+    for a, b in zip(alone, second, strict=True):
+        assert np.allclose(np.subtract(b.position, a.position), (0.0, 1.5, 0.0))

@@ -71,22 +71,28 @@ def wave(state) -> list[float]:
 def test_lock_step_runs_are_identical_bit_for_bit(procs, env, bus, hub):
     runs = []
     for run in range(2):
-        commander = Commander(bus, "panda")
+        commander = Commander(bus, "katana")
         clock = bus.inbox(bus.keys.sim_clock())
         sim = start_simulator(
-            procs, env, bus, "--robot", "panda", "--lockstep", "--duration", "2", name=f"sim{run}"
+            procs, env, bus, "--robot", "katana", "--lockstep", "--duration", "2", name=f"sim{run}"
         )
         states = commander.run(wave, ticks=101)  # t = 0 .. 2 s
         sim.wait(20)
         assert sim.returncode == 0, procs.log(f"sim{run}")
-        ticks = [clock.get(timeout=2) for _ in range(101)]
-        assert all(isinstance(c, SimClock) for c in ticks)
-        assert [c.step for c in ticks] == list(range(101))
-        runs.append([(s.header.stamp_ns, s.position, s.velocity) for s in states])
-    assert [r[0] for r in runs[0]] == [20_000_000 * k + d for k, d in enumerate(stamp_offsets())]
+        ticks: dict[int, SimClock] = {}  # a paused tick is re-sent: keep each step once
+        while len(ticks) < 101 and (c := clock.get(timeout=2)) is not None:
+            ticks.setdefault(c.step, c)
+        assert list(ticks) == list(range(101))
+        assert [c.sim_time_ns for c in ticks.values()] == [s.header.stamp_ns for s in states]
+        # the whole message as published, header and all: identical bytes
+        runs.append([s.model_dump_json() for s in states])
+        stamps = [s.header.stamp_ns for s in states]
+        velocities = [s.velocity for s in states]
+    assert stamps == [20_000_000 * k + d for k, d in enumerate(stamp_offsets())]
     assert runs[0] == runs[1]
-    v_max = np.array([j.velocity for j in get_robot("panda").joints])
-    assert np.all(np.abs([v for _, _, v in runs[0]]) <= v_max)
+    v_max = np.array([j.velocity for j in get_robot("katana").joints])
+    assert np.all(np.abs(velocities) <= v_max)
+    assert np.abs(velocities).max(axis=0).min() > 0.5 * v_max.min()  # every joint moved
 
 
 def stamp_offsets() -> list[int]:

@@ -48,9 +48,9 @@ def test_with_the_simulation_clock_shifts_happen_at_exact_simulation_times(procs
     poses = bus.inbox(bus.keys.target_pose("target"))
     procs.start(["-m", "services.tracker", *SHIFTS, "--clock", "sim"], env, "tracker")
     assert wait_for_services(bus, ["tracker"], timeout_s=30), procs.log("tracker")
-    procs.start(["-m", "services.simulator", "--robot", "panda", "--lockstep"], env, "sim")
+    procs.start(["-m", "services.simulator", "--robot", "hoap3", "--lockstep"], env, "sim")
     assert wait_for_services(bus, ["simulator"], timeout_s=30), procs.log("sim")
-    Commander(bus, "panda").run(lambda s: [0.0] * 7, ticks=60)  # drives t = 0 .. 1.18 s
+    Commander(bus, "hoap3").run(lambda s: [0.0] * 4, ticks=60)  # drives t = 0 .. 1.18 s
     got = collect(poses, 59)
     stamps = [p.header.stamp_ns for p in got]
     assert stamps == sorted(set(stamps))  # one pose per tick, simulation time

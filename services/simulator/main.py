@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import queue
 import time
 from collections.abc import Sequence
@@ -389,6 +390,8 @@ def run(args: argparse.Namespace) -> int:
             names = [task_robot(args.task) if args.task else "kuka_iiwa"]
         if not 0 < args.rate <= MAX_RATE_HZ:
             raise ValueError(f"--rate must be in 1..{MAX_RATE_HZ} Hz, got {args.rate}")
+        if args.gui and not os.environ.get("DISPLAY"):
+            raise ValueError("--gui needs a display (DISPLAY is not set); run without --gui")
         if args.lockstep_timeout <= 0 or args.command_timeout <= 0:
             raise ValueError("--lockstep-timeout and --command-timeout must be positive")
         specs = [get_robot(n) for n in names]

@@ -27,30 +27,40 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 
 
-def physics_only(name: str, ticks: int) -> dict[str, float]:
+WINDOW = 50  # ticks per timed window; the machine is shared, so the best and the median
+# window are reported (the best is the closest to an idle machine)
+
+
+def _rates(window_s: list[float], steps_per_window: float) -> dict[str, float]:
+    rates = sorted(steps_per_window / w for w in window_s)
+    return {"best": rates[-1], "median": rates[len(rates) // 2]}
+
+
+def physics_only(name: str, ticks: int) -> dict[str, object]:
     from shared.bus.messages import Header
     from shared.robots.catalogue import get_robot
     from shared.sim import snapshot
     from shared.sim.world import World
 
     spec = get_robot(name)
+    windows, messages = [], []
     with World([spec]) as world:
         phase = np.arange(spec.dof)
-        t0 = time.perf_counter()
-        for k in range(ticks):
-            world.command(name, 3.0 * np.sin(0.05 * k + phase))
-            world.advance()
-        physics = time.perf_counter() - t0
-        t0 = time.perf_counter()
         header = Header(stamp_ns=0)
-        for _ in range(ticks):
+        for start in range(0, ticks, WINDOW):
+            t0 = time.perf_counter()
+            for k in range(start, start + WINDOW):
+                world.command(name, 3.0 * np.sin(0.05 * k + phase))
+                world.advance()
+            windows.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
             snapshot.joint_state(world, name, header).model_dump_json()
             snapshot.ee_pose(world, name, header).model_dump_json()
-        messages = time.perf_counter() - t0
+            messages.append(time.perf_counter() - t0)
+    steps = world.steps / len(windows)
     return {
-        "physics_steps_per_s": world.steps / physics,
-        "tick_physics_us": physics / ticks * 1e6,
-        "tick_messages_us": messages / ticks * 1e6,
+        "physics_steps_per_s": _rates(windows, steps),
+        "tick_messages_us": 1e6 * float(np.median(messages)),
     }
 
 
@@ -100,7 +110,7 @@ def with_publishing(name: str, ticks: int, workdir: Path) -> dict[str, float]:
                 )
             if not wait_for_services(bus, ["simulator"], timeout_s=60):
                 raise RuntimeError((workdir / f"sim-{name}.log").read_text()[-2000:])
-            last, answered, t0 = -1, 0, None
+            last, answered, windows, t0 = -1, 0, [], None
             while answered <= ticks:
                 state = states.get(timeout=10)
                 if state is None:
@@ -108,8 +118,11 @@ def with_publishing(name: str, ticks: int, workdir: Path) -> dict[str, float]:
                 if state.header.stamp_ns <= last:
                     continue  # a re-sent tick
                 last = state.header.stamp_ns
-                if t0 is None:
-                    t0 = time.perf_counter()
+                now = time.perf_counter()
+                if t0 is not None and answered % WINDOW == 0:
+                    windows.append(now - t0)
+                if answered % WINDOW == 0:
+                    t0 = now
                 velocities = [0.5 * math.sin(last / 1e9 + j) for j in range(len(state.names))]
                 command.put(
                     JointVelocityCommand(
@@ -120,7 +133,6 @@ def with_publishing(name: str, ticks: int, workdir: Path) -> dict[str, float]:
                     )
                 )
                 answered += 1
-            elapsed = time.perf_counter() - t0
     finally:
         for proc in reversed(procs):
             if proc.poll() is None:
@@ -130,8 +142,11 @@ def with_publishing(name: str, ticks: int, workdir: Path) -> dict[str, float]:
                 except subprocess.TimeoutExpired:
                     os.kill(proc.pid, signal.SIGKILL)
                     proc.wait(5)
-    steps = StepSchedule().steps_at(ticks)
-    return {"lockstep_steps_per_s": steps / elapsed, "lockstep_ticks_per_s": ticks / elapsed}
+    steps = StepSchedule().steps_at(ticks) / ticks * WINDOW
+    return {
+        "lockstep_steps_per_s": _rates(windows, steps),
+        "lockstep_ticks_per_s": _rates(windows, WINDOW),
+    }
 
 
 def camera_error(frames: int) -> dict[str, dict[str, float]]:
@@ -183,12 +198,13 @@ def run(args: argparse.Namespace) -> int:
             figures = physics_only(name, ticks)
             figures.update(with_publishing(name, ticks, Path(tmp)))
             result["robots"][name] = figures
+            physics, service = figures["physics_steps_per_s"], figures["lockstep_steps_per_s"]
             print(
-                f"{name:10s} physics only {figures['physics_steps_per_s']:8.0f} steps/s "
-                f"({figures['tick_physics_us']:6.0f} us/tick, "
-                f"messages {figures['tick_messages_us']:4.0f} us)"
-                f"   lock-step service {figures['lockstep_steps_per_s']:7.0f} steps/s "
-                f"({figures['lockstep_ticks_per_s']:5.0f} ticks/s)"
+                f"{name:10s} physics only {physics['best']:6.0f} steps/s best, "
+                f"{physics['median']:6.0f} median; lock-step service {service['best']:5.0f} "
+                f"best, {service['median']:5.0f} median "
+                f"({figures['lockstep_ticks_per_s']['median']:4.0f} ticks/s); one tick's "
+                f"messages {figures['tick_messages_us']:3.0f} us"
             )
     result["camera"] = camera_error(20 if args.quick else 100)
     for distance, figures in result["camera"].items():

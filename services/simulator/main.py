@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 log = logging.getLogger("services.simulator")
 
 MAX_RATE_HZ = 240
+LATE_NS = 100_000_000  # further behind than this (or 5 periods): resynchronise, no burst
 REPUBLISH_S = 0.1  # a paused or waiting lock-step tick is re-sent this often (late joiners)
 
 
@@ -307,14 +308,15 @@ class Runner:
             self.apply(now)
             self.world.advance()
             self.send(self.payloads(time.time_ns()))
-            if now - deadline > 5 * period_ns:
+            if now - deadline > max(5 * period_ns, LATE_NS):
                 # Far behind (a stalled machine): start counting again from now rather
                 # than running a burst of ticks to catch up.
                 late_ticks += 1
                 start = now - self.world.tick * period_ns
                 self.ratelog.warning(
                     "late",
-                    "more than 5 periods behind real time; resynchronised (%d times)",
+                    "more than %.0f ms behind real time; resynchronised (%d times)",
+                    max(5 * period_ns, LATE_NS) / 1e6,
                     late_ticks,
                 )
             if self._done():

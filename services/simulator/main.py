@@ -112,16 +112,13 @@ class Runner:
     stats: dict[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        from shared.sim.commands import CommandSlot
+        from shared.sim.intake import Intake
         from shared.sim.ratelog import RateLimitedLog
 
         bus, keys = self.ctx.bus, self.ctx.bus.keys
         # In lock-step every state must arrive (the controller answers each one).
         lossless = True if self.lockstep else None
-        self.slots = {
-            name: CommandSlot(robot.spec.dof, self.command_timeout_ns)
-            for name, robot in self.world.robots.items()
-        }
+        self.intake = Intake(self.world, self.command_timeout_ns)
         self.state_pubs = {
             name: (
                 bus.publisher(keys.joint_state(name), lossless=lossless),
@@ -145,7 +142,6 @@ class Runner:
                 )
             )
         self.ratelog = RateLimitedLog(log)
-        self.perturbations = 0
 
     def _subscribe_commands(self, bus: Bus, name: str):
         return bus.subscribe(
@@ -157,61 +153,16 @@ class Runner:
     # -- inbound ---------------------------------------------------------------------
 
     def handle(self, event: tuple, issued_ns: int, gate=None) -> None:
-        """Apply one inbound event; `issued_ns`: the command's time in this mode's clock."""
-        from shared.bus.session import describe_error
-        from shared.sim.commands import CommandRejectedError, command_velocities
-        from shared.sim.lockstep import issued_at
-        from shared.sim.perturbations import PerturbationRejectedError
-
+        """Pass one inbound event on; `issued_ns`: a command's time in this mode's clock."""
         kind, robot, payload = event
-        slot = self.slots[robot]
         if kind == "command":
-            if gate is not None:
-                gate.on_command(robot, payload.state_stamp_ns)
-                issued_ns = issued_at(payload.state_stamp_ns, issued_ns)
-            try:
-                velocities = command_velocities(self.world.robots[robot].spec.joint_names, payload)
-            except CommandRejectedError as exc:
-                self._reject(robot, str(exc))
-                return
-            slot.accept(velocities, issued_ns)
+            self.intake.command(robot, payload, issued_ns, gate)
         elif kind == "bad_command":
-            if gate is not None:
-                gate.on_command(robot, None)
-            self._reject(robot, f"malformed: {describe_error(payload)}")
+            self.intake.bad_command(robot, payload, gate)
         elif kind == "perturbation":
-            try:
-                self.world.perturb(robot, payload)
-            except PerturbationRejectedError as exc:
-                self.ratelog.warning(
-                    f"perturbation/{robot}", "robot %s: perturbation ignored: %s", robot, exc
-                )
-                return
-            self.perturbations += 1
-            log.info(
-                "robot %s: %s perturbation at t=%.3f s",
-                robot,
-                payload.kind,
-                self.world.time_ns / 1e9,
-            )
+            self.intake.perturbation(robot, payload)
         else:
-            self.ratelog.warning(
-                f"perturbation/{robot}",
-                "robot %s: malformed perturbation ignored: %s",
-                robot,
-                describe_error(payload),
-            )
-
-    def _reject(self, robot: str, why: str) -> None:
-        slot = self.slots[robot]
-        slot.reject()
-        self.ratelog.warning(
-            f"command/{robot}",
-            "robot %s: command rejected (%s); holding; %d rejected so far",
-            robot,
-            why,
-            slot.rejected,
-        )
+            self.intake.bad_perturbation(robot, payload)
 
     def drain(self, issued_ns: int, gate=None) -> None:
         while True:
@@ -254,10 +205,6 @@ class Runner:
         for pub, payload in payloads:
             pub.put_raw(payload)
 
-    def apply(self, now_ns: int) -> None:
-        for name, slot in self.slots.items():
-            self.world.command(name, slot.velocities(now_ns))
-
     # -- loops -----------------------------------------------------------------------
 
     def run(self) -> None:
@@ -275,10 +222,8 @@ class Runner:
             wall_s=wall,
             steps_per_s=self.world.steps / wall if wall > 0 else None,
             velocity_caps=self.world.counters.velocity_caps,
-            perturbations=self.perturbations,
-            commands={
-                n: {"accepted": s.accepted, "rejected": s.rejected} for n, s in self.slots.items()
-            },
+            perturbations=self.intake.perturbations,
+            commands=self.intake.counts(),
         )
         log.info(
             "simulated %.3f s in %.3f s wall (%d ticks, %d physics steps)",
@@ -305,7 +250,7 @@ class Runner:
                     break
                 self.handle(event, time.monotonic_ns())
             now = time.monotonic_ns()
-            self.apply(now)
+            self.intake.apply(now)
             self.world.advance()
             self.send(self.payloads(time.time_ns()))
             if now - deadline > max(5 * period_ns, LATE_NS):
@@ -334,7 +279,7 @@ class Runner:
             gate.begin(stamp)
             if not self._wait_for_answers(gate, payloads, stamp, timeout_ns):
                 return
-            self.apply(stamp)
+            self.intake.apply(stamp)
             self.world.advance()
             if self._done():
                 self.send(self.payloads(self.world.time_ns))

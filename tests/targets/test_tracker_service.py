@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -68,6 +69,11 @@ def test_the_camera_finds_the_simulated_ball(procs, env, bus, hub, tmp_path: Pat
         " colour: [1.0, 0.5, 0.0, 1.0]}\n"
     )
     poses = bus.inbox(bus.keys.target_pose("target"))
+    arrivals: list[int] = []  # when each pose arrived, against the frame's stamp
+    subscriber = bus.subscribe(  # noqa: F841 - kept alive for the test
+        bus.keys.target_pose("target"),
+        lambda m: arrivals.append(time.time_ns() - m.header.stamp_ns),
+    )
     truth = bus.inbox(bus.keys.object_pose("ball"))
     procs.start(["-m", "services.simulator", "--scene", str(scene)], env, "sim")
     procs.start(
@@ -82,6 +88,9 @@ def test_the_camera_finds_the_simulated_ball(procs, env, bus, hub, tmp_path: Pat
         p = pose.pose.position
         error = np.linalg.norm([p.x - ball.x, p.y - ball.y, p.z - ball.z])
         assert error < 0.01, (error, procs.log("tracker"))
+    # published no sooner than 0.1 s after the frame was taken, stamped with the frame's
+    # time (later by up to a frame's time: rendering takes 25-90 ms here)
+    assert min(arrivals) / 1e9 >= 0.1, arrivals
 
 
 def test_a_scenario_file_with_a_missing_field_is_one_line(tmp_path: Path):

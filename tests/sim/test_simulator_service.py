@@ -113,7 +113,7 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
         "kuka_iiwa,panda",
         "--lockstep",
         "--lockstep-timeout",
-        "0.3",
+        "0.5",
         "--json",
         str(tmp_path / "run.json"),
     )

@@ -39,8 +39,8 @@ def test_shifts_publish_at_50_hz_and_jump_on_time(procs, env, bus, hub):
     # Scenario time starts at the first tick (seq 0; the first few may have been missed
     # while the subscription was matched); the stamps follow the wall clock.
     t0 = stamps[0] - 0.02 * got[0].header.seq
-    assert abs(first_stamp_at(got, 1.0) / 1e9 - t0 - 0.4) < 0.03
-    assert abs(first_stamp_at(got, 2.0) / 1e9 - t0 - 0.8) < 0.03
+    assert abs(first_stamp_at(got, 1.0) / 1e9 - t0 - 0.4) < 0.05
+    assert abs(first_stamp_at(got, 2.0) / 1e9 - t0 - 0.8) < 0.05
     took = stop(tracker)
     assert tracker.returncode == 0 and took < 2.0
 

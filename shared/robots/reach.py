@@ -18,7 +18,7 @@ from shared.robots.ik import IKOptions, solve_position
 from shared.robots.kinematics import Kinematics
 
 REACH_TOLERANCE_M = 1e-3
-FOLLOW_OPTIONS = IKOptions(null_gain=0.0, limit_margin=0.02)
+FOLLOW_OPTIONS = IKOptions(null_gain=0.0, limit_margin=0.06)
 
 
 class UnreachableError(ValueError):

@@ -178,7 +178,7 @@ TASKS: dict[str, Task] = {
                 colour=(0.2, 0.6, 0.3, 1.0),
             ),
         ),  # fmt: skip
-        duration_s=(1.4, 1.9),
+        duration_s=(2.2, 2.8),
     ),
     # iCub (waist 0.62 m high, right shoulder 0.79 m high, palm reach about 0.35 m): a
     # forehand towards a ping-pong ball held in front of the right shoulder; the hand stops
@@ -192,7 +192,7 @@ TASKS: dict[str, Task] = {
         starts=(
             (-0.13, -0.10, -0.10),
             (-0.10, -0.13, -0.06),
-            (-0.15, -0.07, -0.08),
+            (-0.12, -0.05, -0.11),
             (-0.09, -0.11, -0.12),
             (-0.12, -0.12, -0.04),
         ),

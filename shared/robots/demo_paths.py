@@ -3,10 +3,10 @@ minimum-jerk profile, with a small smooth deviation and sensor-like noise.
 
 A person moving through a few via points keeps going through them (no stop at each), and
 their speed along the path rises and falls in a bell shape, zero at both ends (Flash and
-Hogan's minimum jerk). So the curve is a shape-preserving (PCHIP) interpolant through
-the via points over their chord length, and the path parameter follows the minimum-jerk
-polynomial in time. PCHIP does not overshoot: a path that rises, moves and lowers into a
-container does not dip below its via points.
+Hogan's minimum jerk). So the curve is a natural cubic spline through the via points
+over their chord length (its speed is continuous: no stop at a via point, which a
+shape-preserving PCHIP makes wherever every coordinate is flat or turns), and the path
+parameter follows the minimum-jerk polynomial in time.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
+from scipy.interpolate import CubicSpline
 
 from shared.eval.pingpong import _min_jerk as min_jerk
 from shared.eval.pingpong import _smooth_noise as smooth_noise
@@ -26,14 +26,14 @@ class PathNoise:
     sample: float = 0.0002  # m, white noise per sample (none at the ends)
 
 
-def via_point_curve(points: np.ndarray) -> PchipInterpolator:
+def via_point_curve(points: np.ndarray) -> CubicSpline:
     """Curve c(u), u in [0, 1] by chord length, through every via point in order."""
     points = np.asarray(points, dtype=float)
     chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
     if np.any(chords <= 0):
         raise ValueError("via points must be distinct one after the next")
     u = np.concatenate([[0.0], np.cumsum(chords)]) / chords.sum()
-    return PchipInterpolator(u, points, axis=0)
+    return CubicSpline(u, points, axis=0, bc_type="natural")
 
 
 def demonstration_path(

@@ -81,7 +81,7 @@ def _brick_via_points(start: np.ndarray, goal: np.ndarray, rng: np.random.Genera
 def _box_via_points(start: np.ndarray, goal: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     """Come at the box from the right side (-y) at a height, then lower onto it."""
     approach = goal + [0.0, rng.uniform(-0.065, -0.055), rng.uniform(0.045, 0.055)]
-    above = goal + [0.0, 0.0, rng.uniform(0.04, 0.05)]
+    above = goal + [0.0, -0.012, rng.uniform(0.035, 0.045)]  # rounds the turn
     return np.array([start, approach, above, goal])
 
 

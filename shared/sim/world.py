@@ -25,6 +25,7 @@ from shared.sim.schedule import StepSchedule
 log = logging.getLogger(__name__)
 
 GRAVITY = (0.0, 0.0, -9.81)
+SOLVER_ITERATIONS = 200
 
 
 def placements(specs: Sequence[RobotSpec], spacing: float) -> list[tuple[float, float, float]]:
@@ -57,6 +58,13 @@ class World:
         try:
             p.setGravity(*GRAVITY, physicsClientId=self.client)
             p.setTimeStep(self.schedule.physics_dt_s, physicsClientId=self.client)
+            # At the default 50 iterations PyBullet's solver leaves some velocity motors well
+            # short of their target (the iCub's r_shoulder_yaw reaches 72 % of a command):
+            # teaching then misses the path by over 1 mm. 200 brings it within 0.3 mm, at
+            # 2.7 k steps/s for the iCub (was 4.5 k), still 11x real time.
+            p.setPhysicsEngineParameter(
+                numSolverIterations=SOLVER_ITERATIONS, physicsClientId=self.client
+            )
             p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=self.client)
             self.plane = p.loadURDF("plane.urdf", physicsClientId=self.client)
             self.robots: dict[str, SimRobot] = {

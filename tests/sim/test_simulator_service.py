@@ -146,3 +146,23 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
     counts = json.loads((tmp_path / "run.json").read_text())["commands"]
     assert counts["kuka_iiwa"] == {"accepted": 20, "rejected": 2}
     assert counts["panda"] == {"accepted": 10, "rejected": 0}
+
+
+def test_the_papers_arms_run_side_by_side_as_one_service(procs, env, bus, hub):
+    arms = ["katana", "hoap3", "icub"]
+    states = {a: bus.inbox(bus.keys.joint_state(a)) for a in arms}
+    poses = {a: bus.inbox(bus.keys.ee_pose(a)) for a in arms}
+    sim = start_simulator(procs, env, bus, "--robot", "katana", "--robot", "hoap3,icub")
+    seen = []
+    for arm in arms:
+        spec = get_robot(arm)
+        state, pose = states[arm].get(timeout=5), poses[arm].get(timeout=5)
+        assert state is not None and pose is not None, procs.log("simulator")
+        assert state.names == list(spec.joint_names)
+        np.testing.assert_allclose(state.position, spec.home, atol=0.01)
+        assert pose.header.frame_id == "world"
+        seen.append(pose.pose.position.y - spec.base_position[1])
+    # placed 1.5 m apart along y, in the order given
+    assert np.all(np.diff(seen) > 1.0), seen
+    took = stop(sim)
+    assert sim.returncode == 0 and took < 2.0

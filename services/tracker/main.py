@@ -80,7 +80,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=env_default("--source", "scenario"),
         help="scripted positions, or a simulated camera finding the ball (scenario)",
     )
-    cam.add_argument("--task", default=env_default("--task"), help="task whose objects to build")
+    parser.add_argument(
+        "--task",
+        default=env_default("--task"),
+        help="a task: scenarios centre on its target; the camera builds its objects",
+    )
     cam.add_argument("--scene", default=env_default("--scene"), help="scene file (as simulator)")
     cam.add_argument("--ball", default=env_default("--ball", "ball"), help="ball object (ball)")
     cam.add_argument("--camera-position", default=None, metavar="X,Y,Z", help="default: 1 m off")
@@ -96,7 +100,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def build_scenario(args: argparse.Namespace) -> ScenarioBase:
-    from shared.targets.loading import ScenarioError, load_scenario, scenario_from_options
+    from shared.sim.scene import task_target
+    from shared.targets.loading import (
+        DEFAULT_CENTRE,
+        ScenarioError,
+        load_scenario,
+        scenario_from_options,
+    )
     from shared.targets.scenario import KINDS
 
     given = {}
@@ -107,12 +117,17 @@ def build_scenario(args: argparse.Namespace) -> ScenarioBase:
                 given[name] = parse_value(text, kind)
             except ValueError:
                 raise ScenarioError(f"{flag} {text!r}: not a valid value ({kind})") from None
+    centre, orientation = DEFAULT_CENTRE, None
+    if args.task:  # around the task's target, in the target's orientation
+        target = task_target(args.task)
+        centre, orientation = target.position, target.orientation
+        given.setdefault("orientation", orientation)
     if args.scenario in KINDS:
-        return scenario_from_options(args.scenario, given)
+        return scenario_from_options(args.scenario, given, centre)
     path = Path(args.scenario)
     if not path.suffix and not path.exists():
-        return scenario_from_options(args.scenario, given)  # a misspelt kind: name them
-    if given:
+        return scenario_from_options(args.scenario, given, centre)  # misspelt: name the kinds
+    if given.keys() - {"orientation"}:
         raise ScenarioError(f"{', '.join(given)}: options apply to a named kind, not a file")
     return load_scenario(path)
 

@@ -42,6 +42,18 @@ def task_robot(task: str) -> str:
     return _task(task).robot
 
 
+@dataclasses.dataclass(frozen=True)
+class TaskTarget:
+    position: Vec3
+    orientation: tuple[float, float, float, float]
+
+
+def task_target(task: str) -> TaskTarget:
+    """Where a task's target is (its pose is what the tracker publishes)."""
+    definition = _task(task)
+    return TaskTarget(tuple(definition.target_position), tuple(definition.target_orientation))
+
+
 def task_objects(
     task: str, specs: Sequence[RobotSpec] = (), spacing: float = 0.0
 ) -> tuple[SceneObject, ...]:

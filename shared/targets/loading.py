@@ -13,23 +13,33 @@ from shared.targets.scenario import KINDS, Scenario, ScenarioBase
 
 _ADAPTER: TypeAdapter = TypeAdapter(Scenario)
 
-# What `attractor tracker --scenario KIND` uses for what the options leave out: a
-# target within reach of a table-top arm at the origin.
-DEFAULTS: dict[str, dict[str, Any]] = {
-    "static": {"position": (0.45, 0.0, 0.25)},
-    "shifts": {
-        # positions 1 to 4 of the paper's Fig. 21-I, every 2 s
-        "positions": [(0.45, -0.15, 0.2), (0.45, 0.0, 0.3), (0.4, 0.15, 0.25), (0.5, 0.05, 0.15)],
-        "times": [0.0, 2.0, 4.0, 6.0],
-    },
-    "line": {"start": (0.45, -0.2, 0.25), "end": (0.45, 0.2, 0.25), "speed": 0.05},
-    "circle": {"center": (0.45, 0.0, 0.25), "radius": 0.1, "speed": 0.05},
-    "random-walk": {
-        "start": (0.45, 0.0, 0.25),
-        "lower": (0.3, -0.2, 0.1),
-        "upper": (0.6, 0.2, 0.4),
-    },
-}
+# Where `attractor tracker --scenario KIND` puts the target when neither the options nor
+# a task say: within reach of a table-top arm at the origin.
+DEFAULT_CENTRE: tuple[float, float, float] = (0.45, 0.0, 0.25)
+
+
+def defaults(kind: str, centre: tuple[float, float, float] = DEFAULT_CENTRE) -> dict[str, Any]:
+    """What a kind uses for what the options leave out, laid out around `centre`."""
+
+    def at(dx: float, dy: float, dz: float) -> tuple[float, float, float]:
+        return (centre[0] + dx, centre[1] + dy, centre[2] + dz)
+
+    return {
+        "static": {"position": at(0, 0, 0)},
+        # positions 1 to 4 of the paper's Fig. 21-I (the container shifted on the table:
+        # level moves), every 2 s, ending at the centre
+        "shifts": {
+            "positions": [at(0, -0.15, 0), at(0.05, 0.1, 0), at(-0.05, 0.15, 0), at(0, 0, 0)],
+            "times": [0.0, 2.0, 4.0, 6.0],
+        },
+        "line": {"start": at(0, -0.2, 0), "end": at(0, 0.2, 0), "speed": 0.05},
+        "circle": {"center": at(0, 0, 0), "radius": 0.1, "speed": 0.05},
+        "random-walk": {
+            "start": at(0, 0, 0),
+            "lower": at(-0.15, -0.2, -0.15),
+            "upper": at(0.15, 0.2, 0.15),
+        },
+    }[kind]
 
 
 class ScenarioError(ValueError):
@@ -69,11 +79,16 @@ def load_scenario(path: Path) -> ScenarioBase:
     return parse_scenario(data, str(path))
 
 
-def scenario_from_options(kind: str, options: Mapping[str, Any]) -> ScenarioBase:
-    """`kind` with the given options over DEFAULTS (None values are left out)."""
+def scenario_from_options(
+    kind: str,
+    options: Mapping[str, Any],
+    centre: tuple[float, float, float] = DEFAULT_CENTRE,
+) -> ScenarioBase:
+    """`kind` with the given options over its defaults around `centre` (a task's target,
+    say); None values are left out."""
     if kind not in KINDS:
         raise ScenarioError(
             f"unknown scenario {kind!r}; known: {', '.join(KINDS)}, or a YAML/JSON file"
         )
-    data = {**DEFAULTS[kind], **{k: v for k, v in options.items() if v is not None}}
+    data = {**defaults(kind, centre), **{k: v for k, v in options.items() if v is not None}}
     return parse_scenario({"kind": kind, **data}, "--scenario " + kind)

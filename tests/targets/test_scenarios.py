@@ -76,3 +76,23 @@ def test_bad_scenario_files_name_the_problem(tmp_path: Path, text: str, message:
     path.write_text(text)
     with pytest.raises(ScenarioError, match=message):
         load_scenario(path)
+
+
+def test_with_a_task_the_scenarios_centre_on_its_target():
+    import argparse
+
+    from services.tracker.main import add_arguments, build_scenario
+    from shared.robots.tasks import get_task
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    task = get_task("icub_pingpong")
+    static = build_scenario(parser.parse_args(["--task", "icub_pingpong"]))
+    assert np.allclose(static.position(0.0), task.target_position)
+    assert static.orientation == task.target_orientation
+    shifts = build_scenario(parser.parse_args(["--task", "katana_brick", "--scenario", "shifts"]))
+    ends = get_task("katana_brick").target_position
+    assert np.allclose(shifts.position(10.0), ends)
+    assert all(p[2] == ends[2] for p in shifts.positions)  # the container stays on the table
+    moved = build_scenario(parser.parse_args(["--task", "katana_brick", "--position", "1,2,3"]))
+    assert moved.position(0.0).tolist() == [1, 2, 3]

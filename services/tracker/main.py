@@ -159,16 +159,23 @@ def build_camera_source(args: argparse.Namespace):
 
 
 def wall_ticks(ctx: ServiceContext, period_s: float) -> Iterator[tuple[float, int]]:
-    """(scenario time s, stamp ns) on absolute deadlines of the monotonic clock."""
-    start = time.monotonic()
+    """(scenario time s, stamp ns) on absolute deadlines of the monotonic clock.
+
+    The stamp is the tick's nominal time (the start's wall clock plus t), the time the
+    pose describes. Far behind (a stalled machine), the missed ticks are skipped rather
+    than published in a burst, so scenario time keeps up with the wall clock.
+    """
+    start, start_ns = time.monotonic(), time.time_ns()
     k = 0
     while not ctx.stop.is_set():
-        yield k * period_s, time.time_ns()
+        t = k * period_s
+        yield t, start_ns + round(t * 1e9)
         k += 1
         delay = start + k * period_s - time.monotonic()
-        if delay < -5 * period_s:  # far behind: count again from now, no burst
-            start, k = time.monotonic(), 0
-        elif ctx.stop.wait(max(delay, 0.0)):
+        if delay < -max(5 * period_s, 0.1):
+            k = int((time.monotonic() - start) / period_s) + 1
+            delay = start + k * period_s - time.monotonic()
+        if ctx.stop.wait(max(delay, 0.0)):
             return
 
 

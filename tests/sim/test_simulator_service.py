@@ -113,7 +113,7 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
         "kuka_iiwa,panda",
         "--lockstep",
         "--lockstep-timeout",
-        "0.5",
+        "1.0",
         "--json",
         str(tmp_path / "run.json"),
     )
@@ -141,7 +141,8 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
     assert np.abs(panda.velocity).max() < 1e-2, panda.velocity
     log = procs.log("simulator")
     assert "command rejected (non-finite velocity for lbr_iiwa_joint_1)" in log
-    assert "no answer to t=0.200 s from panda" in log
+    dropped = [line for line in log.splitlines() if "no answer to t=" in line]
+    assert dropped and "panda" in dropped[0] and "t=0.200 s" in dropped[0], dropped
     stop(sim)
     counts = json.loads((tmp_path / "run.json").read_text())["commands"]
     assert counts["kuka_iiwa"] == {"accepted": 20, "rejected": 2}

@@ -33,14 +33,16 @@ def test_shifts_publish_at_50_hz_and_jump_on_time(procs, env, bus, hub):
     tracker = procs.start(["-m", "services.tracker", *SHIFTS, "--target", "cup"], env, "tracker")
     assert wait_for_services(bus, ["tracker"], timeout_s=30), procs.log("tracker")
     got = collect(poses, 60)
-    stamps = np.array([p.header.stamp_ns for p in got]) / 1e9
-    assert 0.017 < np.median(np.diff(stamps)) < 0.023, np.diff(stamps)
+    stamps = np.array([p.header.stamp_ns for p in got])
     assert got[0].header.frame_id == "world"
-    # Scenario time starts at the first tick (seq 0; the first few may have been missed
-    # while the subscription was matched); the stamps follow the wall clock.
-    t0 = stamps[0] - 0.02 * got[0].header.seq
-    assert abs(first_stamp_at(got, 1.0) / 1e9 - t0 - 0.4) < 0.05
-    assert abs(first_stamp_at(got, 2.0) / 1e9 - t0 - 0.8) < 0.05
+    # Each pose is stamped with the time it describes: the start's wall clock plus t, on a
+    # 20 ms grid (the first few may have been missed while the subscription was matched).
+    assert abs(stamps[-1] / 1e9 - time.time()) < 1.0
+    ticks = (stamps - stamps[0]) / 20_000_000
+    assert np.allclose(ticks, np.round(ticks), atol=1e-4) and np.all(np.diff(ticks) >= 1)
+    t0 = stamps[0] - 20_000_000 * got[0].header.seq
+    assert abs(first_stamp_at(got, 1.0) - t0 - 400_000_000) <= 1
+    assert abs(first_stamp_at(got, 2.0) - t0 - 800_000_000) <= 1
     took = stop(tracker)
     assert tracker.returncode == 0 and took < 2.0
 

@@ -100,6 +100,9 @@ def run_teach(args: argparse.Namespace) -> int:
             target = TeachTarget(args.target, tuple(float(v) for v in position))
         spec = get_robot(robot)
         kinematics = Kinematics(spec)
+        if args.paths:  # the file's own samples first, so an error names the file's sample
+            for d in demos:
+                joint_path(kinematics, d.x, label=d.label, t=d.t - d.t[0])
         paths = [(int(d.label), *resample(d, dt)) for d in demos]
         joint_paths = []
         limits = np.array([j.velocity for j in spec.joints])

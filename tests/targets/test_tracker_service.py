@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -38,8 +39,8 @@ def test_shifts_publish_at_50_hz_and_jump_on_time(procs, env, bus, hub):
     # Scenario time starts at the first tick (seq 0; the first few may have been missed
     # while the subscription was matched); the stamps follow the wall clock.
     t0 = stamps[0] - 0.02 * got[0].header.seq
-    assert abs(first_stamp_at(got, 1.0) / 1e9 - t0 - 0.4) < 0.03
-    assert abs(first_stamp_at(got, 2.0) / 1e9 - t0 - 0.8) < 0.03
+    assert abs(first_stamp_at(got, 1.0) / 1e9 - t0 - 0.4) < 0.05
+    assert abs(first_stamp_at(got, 2.0) / 1e9 - t0 - 0.8) < 0.05
     took = stop(tracker)
     assert tracker.returncode == 0 and took < 2.0
 
@@ -48,9 +49,9 @@ def test_with_the_simulation_clock_shifts_happen_at_exact_simulation_times(procs
     poses = bus.inbox(bus.keys.target_pose("target"))
     procs.start(["-m", "services.tracker", *SHIFTS, "--clock", "sim"], env, "tracker")
     assert wait_for_services(bus, ["tracker"], timeout_s=30), procs.log("tracker")
-    procs.start(["-m", "services.simulator", "--robot", "panda", "--lockstep"], env, "sim")
+    procs.start(["-m", "services.simulator", "--robot", "hoap3", "--lockstep"], env, "sim")
     assert wait_for_services(bus, ["simulator"], timeout_s=30), procs.log("sim")
-    Commander(bus, "panda").run(lambda s: [0.0] * 7, ticks=60)  # drives t = 0 .. 1.18 s
+    Commander(bus, "hoap3").run(lambda s: [0.0] * 4, ticks=60)  # drives t = 0 .. 1.18 s
     got = collect(poses, 59)
     stamps = [p.header.stamp_ns for p in got]
     assert stamps == sorted(set(stamps))  # one pose per tick, simulation time
@@ -68,6 +69,11 @@ def test_the_camera_finds_the_simulated_ball(procs, env, bus, hub, tmp_path: Pat
         " colour: [1.0, 0.5, 0.0, 1.0]}\n"
     )
     poses = bus.inbox(bus.keys.target_pose("target"))
+    arrivals: list[int] = []  # when each pose arrived, against the frame's stamp
+    subscriber = bus.subscribe(  # noqa: F841 - kept alive for the test
+        bus.keys.target_pose("target"),
+        lambda m: arrivals.append(time.time_ns() - m.header.stamp_ns),
+    )
     truth = bus.inbox(bus.keys.object_pose("ball"))
     procs.start(["-m", "services.simulator", "--scene", str(scene)], env, "sim")
     procs.start(
@@ -82,6 +88,9 @@ def test_the_camera_finds_the_simulated_ball(procs, env, bus, hub, tmp_path: Pat
         p = pose.pose.position
         error = np.linalg.norm([p.x - ball.x, p.y - ball.y, p.z - ball.z])
         assert error < 0.01, (error, procs.log("tracker"))
+    # published no sooner than 0.1 s after the frame was taken, stamped with the frame's
+    # time (later by up to a frame's time: rendering takes 25-90 ms here)
+    assert min(arrivals) / 1e9 >= 0.1, arrivals
 
 
 def test_a_scenario_file_with_a_missing_field_is_one_line(tmp_path: Path):

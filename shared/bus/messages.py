@@ -19,7 +19,11 @@ from pydantic import BaseModel, ConfigDict, Field, computed_field, model_validat
 class Header(BaseModel):
     """Carried by every message: when it was stamped, its publisher's counter, its frame."""
 
-    stamp_ns: int = Field(ge=0, description="publisher's wall clock, ns since the Unix epoch")
+    stamp_ns: int = Field(
+        ge=0,
+        description="ns since the Unix epoch (wall clock), or simulation time since the start "
+        "of a lock-step simulation",
+    )
     seq: int = Field(default=0, ge=0, description="per-publisher counter, from 0")
     frame_id: str = Field(default="", description="coordinate frame, for spatial messages")
 

@@ -19,7 +19,11 @@ from pydantic import BaseModel, ConfigDict, Field, computed_field, model_validat
 class Header(BaseModel):
     """Carried by every message: when it was stamped, its publisher's counter, its frame."""
 
-    stamp_ns: int = Field(ge=0, description="publisher's wall clock, ns since the Unix epoch")
+    stamp_ns: int = Field(
+        ge=0,
+        description="ns since the Unix epoch (wall clock), or simulation time since the start "
+        "of a lock-step simulation",
+    )
     seq: int = Field(default=0, ge=0, description="per-publisher counter, from 0")
     frame_id: str = Field(default="", description="coordinate frame, for spatial messages")
 
@@ -102,6 +106,10 @@ class EndEffectorPose(PoseInFrameMessage):
 
 class TargetPose(PoseInFrameMessage):
     """Pose of a target the controller should reach (from the tracker or a user)."""
+
+
+class ObjectPose(PoseInFrameMessage):
+    """Pose of a scene object (a task's ball, brick, box), as the simulator measures it."""
 
 
 def _check_same_length(names: list[str], values: list[float], what: str) -> None:
@@ -187,6 +195,19 @@ class SimClock(Message):
     dt_s: float = Field(gt=0.0)
 
 
+class DemoMarker(Message):
+    """Teaching: where demonstration `demo` of `robot` starts or ends in a recording.
+
+    `header.stamp_ns` is the stamp of the robot state (`joint_state` / `ee_pose`) at which
+    it starts or ends, so that the recording's own states, stamped the same way, fall
+    inside [start, end] exactly (simulation time in lock-step).
+    """
+
+    robot: str
+    demo: int = Field(ge=0)
+    event: Literal["start", "end"]
+
+
 MESSAGE_TYPES: tuple[type[Message], ...] = (
     JointState,
     EndEffectorPose,
@@ -196,4 +217,6 @@ MESSAGE_TYPES: tuple[type[Message], ...] = (
     ControllerStatus,
     ModelEvent,
     SimClock,
+    ObjectPose,
+    DemoMarker,
 )

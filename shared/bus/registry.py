@@ -12,11 +12,13 @@ import zenoh
 
 from shared.bus.messages import (
     ControllerStatus,
+    DemoMarker,
     EndEffectorPose,
     JointState,
     JointVelocityCommand,
     Message,
     ModelEvent,
+    ObjectPose,
     Perturbation,
     SimClock,
     TargetPose,
@@ -46,6 +48,8 @@ ROUTES: tuple[Route, ...] = (
     Route("controllers/*/status", ControllerStatus, lossless=True),
     Route("models/*/events", ModelEvent, lossless=True),
     Route("sim/clock", SimClock, lossless=True),
+    Route("objects/*/pose", ObjectPose, lossless=False),
+    Route("teach/*/demo", DemoMarker, lossless=True),
 )
 
 

@@ -98,7 +98,7 @@ def min_jerk_move(
     return goal
 
 
-def _smooth_noise(rng: np.random.Generator, p: np.ndarray, scale: float) -> np.ndarray:
+def smooth_noise(rng: np.random.Generator, p: np.ndarray, scale: float) -> np.ndarray:
     """A smooth random deviation, zero at both ends: a few sine modes in the path parameter."""
     modes = np.arange(1, 4)
     coef = rng.normal(scale=scale / modes[:, None], size=(3, 3))  # (mode, dim)
@@ -135,7 +135,7 @@ def pingpong_3d(
         t = np.arange(0.0, duration + 1e-9, dt)
         p = min_jerk(t / t[-1])
         x = pingpong_path(start, p, swing=rng.uniform(0.15, 0.21))
-        x += _smooth_noise(rng, p, 0.01)
+        x += smooth_noise(rng, p, 0.01)
         x[1:-1] += rng.normal(scale=noise, size=(len(t) - 2, 3))
         x[-1] = 0.0
         demos.append(Demonstration(t=t, x=x, label=i + 1))

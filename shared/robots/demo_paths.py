@@ -16,8 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from shared.eval.pingpong import min_jerk
-from shared.eval.pingpong import _smooth_noise as smooth_noise
+from shared.eval.pingpong import min_jerk, smooth_noise
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from shared.bus.settings import BusSettings
 
+LOG_LEVELS = ("DEBUG", "INFO", "WARNING", "ERROR")
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
 
 
@@ -48,10 +49,20 @@ def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--log-level",
         default=env_default("--log-level", "INFO"),
-        choices=["DEBUG", "INFO", "WARNING", "ERROR"],
-        type=str.upper,
+        metavar="{" + ",".join(LOG_LEVELS) + "}",
+        type=log_level,
         help="logging level (ATTRACTOR_LOG_LEVEL; INFO)",
     )
+
+
+def log_level(text: str) -> str:
+    """A level name, any case; checked also when it comes from ATTRACTOR_LOG_LEVEL, which
+    argparse's `choices` would not."""
+    if text.strip().upper() not in LOG_LEVELS:
+        raise argparse.ArgumentTypeError(
+            f"must be one of {', '.join(LOG_LEVELS)} (ATTRACTOR_LOG_LEVEL too), got {text!r}"
+        )
+    return text.strip().upper()
 
 
 def settings_from_args(args: argparse.Namespace) -> BusSettings:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import hashlib
+import io
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -15,6 +16,10 @@ from pathlib import Path
 import numpy as np
 
 MIN_SAMPLES = 10
+# Beyond this magnitude, squares and sums in EM overflow a float (1e308).
+MAX_MAGNITUDE = 1e100
+# Motion smaller than this share of the positions' magnitude is lost in rounding.
+MIN_RELATIVE_EXTENT = 1e-12
 
 
 class DemoError(ValueError):
@@ -82,7 +87,36 @@ def validate(demos: Sequence[Demonstration]) -> list[Demonstration]:
         if np.any(steps <= 0):
             bad = int(np.argmax(steps <= 0)) + 1
             raise DemoError(f"{name} has non-increasing time stamps at sample {bad}")
+        if np.all(demo.x == demo.x[0]):
+            raise DemoError(f"{name} does not move: all its positions are equal")
+    _check_scale(demos)
     return list(demos)
+
+
+def _check_scale(demos: Sequence[Demonstration]) -> None:
+    """Data a fit cannot work with in floating point: too large, too small, or a motion
+    lost in its offset. (The fit divides by the extent and the median speed.)"""
+    times = np.concatenate([d.t for d in demos])
+    with np.errstate(all="ignore"):  # an overflow is reported below, as one line
+        X, V = stack(demos)
+    for what, values in (("time stamps", times), ("positions", X), ("velocities", V)):
+        largest = float(np.max(np.abs(values))) if np.all(np.isfinite(values)) else np.inf
+        if largest > MAX_MAGNITUDE:
+            hint = " (time steps too short for the motion?)" if what == "velocities" else ""
+            raise DemoError(
+                f"the {what} reach {largest:.3g}, beyond {MAX_MAGNITUDE:.0e}: rescale the"
+                f" data{hint}"
+            )
+    extent = float(np.max(np.ptp(X, axis=0)))
+    magnitude = float(np.max(np.abs(X)))
+    if extent == 0 or extent < MIN_RELATIVE_EXTENT * magnitude or extent < 1 / MAX_MAGNITUDE:
+        raise DemoError(
+            f"the positions span {extent:.3g} at a magnitude of {magnitude:.3g}: too little"
+            " motion to learn from (subtract an offset, or rescale the data)"
+        )
+    speed = float(np.median(np.linalg.norm(V, axis=1)))
+    if not speed > 0:
+        raise DemoError("the median speed is 0: most samples do not move")
 
 
 def stack(demos: Sequence[Demonstration]) -> tuple[np.ndarray, np.ndarray]:
@@ -116,13 +150,11 @@ def data_hash(demos: Sequence[Demonstration]) -> str:
 def load_demos(path: str | Path) -> list[Demonstration]:
     """Read demonstrations from the DESIGN CSV format; DemoError on any malformed input."""
     path = Path(path)
-    if not path.is_file():
-        raise DemoError(f"{path}: no such file")
-    with path.open(newline="") as handle:
-        rows = list(csv.reader(handle))
+    rows = _read_rows(path)
     if not rows:
         raise DemoError(f"{path}: the file is empty")
     header = [name.strip() for name in rows[0]]
+    _check_header(header, path)
     pos_cols = _numbered_columns(header, "x", path)
     vel_cols = _numbered_columns(header, "v", path, required=False)
     if vel_cols and len(vel_cols) != len(pos_cols):
@@ -173,6 +205,44 @@ def save_demos(path: str | Path, demos: Sequence[Demonstration], velocities: boo
             columns = [demo.t[:, None], demo.x] + ([demo.velocities] if velocities else [])
             for row in np.hstack(columns):
                 writer.writerow([label, *(repr(float(value)) for value in row)])
+
+
+def _read_rows(path: Path) -> list[list[str]]:
+    """The CSV's rows; a spreadsheet's UTF-8 byte-order mark is dropped."""
+    if path.is_dir():
+        raise DemoError(f"{path}: is a folder, not a CSV file")
+    if path.exists() and not path.is_file():
+        raise DemoError(f"{path}: not a regular file (a pipe or a device)")
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise DemoError(f"{path}: no such file") from None
+    except OSError as error:
+        raise DemoError(f"{path}: {error.strerror}") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        line = raw[: error.start].count(b"\n") + 1
+        raise DemoError(f"{path}, line {line}: not UTF-8 text ({error.reason})") from None
+    try:
+        return list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as error:
+        raise DemoError(f"{path}: not CSV ({error})") from None
+
+
+def _check_header(header: list[str], path: Path) -> None:
+    if len(header) == 1:
+        for name, separator in (("semicolons", ";"), ("tabs", "\t"), ("spaces", " ")):
+            if separator in header[0].strip():
+                raise DemoError(
+                    f"{path}: the header is one column {header[0]!r}; the columns must be"
+                    f" separated by commas, not {name}"
+                )
+    seen: set[str] = set()
+    for name in header:
+        if name in seen:
+            raise DemoError(f"{path}: the header has the column {name!r} twice")
+        seen.add(name)
 
 
 def _numbered_columns(

@@ -17,16 +17,13 @@ import numpy as np
 from shared.ds.demos import DemoError, Demonstration, data_hash
 from shared.ds.gmr import GMRDynamics
 from shared.ds.learn import Progress, train
+from shared.ds.model_file import ModelFileError, check_model_data
 from shared.ds.options import FitOptions, OptionsError
 from shared.ds.report import TrainingReport
 from shared.ds.rk4 import integrate_rk4
 
 FORMAT = "attractor.stable-ds"
 FORMAT_VERSION = 1
-
-
-class ModelFileError(ValueError):
-    """A model file that cannot be read; the message names the problem."""
 
 
 class StableDS:
@@ -140,11 +137,8 @@ class StableDS:
 
     @classmethod
     def from_dict(cls, data: dict) -> StableDS:
-        if data.get("format") != FORMAT:
-            raise ModelFileError(f"not an Attractor model (format {data.get('format')!r})")
-        if data.get("format_version") != FORMAT_VERSION:
-            version = data.get("format_version")
-            raise ModelFileError(f"model format version {version}; this reads {FORMAT_VERSION}")
+        """The model a file's data describe; ModelFileError naming the first bad field."""
+        check_model_data(data, FORMAT, FORMAT_VERSION)
         try:
             options = FitOptions.from_dict(data["options"])
         except OptionsError as error:
@@ -156,7 +150,10 @@ class StableDS:
         model.attractors_ = np.array(data["attractors"], dtype=float).reshape(-1, data["dim"])
         model.attractor_components_ = [int(k) for k in data["attractor_components"]]
         model.background_components_ = [int(k) for k in data["background_components"]]
-        model.report_ = TrainingReport.from_dict(data["report"])
+        try:
+            model.report_ = TrainingReport.from_dict(data["report"])
+        except (TypeError, ValueError) as error:
+            raise ModelFileError(f"report: malformed ({error})") from None
         model.data_hash_ = data["data_hash"]
         model._build()
         return model
@@ -174,13 +171,27 @@ def fit(
 
 
 def load_model(path: str | Path) -> StableDS:
+    """The model in a file; ModelFileError naming the file and the problem."""
     path = Path(path)
+    if path.is_dir():
+        raise ModelFileError(f"{path}: is a folder, not a model file")
+    if path.exists() and not path.is_file():
+        raise ModelFileError(f"{path}: not a regular file (a pipe or a device)")
     try:
-        data = json.loads(path.read_text())
+        raw = path.read_bytes()
     except FileNotFoundError:
         raise ModelFileError(f"{path}: no such file") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise ModelFileError(f"{path}: not JSON ({error})") from None
+    except OSError as error:
+        raise ModelFileError(f"{path}: {error.strerror}") from None
+    try:
+        data = json.loads(raw.decode("utf-8-sig"))
+    except UnicodeDecodeError as error:
+        line = raw[: error.start].count(b"\n") + 1
+        raise ModelFileError(f"{path}, line {line}: not UTF-8 text ({error.reason})") from None
+    except json.JSONDecodeError as error:
+        raise ModelFileError(f"{path}, line {error.lineno}: not JSON ({error.msg})") from None
+    except RecursionError:
+        raise ModelFileError(f"{path}: not JSON (nested too deeply)") from None
     try:
         return StableDS.from_dict(data)
     except (KeyError, TypeError, ValueError) as error:

@@ -29,8 +29,11 @@ def plot_model(
     path: str | Path,
     demos: Sequence[Demonstration] | None = None,
     title: str | None = None,
+    format: str | None = None,
 ) -> Path:
-    """Write the figure to `path` (PNG) and return the path."""
+    """Write the figure to `path` (PNG unless `format` or the suffix says otherwise) and
+    return the path. ValueError when the field or a reproduction is not finite: such a
+    picture would show a model that does not work as one that does."""
     pairs = list(combinations(range(model.dim), 2)) if model.dim > 1 else [(0, 0)]
     pairs = pairs[:3]
     if len(pairs) == 1:  # field and confidence side by side
@@ -39,15 +42,17 @@ def plot_model(
     else:  # one column per projection
         fig, axes = plt.subplots(2, len(pairs), figsize=(5.2 * len(pairs), 9.0), squeeze=False)
         panels = [(axes[0, c], axes[1, c], i, j) for c, (i, j) in enumerate(pairs)]
-    lower, upper = _view(model, demos)
-    for field_ax, confidence_ax, i, j in panels:
-        _field_panel(field_ax, model, demos, lower, upper, i, j)
-        _confidence_panel(confidence_ax, model, lower, upper, i, j)
-    fig.suptitle(title or _default_title(model))
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    try:
+        lower, upper = _view(model, demos)
+        for field_ax, confidence_ax, i, j in panels:
+            _field_panel(field_ax, model, demos, lower, upper, i, j)
+            _confidence_panel(confidence_ax, model, lower, upper, i, j)
+        fig.suptitle(title or _default_title(model))
+        fig.tight_layout()
+        path = Path(path)
+        fig.savefig(path, dpi=90, format=format)
+    finally:
+        plt.close(fig)
     return path
 
 
@@ -107,7 +112,7 @@ def draw_ellipses(
 
 def _field_panel(ax, model, demos, lower, upper, i, j) -> None:
     A, B, points = _slice_grid(model, lower, upper, i, j)
-    V = model.velocity(points)
+    V = _finite(model.velocity(points), f"the field on the x{i + 1}-x{j + 1} plane")
     speed = np.linalg.norm(V[:, [i, j]], axis=1).reshape(A.shape)
     ax.streamplot(
         A,
@@ -145,7 +150,7 @@ def _field_panel(ax, model, demos, lower, upper, i, j) -> None:
             ax.plot(demo.x[:, i], demo.x[:, j], color="tab:red", lw=1.2)
         duration = float(np.median([demo.t[-1] - demo.t[0] for demo in demos]))
         starts = np.array([demo.x[0] for demo in demos])
-        paths = model.rollout(starts, dt=duration / 300, steps=600)
+        paths = _finite(model.rollout(starts, dt=duration / 300, steps=600), "a reproduction")
         for n in range(len(demos)):
             ax.plot(paths[:, n, i], paths[:, n, j], "k--", lw=1.0)
     ax.plot(model.attractors[:, i], model.attractors[:, j], "k*", ms=12)
@@ -154,6 +159,12 @@ def _field_panel(ax, model, demos, lower, upper, i, j) -> None:
     ax.set_xlabel(f"x{i + 1}")
     ax.set_ylabel(f"x{j + 1}")
     ax.set_title("field (slice)" if d > 2 else "field, GMM, demos (red), reproductions (dashed)")
+
+
+def _finite(values: np.ndarray, what: str) -> np.ndarray:
+    if not np.all(np.isfinite(values)):
+        raise ValueError(f"{what} has NaN or infinite values: the model cannot be drawn")
+    return values
 
 
 def _confidence_panel(ax, model, lower, upper, i, j) -> None:

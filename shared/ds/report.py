@@ -93,8 +93,10 @@ class TrainingReport:
         fields["attempts"] = [Attempt(**a) for a in data.get("attempts", [])]
         return cls(**fields)
 
-    def summary(self) -> str:
-        lines = [a.summary() for a in self.attempts]
+    def summary(self, attempts: bool = True) -> str:
+        """The stability report; `attempts=False` leaves out the per-attempt lines (a caller
+        that already showed them as progress)."""
+        lines = [a.summary() for a in self.attempts] if attempts else []
         if self.passed:
             lines.append(
                 f"chose K={self.k} after {len(self.attempts)} attempts, {self.seconds:.2f}s"

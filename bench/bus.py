@@ -23,6 +23,8 @@ import threading
 import time
 from pathlib import Path
 
+from shared.cli.paths import check_files
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -160,6 +162,7 @@ def _throughput(bus, env, workdir: Path, count: int) -> dict[str, float]:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_files(outputs={"--json": args.json})
     from shared.bus.options import setup_logging
     from shared.bus.session import Bus
     from shared.bus.settings import BusSettings

@@ -32,6 +32,8 @@ from pathlib import Path
 import numpy as np
 
 from bench.provenance import code_version, compact_png, log
+from shared.cli.paths import check_files, check_folder
+from shared.cli.values import integer
 
 DT = 0.01
 MOVE = 0.25  # the target moves (min-jerk) over this share of the demonstration's duration
@@ -43,7 +45,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--quick", action="store_true", help="fewer unseen starts (same output shape)")
     p.add_argument("--json", metavar="PATH", help="write the result as JSON")
     p.add_argument("--out-dir", default="out/dmp", help="JSON and overlay figures")
-    p.add_argument("--seed", type=int, default=0, help="seed of the fit and the ping-pong data")
+    p.add_argument(
+        "--seed", type=integer(ge=0), default=0, help="seed of the fit and the ping-pong data"
+    )
     p.set_defaults(handler=run)
 
 
@@ -362,6 +366,8 @@ def overlay_figure(draws: list[Overlay], path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_files(outputs={"--json": args.json})
+    check_folder("--out-dir", args.out_dir)
     from shared.eval import pingpong
 
     out_dir = Path(args.out_dir)

@@ -27,6 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from bench.provenance import code_version, compact_png, log
+from shared.cli.paths import check_files, check_folder
+from shared.cli.values import integer
 
 # SEDS on this protocol over the 26 single shapes (DESIGN), raw LASA units.
 SEDS_REFERENCE = {
@@ -47,8 +49,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("lasa", help="LASA handwriting benchmark against SEDS and plain GMR")
     p.add_argument("--quick", action="store_true", help=f"{', '.join(QUICK_SHAPES)}, 1 repetition")
     p.add_argument("--shapes", help="comma-separated shape names (default: all 30)")
-    p.add_argument("--repetitions", type=int, help="seeds per shape (default: the protocol's 10)")
-    p.add_argument("--k-max", type=int, help="largest K for our fit (default: the protocol's 15)")
+    p.add_argument(
+        "--repetitions", type=integer(ge=1), help="seeds per shape (default: the protocol's 10)"
+    )
+    p.add_argument(
+        "--k-max", type=integer(), help="largest K for our fit (default: the protocol's 15)"
+    )
     p.add_argument("--no-gmr", action="store_true", help="skip the plain GMR baseline")
     p.add_argument("--json", metavar="PATH", help="write the aggregated result as JSON")
     p.add_argument("--out-dir", default="out/lasa", help="per-shape JSON and figures")
@@ -264,6 +270,8 @@ def grid_figure(shapes: list[ShapeResult], path: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_files(outputs={"--json": args.json})
+    check_folder("--out-dir", args.out_dir)
     from shared.ds.options import FitOptions, OptionsError
     from shared.eval import lasa
 

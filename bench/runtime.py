@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.provenance import log
+from shared.cli.paths import check_files
 
 BUDGETS = {  # seconds, from the learning-core issue
     "velocity, one point": 20e-6,
@@ -57,6 +58,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_files(outputs={"--json": args.json})
     repeats = 3 if args.quick else 7
     log(f"timing with {repeats} repeats (medians); shape {args.shape}")
     rows = runtime_rows(args.shape, repeats, log)

@@ -27,6 +27,8 @@ import numpy as np
 
 from bench.provenance import code_version, log
 from bench.systems_results import Fit, SystemRun, TwoAttractors
+from shared.cli.paths import check_files, check_folder
+from shared.cli.values import integer, number
 
 QUICK_TESTS = 5
 DEFAULT_SIGMA2 = 1.0  # see the README: the printed 20 swamps the signal
@@ -40,7 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--noise", action="store_true", help="also learn from noisy demonstrations")
     p.add_argument(
         "--sigma2",
-        type=float,
+        type=number(gt=0),
         default=DEFAULT_SIGMA2,
         help=f"noise variance of note [1] (default {DEFAULT_SIGMA2}; printed: {PRINTED_SIGMA2})",
     )
@@ -49,11 +51,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--quick", action="store_true", help=f"{QUICK_TESTS} test trajectories, 1 EM seed per K"
     )
     p.add_argument("--systems", help="comma-separated names (default: system1,...,system5)")
-    p.add_argument("--tests", type=int, default=20, help="R, test trajectories (default 20)")
-    p.add_argument("--k-max", type=int, help="largest K for the fit (default: FitOptions')")
+    p.add_argument(
+        "--tests", type=integer(ge=1), default=20, help="R, test trajectories (default 20)"
+    )
+    p.add_argument("--k-max", type=integer(), help="largest K for the fit (default: FitOptions')")
     p.add_argument(
         "--tracking-tolerance",
-        type=float,
+        type=number(gt=0),
         default=None,
         help="FitOptions.tracking_tolerance (default: the core's)",
     )
@@ -65,9 +69,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="any other FitOptions field, e.g. background_prior=none or region.mesh_per_dim=12",
     )
     p.add_argument(
-        "--subsample", type=int, default=1, help="keep every n-th demonstration sample (default 1)"
+        "--subsample",
+        type=integer(ge=1),
+        default=1,
+        help="keep every n-th demonstration sample (default 1)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of demonstrations and test starts")
+    p.add_argument(
+        "--seed", type=integer(ge=0), default=0, help="seed of demonstrations and test starts"
+    )
     p.add_argument("--out-dir", default="out/systems", help="figures (PNG) go here")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     p.set_defaults(handler=run)
@@ -310,6 +319,9 @@ def goal_check(entries: list[dict]) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_files(outputs={"--json": args.json})
+    if not args.no_figures:
+        check_folder("--out-dir", args.out_dir)
     from shared.ds.options import OptionsError
     from shared.eval.systems import SYSTEM_NAMES, get_system
 

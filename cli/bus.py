@@ -6,8 +6,10 @@ Heavy imports (Zenoh, MCAP) happen inside the handlers so that `attractor --help
 from __future__ import annotations
 
 import argparse
-import json
-from pathlib import Path
+
+from shared.cli.parser import Switch
+from shared.cli.paths import UsageError, check_files, write_json
+from shared.cli.values import number
 
 
 def _bus_handler(args: argparse.Namespace) -> int:
@@ -19,7 +21,7 @@ def _bus_handler(args: argparse.Namespace) -> int:
     # The hub listens where everyone else connects, unless told otherwise.
     listen = args.listen or next((e for e in settings.connect if e.startswith("tcp/")), None)
     if listen is None:
-        raise SystemExit("attractor bus: give --listen ENDPOINT")
+        raise UsageError("attractor bus: give --listen ENDPOINT (no tcp/ endpoint to listen on)")
 
     def body(ctx: ServiceContext) -> None:
         ctx.stop.wait()
@@ -34,18 +36,19 @@ def _recorder_handler(args: argparse.Namespace) -> int:
 
 
 def _replay_handler(args: argparse.Namespace) -> int:
-    import logging
     from dataclasses import asdict
 
     from shared.bus.lifecycle import ServiceContext, run_service
+    from shared.bus.mcap_log import is_mcap
     from shared.bus.options import settings_from_args, setup_logging
     from shared.bus.replay import replay
 
     setup_logging(args.log_level)
-    if not Path(args.log).is_file():
-        logging.getLogger("cli.replay").error("no such file: %s", args.log)
-        return 2
-    topics = [t for group in args.topics or [] for t in group.split(",") if t]
+    check_files({"LOG.mcap": args.log}, {"--json": args.json})
+    if not is_mcap(args.log):
+        raise UsageError(f"{args.log}: not an MCAP file (it does not start with MCAP's magic)")
+    given = args.topics or []
+    topics = [key for item in given for key in (item if isinstance(item, list) else [item])]
     result: dict[str, object] = {}
 
     def body(ctx: ServiceContext) -> None:
@@ -61,13 +64,13 @@ def _replay_handler(args: argparse.Namespace) -> int:
 
     code = run_service("replay", body, settings_from_args(args))
     if args.json and result:
-        Path(args.json).write_text(json.dumps(result, indent=2))
+        write_json(args.json, result)
     return code
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     from services.recorder.main import add_arguments as add_recorder_arguments
-    from shared.bus.options import add_bus_arguments, env_default
+    from shared.bus.options import add_bus_arguments, env_default, key_expressions
 
     bus = subparsers.add_parser(
         "bus", help="run the bus hub (tcp/127.0.0.1:7447) that other processes connect to"
@@ -94,24 +97,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     speed = rep.add_mutually_exclusive_group()
     speed.add_argument(
         "--rate",
-        type=float,
+        type=number(gt=0, le=1e6),
         default=env_default("--rate", "1.0"),
         help="speed factor on the recorded timing (ATTRACTOR_RATE; 1.0)",
     )
-    speed.add_argument("--max", action="store_true", help="as fast as possible, in order")
+    speed.add_argument("--max", action=Switch, help="as fast as possible, in order (ATTRACTOR_MAX)")
     rep.add_argument(
         "--topics",
         nargs="+",
-        default=None,
+        type=key_expressions,
+        # A string default goes through `type` too: one list, where the flags give lists.
+        default=env_default("--topics"),
         metavar="KEYEXPR",
-        help="replay only keys matching these key expressions",
+        help="replay only keys matching these key expressions (ATTRACTOR_TOPICS, comma-separated)",
     )
     rep.add_argument(
         "--settle",
-        type=float,
+        type=number(ge=0, le=3600),
         default=env_default("--settle", "2.0"),
         help="wait up to this long for subscribers before starting, s (ATTRACTOR_SETTLE)",
     )
-    rep.add_argument("--json", default=None, help="write the replay's counts as JSON")
+    rep.add_argument(
+        "--json",
+        default=env_default("--json"),
+        help="write the replay's counts as JSON (ATTRACTOR_JSON)",
+    )
     add_bus_arguments(rep)
     rep.set_defaults(handler=_replay_handler)

@@ -11,9 +11,9 @@ import sys
 import time
 from pathlib import Path
 
-from cli.parser import Switch
-from cli.paths import UsageError, check_files, write_atomically, write_json
-from cli.values import integer, number, vector
+from shared.cli.parser import Switch
+from shared.cli.paths import UsageError, check_files, write_atomically, write_json
+from shared.cli.values import integer, number, vector
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 MAX_STEPS = 10**8  # a trajectory CSV of ~10 GB; more is surely a typo

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import time
 from collections.abc import Sequence
@@ -11,7 +10,17 @@ from dataclasses import asdict
 from pathlib import Path
 
 from shared.bus.defaults import DEFAULT_CHUNK_BYTES, DEFAULT_FLUSH_INTERVAL_S
-from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+from shared.bus.options import (
+    add_bus_arguments,
+    env_default,
+    key_expressions,
+    settings_from_args,
+    setup_logging,
+)
+from shared.cli.boundary import run_handler
+from shared.cli.parser import Parser, Switch
+from shared.cli.paths import check_files, write_json
+from shared.cli.values import integer, number
 
 log = logging.getLogger("services.recorder")
 
@@ -30,30 +39,40 @@ def add_arguments(parser: argparse.ArgumentParser, *, out_required: bool) -> Non
         + ("" if out_required else "; default recordings/attractor-DATE-TIME.mcap"),
     )
     parser.add_argument(
+        "--force",
+        action=Switch,
+        help="replace an existing recording at --out (ATTRACTOR_FORCE)",
+    )
+    parser.add_argument(
         "--topics",
+        type=key_expressions,
         default=env_default("--topics"),
         help="comma-separated key expressions (ATTRACTOR_TOPICS; default PREFIX/**)",
     )
     parser.add_argument(
         "--duration",
-        type=float,
+        type=number(gt=0),
         default=env_default("--duration"),
         help="stop after this many seconds (ATTRACTOR_DURATION; default: until SIGTERM)",
     )
     parser.add_argument(
         "--chunk-bytes",
-        type=int,
+        type=integer(ge=1, le=2**31),
         default=env_default("--chunk-bytes", str(DEFAULT_CHUNK_BYTES)),
         help="MCAP chunk size before compression (ATTRACTOR_CHUNK_BYTES)",
     )
     parser.add_argument(
         "--flush-interval",
-        type=float,
+        type=number(gt=0, le=3600),
         default=env_default("--flush-interval", str(DEFAULT_FLUSH_INTERVAL_S)),
         help="close a chunk at least this often, s: what a crash can lose "
         "(ATTRACTOR_FLUSH_INTERVAL)",
     )
-    parser.add_argument("--json", default=None, help="write the recording's counts as JSON")
+    parser.add_argument(
+        "--json",
+        default=env_default("--json"),
+        help="write the recording's counts as JSON (ATTRACTOR_JSON)",
+    )
     add_bus_arguments(parser)
 
 
@@ -64,9 +83,10 @@ def run(args: argparse.Namespace) -> int:
 
     setup_logging(args.log_level)
     out = Path(args.out or default_out())
-    if args.out is None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-    topics = [t.strip() for t in args.topics.split(",") if t.strip()] if args.topics else None
+    # Before the bus opens: an existing recording is kept, --json must not be the log.
+    check_files(outputs={"--out": out, "--json": args.json}, keep=["--out"], force=args.force)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    topics = args.topics
     result: dict[str, object] = {}
 
     def body(ctx: ServiceContext) -> None:
@@ -84,13 +104,17 @@ def run(args: argparse.Namespace) -> int:
 
     code = run_service("recorder", body, settings_from_args(args), ready_at_start=False)
     if args.json and result:
-        Path(args.json).write_text(json.dumps(result, indent=2))
+        write_json(args.json, result)
     return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="python -m services.recorder", description="Record the bus into an MCAP log."
     )
     add_arguments(parser, out_required=False)
-    return run(parser.parse_args(argv))
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as done:  # --help, or a parse error already printed as one line
+        return int(done.code or 0)
+    return run_handler(run, args)

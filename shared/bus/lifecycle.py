@@ -145,7 +145,7 @@ def run_service(
         bus = Bus.open(settings, hub=hub)
     except zenoh.ZError as exc:  # a taken port, a bad endpoint or config: one clear line
         log.error("%s could not open its Zenoh session: %s", service, str(exc).split(" at /")[0])
-        return 1
+        return 2  # the environment (README: exit 2), not a failure while running
     try:
         with bus:
             ctx = ServiceContext(bus, stop, service, instance)

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import IO
 
 from mcap.reader import NonSeekingReader
-from mcap.writer import CompressionType, Writer
+from mcap.writer import MCAP0_MAGIC, CompressionType, Writer
 from pydantic import BaseModel
 
 from shared.bus.defaults import DEFAULT_CHUNK_BYTES
@@ -155,6 +155,12 @@ class ReadReport:
     damaged: bool = False
     error: str = ""
     per_topic: dict[str, int] = field(default_factory=dict)
+
+
+def is_mcap(path: Path | str) -> bool:
+    """Whether the file starts with MCAP's magic bytes (a damaged log still does)."""
+    with open(path, "rb") as stream:
+        return stream.read(len(MCAP0_MAGIC)) == MCAP0_MAGIC
 
 
 class LogReader:

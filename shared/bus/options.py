@@ -65,6 +65,22 @@ def log_level(text: str) -> str:
     return text.strip().upper()
 
 
+def key_expressions(text: str) -> list[str]:
+    """Comma-separated Zenoh key expressions, each checked (`a//b` and `a?b` are not)."""
+    import zenoh
+
+    keys = [key.strip() for key in text.split(",") if key.strip()]
+    if not keys:
+        raise argparse.ArgumentTypeError(f"no key expression in {text!r}")
+    for key in keys:
+        try:
+            zenoh.KeyExpr(key)
+        except zenoh.ZError as error:
+            reason = str(error).split(" at /")[0].split(": ", 1)[-1]
+            raise argparse.ArgumentTypeError(f"{key!r} is not a key expression: {reason}") from None
+    return keys
+
+
 def settings_from_args(args: argparse.Namespace) -> BusSettings:
     """Environment first, then the flags given on the command line."""
     from shared.bus.settings import BusSettings  # pydantic: not needed for --help

@@ -139,7 +139,8 @@ class Recorder:
                     self._writer.flush()
                     pending = 0
                     last_flush = time.monotonic()
-            except OSError as exc:  # disk full, file gone: recording cannot go on
+            except Exception as exc:  # disk full, file gone: recording cannot go on
+                # Any error: a writer thread that died silently would record nothing.
                 log.error("writing %s failed: %s", self.path, exc)
                 self.failure = exc
                 return

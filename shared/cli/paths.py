@@ -59,6 +59,15 @@ def check_files(
     return {**inputs, **outputs}
 
 
+def check_folder(flag: str, folder: PathLike) -> Path:
+    """An output folder (many files go there): a folder, or creatable, and writable."""
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"{flag} {folder}: is a file, not a folder")
+    _check_output(flag, folder / ".attractor-probe", replace=True)
+    return folder
+
+
 def _label(flag: str, path: Path) -> str:
     return f"{flag} {path}" if flag.startswith("-") else str(path)
 

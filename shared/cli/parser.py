@@ -16,8 +16,8 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
-from cli.values import switch_value
 from shared.bus.options import env_default
+from shared.cli.values import switch_value
 
 # A value, not an option: "-5", "-.5", "-5,3", "-1e3", "-inf" (refused later, by the type).
 _NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)

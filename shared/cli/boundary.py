@@ -1,0 +1,70 @@
+"""The exit codes of every command, and no traceback for anything a user can type.
+
+0 success; 1 the command ran and no model passed (or a service failed while running);
+2 bad input or environment: one line, `error: ...`, on stderr. An unexpected exception is
+also one line (exit 2); ATTRACTOR_DEBUG=1 re-raises it, with its traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+from collections.abc import Callable
+
+EXIT_OK, EXIT_NO_MODEL, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+def run_handler(handler: Callable[[argparse.Namespace], int | None], args) -> int:
+    """`handler(args)`'s exit code; any error it raises becomes one line and exit 2."""
+    previous = _interrupt_on_sigterm()
+    try:
+        return int(handler(args) or EXIT_OK)
+    except KeyboardInterrupt:
+        # Temporary files are removed by the `finally` of whoever made them.
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (ValueError, OSError, MemoryError, RecursionError) as error:
+        if os.environ.get("ATTRACTOR_DEBUG"):
+            raise
+        return fail(describe(error))
+    except Exception as error:  # a bug: still one line for the user
+        if os.environ.get("ATTRACTOR_DEBUG"):
+            raise
+        return fail(f"unexpected {describe(error)} (ATTRACTOR_DEBUG=1 shows where)")
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def describe(error: BaseException) -> str:
+    """One line for an error: an OSError's file and reason, else the first line."""
+    if isinstance(error, OSError) and error.strerror:
+        where = f"{error.filename}: " if error.filename else ""
+        return f"{where}{error.strerror}"
+    if isinstance(error, MemoryError):
+        return "out of memory (a smaller --steps, --mesh or data set?)"
+    lines = str(error).strip().splitlines()
+    name = type(error).__name__
+    if not lines:
+        return name
+    return lines[0] if isinstance(error, ValueError) else f"{name}: {lines[0]}"
+
+
+def fail(message: str) -> int:
+    print(f"error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _interrupt_on_sigterm():
+    """SIGTERM as Ctrl-C, so `finally` blocks run; services replace this with their own
+    handler (run_service) while they run."""
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        return signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread (an embedding program): leave signals alone
+        return None

@@ -87,15 +87,17 @@ def validate(demos: Sequence[Demonstration]) -> list[Demonstration]:
         if np.any(steps <= 0):
             bad = int(np.argmax(steps <= 0)) + 1
             raise DemoError(f"{name} has non-increasing time stamps at sample {bad}")
-        if np.all(demo.x == demo.x[0]):
-            raise DemoError(f"{name} does not move: all its positions are equal")
-    _check_scale(demos)
+    _check_motion(demos)
     return list(demos)
 
 
-def _check_scale(demos: Sequence[Demonstration]) -> None:
-    """Data a fit cannot work with in floating point: too large, too small, or a motion
-    lost in its offset. (The fit divides by the extent and the median speed.)"""
+def _check_motion(demos: Sequence[Demonstration]) -> None:
+    """Data a fit cannot work with in floating point: no motion, too large, too small, or a
+    motion lost in its offset. (The fit divides by the extent and the median speed.)"""
+    for i, demo in enumerate(demos):
+        if np.all(demo.x == demo.x[0]):
+            name = f"demonstration {i if demo.label is None else demo.label}"
+            raise DemoError(f"{name} does not move: all its positions are equal")
     times = np.concatenate([d.t for d in demos])
     with np.errstate(all="ignore"):  # an overflow is reported below, as one line
         X, V = stack(demos)

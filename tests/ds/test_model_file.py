@@ -51,7 +51,7 @@ def test_file_is_self_describing_json(model, tmp_path):
         ("not json", "not JSON"),
         ('{"format": "something else"}', "not an Attractor model"),
         ('{"format": "attractor.stable-ds", "format_version": 99}', "format version 99"),
-        ('{"format": "attractor.stable-ds", "format_version": 1}', "malformed"),
+        ('{"format": "attractor.stable-ds", "format_version": 1}', "dim: must be"),
     ],
 )
 def test_bad_model_files_are_named(tmp_path, text, message):

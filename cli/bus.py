@@ -36,10 +36,11 @@ def _recorder_handler(args: argparse.Namespace) -> int:
 
 
 def _replay_handler(args: argparse.Namespace) -> int:
+    import logging
     from dataclasses import asdict
 
     from shared.bus.lifecycle import ServiceContext, run_service
-    from shared.bus.mcap_log import is_mcap
+    from shared.bus.mcap_log import LogReader, is_mcap
     from shared.bus.options import settings_from_args, setup_logging
     from shared.bus.replay import replay
 
@@ -47,6 +48,16 @@ def _replay_handler(args: argparse.Namespace) -> int:
     check_files({"LOG.mcap": args.log}, {"--json": args.json})
     if not is_mcap(args.log):
         raise UsageError(f"{args.log}: not an MCAP file (it does not start with MCAP's magic)")
+    # Before the bus opens (a read costs little: bus logs are small): a log that has magic
+    # and nothing readable after it is bad input, not an empty replay.
+    reader = LogReader(args.log)
+    logging.disable(logging.WARNING)  # the reader's own warning would repeat our one line
+    try:
+        empty = not any(True for _ in reader.messages())
+    finally:
+        logging.disable(logging.NOTSET)
+    if empty and reader.report.damaged:
+        raise UsageError(f"{args.log}: damaged, no message could be read ({reader.report.error})")
     given = args.topics or []
     topics = [key for item in given for key in (item if isinstance(item, list) else [item])]
     result: dict[str, object] = {}

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 PathLike = str | os.PathLike[str]
+MAX_NAME_BYTES = 255  # Linux, macOS; the temporary file's name adds a prefix and suffix
 
 
 class UsageError(ValueError):
@@ -42,6 +43,9 @@ def check_files(
     `keep` names output flags whose existing file is only replaced with `force`.
     """
     inputs = {flag: Path(p) for flag, p in (inputs or {}).items() if p is not None}
+    for flag, given in (outputs or {}).items():
+        if given is not None and str(given).endswith(os.sep):  # Path() would drop the slash
+            raise UsageError(f"{flag} {given}: names a folder, not a file")
     outputs = {flag: Path(p) for flag, p in (outputs or {}).items() if p is not None}
     for flag, path in inputs.items():
         _check_input(flag, path)
@@ -91,6 +95,8 @@ def _check_output(flag: str, path: Path, *, replace: bool) -> None:
     where = _label(flag, path)
     if path.name in ("", ".", ".."):
         raise UsageError(f"{where}: names a folder, not a file")
+    if len(os.fsencode(path.name)) > MAX_NAME_BYTES - len(".tmp") - 10:
+        raise UsageError(f"{where}: the file name is too long")
     if path.exists() or path.is_symlink():
         if path.is_dir():
             raise UsageError(f"{where}: is a folder, not a file")

@@ -13,6 +13,7 @@ import shlex
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -125,6 +126,9 @@ CASES = [
         "not a folder",
     ),
     ("fit-out-dot", "fit demos.csv --out .", {}, {}, 2, "folder"),
+    ("fit-out-trailing-slash", "fit demos.csv --out new/", {}, {}, 2, "folder"),
+    ("fit-out-name-too-long", f"fit demos.csv --out {'m' * 300}.json", {}, {}, 2, "too long"),
+    ("fit-out-empty", "fit demos.csv --out ''", {}, {}, 2, "folder"),
     # ---- fit: CSV dialects and degenerate data
     (
         "fit-duplicate-column",
@@ -391,6 +395,14 @@ CASES = [
     # ---- replay
     ("replay-not-mcap", "replay demos.csv", {}, {}, 2, "not an MCAP"),
     ("replay-empty-file", "replay e.mcap", {"e.mcap": ""}, {}, 2, "not an MCAP"),
+    (
+        "replay-damaged",
+        "replay g.mcap --settle 0",
+        {"g.mcap": b"\x89MCAP0\r\n" + b"\x07" * 64},
+        {},
+        2,
+        "damaged",
+    ),
     ("replay-missing", "replay no.mcap", {}, {}, 2, "no such file"),
     ("replay-folder", "replay d", {"d": folder}, {}, 2, "folder"),
     ("replay-json-is-log", "replay log.mcap --json log.mcap", {}, {}, 2, "would overwrite"),
@@ -615,12 +627,15 @@ def test_a_long_rollout_shows_progress_and_sigterm_leaves_no_temporary_file(work
         text=True,
         env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
     )  # fmt: skip
+    watchdog = threading.Timer(90, process.kill)  # never hang the suite
+    watchdog.start()
     try:
         line = process.stderr.readline()  # the first progress line
         assert line.startswith("step ") and "s left" in line, line
         process.send_signal(signal.SIGTERM)
         assert process.wait(timeout=30) == 130
     finally:
+        watchdog.cancel()
         if process.poll() is None:
             process.kill()
             process.wait()

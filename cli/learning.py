@@ -94,7 +94,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run_fit(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from shared.ds import FitOptions, fit, load_demos
+    from shared.ds import FitOptions, load_demos
 
     check_files({"DEMOS": args.demos}, {"--out": args.out, "--json": args.json})
     options = FitOptions.from_dict(
@@ -117,8 +117,7 @@ def run_fit(args: argparse.Namespace) -> int:
             f"--target has {len(target)} values; the demonstrations have dimension {demos[0].dim}"
         )
     progress = None if args.quiet else _progress
-    model = fit(demos, options=options, targets=target, progress=progress)
-    _check_finite_model(model)
+    model = _fit(demos, options, target, progress)
     report = model.report
     # The attempt lines were the progress on stderr: stdout gets the verdict only.
     print(report.summary(attempts=args.quiet))
@@ -248,7 +247,7 @@ def run_demo(args: argparse.Namespace) -> int:
     """Fit, verify, plot and report on each bundled example."""
     import numpy as np
 
-    from shared.ds import FitOptions, fit, load_demos
+    from shared.ds import FitOptions, load_demos
     from shared.ds.plot import plot_model
 
     out = Path(args.out_dir)
@@ -269,8 +268,7 @@ def run_demo(args: argparse.Namespace) -> int:
         name = csv.stem
         print(f"== {name} ({csv})", flush=True)
         demos = load_demos(csv)
-        model = fit(demos, FitOptions(), progress=progress)
-        _check_finite_model(model)
+        model = _fit(demos, FitOptions(), None, progress)
         report = model.report
         for line in report.summary(attempts=args.quiet).splitlines():
             print("  " + line)
@@ -302,6 +300,27 @@ def run_demo(args: argparse.Namespace) -> int:
 
 def _progress(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
+
+
+def _fit(demos, options, targets, progress):
+    """The fitted model; UsageError when the data's scales defeat the arithmetic (a singular
+    covariance, NaN parameters): never a traceback, never a NaN model."""
+    import numpy as np
+
+    from shared.ds import fit
+    from shared.ds.demos import stack
+
+    try:
+        model = fit(demos, options=options, targets=targets, progress=progress)
+    except (np.linalg.LinAlgError, FloatingPointError, ZeroDivisionError) as error:
+        X, V = stack(demos)
+        raise UsageError(
+            f"the fit failed numerically ({error}): the positions span"
+            f" {np.ptp(X, axis=0).max():.3g} and the speeds reach"
+            f" {np.linalg.norm(V, axis=1).max():.3g}; rescale the data to ordinary units"
+        ) from None
+    _check_finite_model(model)
+    return model
 
 
 def _check_finite_model(model) -> None:

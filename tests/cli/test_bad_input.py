@@ -8,6 +8,7 @@ Each case runs `cli.main.main(argv)` in-process; the few that need a real proces
 import copy
 import hashlib
 import json
+import math
 import os
 import shlex
 import signal
@@ -74,6 +75,18 @@ STILL = _csv("demo,t,x1,x2", _demo_rows(lambda i, k: (k * 0.1, 1.0, 2.0)))
 HUGE = _csv("demo,t,x1,x2", _demo_rows(lambda i, k: (k * 0.1, k * 1e200, 1e200)))
 TINY_STEPS = _csv("demo,t,x1,x2", _demo_rows(lambda i, k: (k * 1e-300, k * 1e10, 1.0)))
 OFFSET = _csv("demo,t,x1,x2", _demo_rows(lambda i, k: (k * 0.1, 1e9 + k * 1e-5, 1e9)))
+MIXED_SCALES = _csv(
+    "demo,t,x1,x2",
+    [
+        row
+        for demo in range(3)
+        for row in _demo_rows(
+            lambda i, k: (k * 1e80, (-5 * 0.9**k + i * 0.1) * 1e95, 1e95 * math.sin(k)),
+            n=30,
+            demo=demo,
+        )
+    ],
+)
 DUPLICATE = _csv("demo,t,x1,x2,x1", [r + ",0" for r in _demo_rows()])
 SEMICOLON = _csv("demo;t;x1;x2", [r.replace(",", ";") for r in _demo_rows()])
 
@@ -152,6 +165,14 @@ CASES = [
     ("fit-no-motion", "fit s.csv --out m.json", {"s.csv": STILL}, {}, 2, "does not move"),
     ("fit-overflowing-scale", "fit h.csv --out m.json", {"h.csv": HUGE}, {}, 2, "rescale"),
     ("fit-tiny-time-steps", "fit t.csv --out m.json", {"t.csv": TINY_STEPS}, {}, 2, "velocities"),
+    (
+        "fit-scales-defeat-arithmetic",
+        "fit m.csv --out m.json --quiet",
+        {"m.csv": MIXED_SCALES},
+        {},
+        2,
+        "rescale",
+    ),
     (
         "fit-motion-lost-in-offset",
         "fit o.csv --out m.json",

@@ -142,6 +142,8 @@ def run_rollout(args: argparse.Namespace) -> int:
     start = np.array(args.start)
     if len(start) != model.dim:
         raise UsageError(f"--start has {len(start)} values; the model has dimension {model.dim}")
+    if not np.isfinite(args.dt * args.steps):
+        raise UsageError(f"--dt {args.dt:g} times --steps {args.steps} overflows the time axis")
     end = _stream_rollout(model, start, args.dt, args.steps, args.out, quiet=args.quiet)
     gap = np.linalg.norm(model.attractors - end, axis=1)
     summary = {

@@ -281,6 +281,14 @@ CASES = [
         "dimension",
     ),
     (
+        "rollout-time-overflows",
+        "rollout model.json --start 1,1 --dt 1e308 --steps 10 --out t.csv",
+        {},
+        {},
+        2,
+        "overflows",
+    ),
+    (
         "rollout-diverges",
         "rollout model.json --start -5,3 --dt 1e6 --steps 50 --out t.csv",
         {},

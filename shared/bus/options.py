@@ -23,8 +23,9 @@ def env_name(flag: str) -> str:
 
 
 def env_default(flag: str, default: Any = None) -> Any:
-    """The flag's environment variable if set, else `default` (argparse converts strings)."""
-    return os.environ.get(env_name(flag), default)
+    """The flag's environment variable if set and not empty (a compose file's `VAR=`),
+    else `default` (argparse converts strings)."""
+    return os.environ.get(env_name(flag)) or default
 
 
 def add_bus_arguments(parser: argparse.ArgumentParser) -> None:

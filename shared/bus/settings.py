@@ -15,11 +15,12 @@ Environment variables (the same names the CLI flags map to):
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, field_validator
 
 from shared.bus.defaults import DEFAULT_HUB, DEFAULT_PREFIX
 
@@ -35,6 +36,15 @@ class BusSettings(BaseModel):
     config_file: Path | None = None
     mode: Literal["peer", "client"] = "peer"
     hub_fallback: bool = True
+
+    @field_validator("prefix")
+    @classmethod
+    def _plain_key(cls, prefix: str) -> str:
+        # Checked here, before any session opens: Zenoh would refuse it only when the
+        # first key is declared, deep inside a running service.
+        if not re.fullmatch(r"[^/*$#?]+(/[^/*$#?]+)*", prefix):
+            raise ValueError("a key prefix is chunks separated by single '/', no * $ # ?")
+        return prefix
 
     @classmethod
     def from_env(cls, env: Mapping[str, str] | None = None, **overrides: object) -> BusSettings:

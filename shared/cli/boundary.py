@@ -43,6 +43,11 @@ def describe(error: BaseException) -> str:
     if isinstance(error, OSError) and error.strerror:
         where = f"{error.filename}: " if error.filename else ""
         return f"{where}{error.strerror}"
+    if type(error).__name__ == "ValidationError" and hasattr(error, "errors"):
+        from shared.ds.options import describe as describe_validation  # pydantic's, one line
+
+        text = describe_validation(error, error.title).replace("Value error, ", "")
+        return f"{error.title}: {text}"
     if isinstance(error, MemoryError):
         return "out of memory (a smaller --steps, --mesh or data set?)"
     lines = str(error).strip().splitlines()

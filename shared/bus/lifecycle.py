@@ -144,7 +144,8 @@ def run_service(
     try:
         bus = Bus.open(settings, hub=hub)
     except zenoh.ZError as exc:  # a taken port, a bad endpoint or config: one clear line
-        log.error("%s could not open its Zenoh session: %s", service, str(exc).split(" at /")[0])
+        reason = " ".join(str(exc).split(" at /")[0].split())  # one line (JSON5 errors span many)
+        log.error("%s could not open its Zenoh session: %s", service, reason)
         return 2  # the environment (README: exit 2), not a failure while running
     try:
         with bus:

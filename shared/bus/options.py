@@ -86,6 +86,9 @@ def settings_from_args(args: argparse.Namespace) -> BusSettings:
     """Environment first, then the flags given on the command line."""
     from shared.bus.settings import BusSettings  # pydantic: not needed for --help
 
+    config = args.zenoh_config or os.environ.get("ATTRACTOR_ZENOH_CONFIG")
+    if config and not os.path.isfile(config):
+        raise ValueError(f"--zenoh-config {config}: no such file")
     return BusSettings.from_env(
         prefix=args.prefix,
         connect=args.zenoh_connect,

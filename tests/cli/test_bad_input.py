@@ -525,6 +525,22 @@ CASES = [
     ("replay-prefix-invalid", "replay log.mcap --prefix a//b", {}, {}, 2, "prefix"),
     ("replay-zenoh-mode-env", "replay log.mcap", {}, {"ATTRACTOR_ZENOH_MODE": "bogus"}, 2, "mode"),
     ("record-prefix-env", "record --out new.mcap", {}, {"ATTRACTOR_PREFIX": "x/*"}, 2, "prefix"),
+    (
+        "replay-zenoh-config-missing",
+        "replay log.mcap --zenoh-config no.json5",
+        {},
+        {},
+        2,
+        "no such file",
+    ),
+    (
+        "bus-zenoh-config-env-missing",
+        "bus",
+        {},
+        {"ATTRACTOR_ZENOH_CONFIG": "no.json5"},
+        2,
+        "no such file",
+    ),
     # ---- bus
     ("bus-log-level", "bus --log-level loud", {}, {}, 2, "--log-level"),
     ("bus-log-level-env", "bus", {}, {"ATTRACTOR_LOG_LEVEL": "loud"}, 2, "ATTRACTOR_LOG_LEVEL"),

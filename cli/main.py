@@ -1,22 +1,25 @@
 """The one `attractor` command. Each subcommand lives in its own module under `cli/`.
 
 A module registers itself with `register(subparsers)`; it imports its heavy dependencies
-inside the handler so that `attractor --help` stays fast.
+inside the handler so that `attractor --help` stays fast. Every handler runs inside
+`shared.cli.boundary.run_handler`: exit 0 success, 1 ran but no model passed, 2 bad input
+or environment (one line, never a traceback).
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Sequence
 
 from cli import bench, bus, learning, robots, sim, teach
+from shared.cli.boundary import run_handler
+from shared.cli.parser import Parser
 
 COMMAND_MODULES = [learning, bench, bus, robots, sim, teach]
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+def build_parser() -> Parser:
+    parser = Parser(
         prog="attractor",
         description="Learn motions from demonstrations as stable dynamical systems.",
     )
@@ -27,9 +30,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    return int(args.handler(args) or 0)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as done:  # --help, or a parse error already printed as one line
+        return int(done.code or 0)
+    return run_handler(args.handler, args)
 
 
 if __name__ == "__main__":

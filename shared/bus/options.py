@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from shared.bus.settings import BusSettings
 
+LOG_LEVELS = ("DEBUG", "INFO", "WARNING", "ERROR")
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
 
 
@@ -22,8 +23,9 @@ def env_name(flag: str) -> str:
 
 
 def env_default(flag: str, default: Any = None) -> Any:
-    """The flag's environment variable if set, else `default` (argparse converts strings)."""
-    return os.environ.get(env_name(flag), default)
+    """The flag's environment variable if set and not empty (a compose file's `VAR=`),
+    else `default` (argparse converts strings)."""
+    return os.environ.get(env_name(flag)) or default
 
 
 def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
@@ -48,16 +50,45 @@ def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--log-level",
         default=env_default("--log-level", "INFO"),
-        choices=["DEBUG", "INFO", "WARNING", "ERROR"],
-        type=str.upper,
+        metavar="{" + ",".join(LOG_LEVELS) + "}",
+        type=log_level,
         help="logging level (ATTRACTOR_LOG_LEVEL; INFO)",
     )
+
+
+def log_level(text: str) -> str:
+    """A level name, any case; checked also when it comes from ATTRACTOR_LOG_LEVEL, which
+    argparse's `choices` would not."""
+    if text.strip().upper() not in LOG_LEVELS:
+        raise argparse.ArgumentTypeError(
+            f"must be one of {', '.join(LOG_LEVELS)} (ATTRACTOR_LOG_LEVEL too), got {text!r}"
+        )
+    return text.strip().upper()
+
+
+def key_expressions(text: str) -> list[str]:
+    """Comma-separated Zenoh key expressions, each checked (`a//b` and `a?b` are not)."""
+    import zenoh
+
+    keys = [key.strip() for key in text.split(",") if key.strip()]
+    if not keys:
+        raise argparse.ArgumentTypeError(f"no key expression in {text!r}")
+    for key in keys:
+        try:
+            zenoh.KeyExpr(key)
+        except zenoh.ZError as error:
+            reason = str(error).split(" at /")[0].split(": ", 1)[-1]
+            raise argparse.ArgumentTypeError(f"{key!r} is not a key expression: {reason}") from None
+    return keys
 
 
 def settings_from_args(args: argparse.Namespace) -> BusSettings:
     """Environment first, then the flags given on the command line."""
     from shared.bus.settings import BusSettings  # pydantic: not needed for --help
 
+    config = args.zenoh_config or os.environ.get("ATTRACTOR_ZENOH_CONFIG")
+    if config and not os.path.isfile(config):
+        raise ValueError(f"--zenoh-config {config}: no such file")
     return BusSettings.from_env(
         prefix=args.prefix,
         connect=args.zenoh_connect,

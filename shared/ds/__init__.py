@@ -7,7 +7,7 @@ model.velocity(x); model.rollout(start, dt=0.01, steps=500); model.save("model.j
 
 from shared.ds.demos import DemoError, Demonstration, load_demos, save_demos
 from shared.ds.learn import FitOptions
-from shared.ds.model import ModelFileError, StableDS, fit, load_model
+from shared.ds.model import ModelFileError, StableDS, fit, load_model, loads_model
 from shared.ds.region import RegionOptions
 from shared.ds.report import TrainingReport
 
@@ -22,5 +22,6 @@ __all__ = [
     "fit",
     "load_demos",
     "load_model",
+    "loads_model",
     "save_demos",
 ]

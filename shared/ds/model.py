@@ -136,8 +136,12 @@ class StableDS:
             "data_hash": self.data_hash_,
         }
 
+    def dumps(self) -> str:
+        """The model file's text, exactly what `save` writes."""
+        return json.dumps(self.to_dict(), indent=1)
+
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+        Path(path).write_text(self.dumps())
 
     @classmethod
     def from_dict(cls, data: dict) -> StableDS:
@@ -175,17 +179,24 @@ def fit(
 def load_model(path: str | Path) -> StableDS:
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
+        text = path.read_bytes()
     except FileNotFoundError:
         raise ModelFileError(f"{path}: no such file") from None
+    return loads_model(text, source=str(path))
+
+
+def loads_model(text: str | bytes, source: str = "model") -> StableDS:
+    """A model from the text of its file (as served over the bus or HTTP)."""
+    try:
+        data = json.loads(text)
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise ModelFileError(f"{path}: not JSON ({error})") from None
+        raise ModelFileError(f"{source}: not JSON ({error})") from None
     try:
         return StableDS.from_dict(data)
     except (KeyError, TypeError, ValueError) as error:
         if isinstance(error, ModelFileError):
-            raise ModelFileError(f"{path}: {error}") from None
-        raise ModelFileError(f"{path}: malformed model file ({error!r})") from None
+            raise ModelFileError(f"{source}: {error}") from None
+        raise ModelFileError(f"{source}: malformed model file ({error!r})") from None
 
 
-__all__ = ["DemoError", "ModelFileError", "StableDS", "fit", "load_model"]
+__all__ = ["DemoError", "ModelFileError", "StableDS", "fit", "load_model", "loads_model"]

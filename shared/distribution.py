@@ -1,0 +1,117 @@
+"""Model distribution over the bus: serve model files, announce versions, fetch by name.
+
+The trainer serves the queryable `models/{name}/{version or alias}` (answering with the
+model file's JSON, byte for byte the artifact) and announces each version and alias move
+as a `ModelEvent` on `models/{name}/events`. A controller on another host fetches a model
+with `fetch_model(bus, name, ref)` and needs no HTTP access.
+
+This module joins the bus to the learning core, so that `shared.bus` stays independent
+of `shared.ds`.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+
+import zenoh
+
+from shared.bus.messages import ModelEvent
+from shared.bus.session import Bus, Publisher
+from shared.ds.model import StableDS, loads_model
+
+log = logging.getLogger(__name__)
+
+# A ref is a version number, an alias, or this word for the highest version.
+LATEST = "latest"
+EVENTS = "events"  # the last key segment of the events topic: never a version or alias
+
+ModelLookup = Callable[[str, str], bytes | None]
+
+
+class ModelNotFoundError(LookupError):
+    """No service answered with the model (unknown name or ref, or no trainer running)."""
+
+
+def parse_ref(ref: int | str) -> int | str:
+    """A version number as an int, anything else (an alias, `latest`) as it is."""
+    text = str(ref)
+    return int(text) if text.isdigit() else text
+
+
+def serve_models(bus: Bus, lookup: ModelLookup) -> zenoh.Queryable:
+    """Answer `models/{name}/{ref}` queries with `lookup(name, ref)` (model JSON or None).
+
+    `lookup` runs on Zenoh's thread: it should read a small file or memory, nothing more.
+    """
+    head = bus.keys.key("models/")
+
+    def answer(key: str) -> bytes | None:
+        name, _, ref = key.removeprefix(head).partition("/")
+        if not name or not ref or "/" in ref or ref == EVENTS:
+            return None
+        return lookup(name, ref)
+
+    return bus.serve(bus.keys.key("models/*/*"), answer)
+
+
+class ModelAnnouncer:
+    """Publishes `ModelEvent`s, one lossless publisher per model name."""
+
+    def __init__(self, bus: Bus) -> None:
+        self.bus = bus
+        self._publishers: dict[str, Publisher] = {}
+        self._lock = threading.Lock()  # announcements come from several threads
+
+    def announce(
+        self,
+        name: str,
+        version: int,
+        event: str,
+        alias: str = "",
+        data_hash: str = "",
+    ) -> ModelEvent:
+        with self._lock:
+            publisher = self._publishers.get(name)
+            if publisher is None:
+                publisher = self.bus.publisher(self.bus.keys.model_events(name))
+                self._publishers[name] = publisher
+            message = ModelEvent(
+                header=publisher.header(),
+                name=name,
+                version=version,
+                event=event,
+                alias=alias,
+                key=self.bus.keys.model(name, alias or version),
+                data_hash=data_hash,
+            )
+            publisher.put(message)
+        log.info("model %s version %d %s%s", name, version, event, f" as {alias}" if alias else "")
+        return message
+
+
+def fetch_model_bytes(
+    bus: Bus, name: str, ref: int | str = LATEST, timeout_s: float = 2.0
+) -> bytes:
+    """The model file of `name` at `ref` (version, alias or `latest`), as served.
+
+    Asks again until `timeout_s`: a session that has just opened may not yet be linked
+    to the trainer's, and a query then finds no one to answer it.
+    """
+    key = bus.keys.model(name, ref)
+    deadline = time.monotonic() + timeout_s
+    while True:
+        remaining = deadline - time.monotonic()
+        payload = bus.fetch(key, timeout_s=max(0.05, min(remaining, 1.0)))
+        if payload is not None:
+            return payload
+        if time.monotonic() >= deadline:
+            raise ModelNotFoundError(f"no model {name}@{ref} on the bus (within {timeout_s:g} s)")
+        time.sleep(0.05)
+
+
+def fetch_model(bus: Bus, name: str, ref: int | str = LATEST, timeout_s: float = 2.0) -> StableDS:
+    """The model `name` at `ref`, loaded; ModelNotFoundError, or ModelFileError if malformed."""
+    return loads_model(fetch_model_bytes(bus, name, ref, timeout_s), source=f"{name}@{ref}")

@@ -7,6 +7,7 @@ Velocities are differentiated from positions when absent.
 from __future__ import annotations
 
 import csv
+import io
 import hashlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -107,7 +108,13 @@ def load_demos(path: str | Path) -> list[Demonstration]:
     if not path.is_file():
         raise DemoError(f"{path}: no such file")
     with path.open(newline="") as handle:
-        rows = list(csv.reader(handle))
+        return read_demos_csv(handle.read(), source=str(path))
+
+
+def read_demos_csv(text: str, source: str = "demos.csv") -> list[Demonstration]:
+    """Demonstrations from the text of a DESIGN CSV file; messages start with `source`."""
+    path = source
+    rows = list(csv.reader(io.StringIO(text, newline="")))
     if not rows:
         raise DemoError(f"{path}: the file is empty")
     header = [name.strip() for name in rows[0]]
@@ -164,7 +171,7 @@ def save_demos(path: str | Path, demos: Sequence[Demonstration], velocities: boo
 
 
 def _numbered_columns(
-    header: list[str], prefix: str, path: Path, required: bool = True
+    header: list[str], prefix: str, path: str, required: bool = True
 ) -> list[int]:
     """Indices of columns prefix1..prefixd, in order; DemoError when they are not contiguous."""
     found = {}

@@ -35,6 +35,7 @@ from shared.ds.synthetic import rotate_around_target
 from shared.ds.tracking import path_deviation
 
 Progress = Callable[[str], None]
+AttemptHook = Callable[[Attempt], None]  # told of each attempt and its verdict, as it is made
 BACKGROUND_MODES = ("when-needed", "always", "never")
 
 
@@ -204,6 +205,7 @@ def train(
     targets: np.ndarray | None = None,
     labels: Sequence[int] | None = None,
     progress: Progress | None = None,
+    on_attempt: AttemptHook | None = None,
 ) -> TrainedMixture:
     """Run the Table III loop; see the module docstring."""
     started = time.perf_counter()
@@ -268,6 +270,8 @@ def train(
                 attempt.seconds = time.perf_counter() - t0
                 attempts.append(attempt)
                 say(attempt.summary())
+                if on_attempt is not None:
+                    on_attempt(attempt)
                 score = _score(attempt)
                 if best is None or score > best[0]:
                     best = (score, attempt, mixture, len(data))

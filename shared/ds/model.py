@@ -17,7 +17,7 @@ import numpy as np
 
 from shared.ds.demos import DemoError, Demonstration, data_hash
 from shared.ds.gmr import GMRDynamics
-from shared.ds.learn import FitOptions, Progress, train
+from shared.ds.learn import AttemptHook, FitOptions, Progress, train
 from shared.ds.region import RegionOptions
 from shared.ds.report import TrainingReport
 from shared.ds.rk4 import integrate_rk4
@@ -46,8 +46,9 @@ class StableDS:
         targets: np.ndarray | None = None,
         labels: Sequence[int] | None = None,
         progress: Progress | None = None,
+        on_attempt: AttemptHook | None = None,
     ) -> StableDS:
-        trained = train(demos, self.options, targets, labels, progress)
+        trained = train(demos, self.options, targets, labels, progress, on_attempt)
         self.weights_ = trained.weights
         self.means_ = trained.means
         self.covariances_ = trained.covariances
@@ -171,9 +172,13 @@ def fit(
     targets: np.ndarray | None = None,
     labels: Sequence[int] | None = None,
     progress: Progress | None = None,
+    on_attempt: AttemptHook | None = None,
 ) -> StableDS:
-    """Learn a stable DS from demonstrations with the Table III loop."""
-    return StableDS(options).fit(demos, targets, labels, progress)
+    """Learn a stable DS from demonstrations with the Table III loop.
+
+    `progress` gets one line per step; `on_attempt` each attempt with its verdict.
+    """
+    return StableDS(options).fit(demos, targets, labels, progress, on_attempt)
 
 
 def load_model(path: str | Path) -> StableDS:

@@ -28,8 +28,8 @@ from shared.registry.records import (
 )
 from shared.registry.store import ConflictError, NotFoundError, Registry
 from shared.training.datasets import DatasetError, DatasetIn, from_csv, from_model
-from shared.training.runner import JobRunner, QueueFullError
 from shared.training.request import JobRequest
+from shared.training.runner import JobRunner, QueueFullError
 
 log = logging.getLogger("services.trainer")
 
@@ -37,6 +37,7 @@ Name = Annotated[str, Path(pattern=NAME_PATTERN, description="model name")]
 AliasName = Annotated[str, Path(pattern=NAME_PATTERN, description="alias, e.g. production")]
 Version = Annotated[int, Path(ge=1, le=2**31, description="version number")]
 Id = Annotated[str, Path(pattern=r"^[0-9a-f]{16}$")]
+Credentials = Annotated[HTTPAuthorizationCredentials | None, Depends(HTTPBearer(auto_error=False))]
 
 
 @dataclass
@@ -98,6 +99,17 @@ def _validation_problem(errors: list[dict], prefix: tuple = ()) -> JSONResponse:
     )
 
 
+def _problem(loc: tuple, message: str) -> JSONResponse:
+    return _validation_problem([{"loc": loc, "msg": message, "type": "value_error"}])
+
+
+def _text(body: bytes) -> str:
+    try:
+        return body.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise DatasetError("body", f"not UTF-8 text (byte {error.start})") from None
+
+
 def create_app(
     registry: Registry,
     runner: JobRunner,
@@ -111,17 +123,16 @@ def create_app(
         description="Fits, versions and publishes stable dynamical systems (Table III).",
         max_body_size=settings.max_upload_bytes,
     )
-    bearer = HTTPBearer(auto_error=False)
 
-    def authorised(
-        credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(bearer)],
-    ) -> None:
+    def authorised(credentials: Credentials) -> None:
         if settings.token is None:
             return
         given = credentials.credentials if credentials is not None else ""
         if not hmac.compare_digest(given.encode(), settings.token.encode()):
             raise HTTPException(
-                401, "Authorization: a valid bearer token is required", {"WWW-Authenticate": "Bearer"}
+                401,
+                "Authorization: a valid bearer token is required",
+                {"WWW-Authenticate": "Bearer"},
             )
 
     mutating = [Depends(authorised)]
@@ -200,38 +211,34 @@ def create_app(
             Query(pattern=NAME_PATTERN, description="the dataset's name, for a CSV upload"),
         ] = None,
     ) -> DatasetInfo | JSONResponse:
-        """Demonstrations as JSON (`{name, demos: [{t, x, v?}]}`) or as the CSV of `attractor fit`."""
+        """Demonstrations as JSON (`{name, demos: [{t, x, v?}]}`) or as CSV (`?name=`)."""
         kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
         if kind not in ("application/json", "text/csv"):
             raise HTTPException(415, "content-type: send application/json or text/csv")
         body = await request.body()  # the app's max_body_size stops it while reading
         try:
             if kind == "application/json":
-                try:
-                    dataset = DatasetIn.model_validate_json(body)
-                except ValidationError as error:
-                    return _validation_problem(list(error.errors()), prefix=("body",))
-                parsed = from_model(dataset, settings.max_samples)
+                parsed = from_model(DatasetIn.model_validate_json(body), settings.max_samples)
+            elif name is None:
+                return _problem(("query", "name"), "a CSV upload needs ?name=NAME")
             else:
-                if name is None:
-                    return _validation_problem(
-                        [{"loc": ("query", "name"), "msg": "a CSV upload needs ?name=", "type": "missing"}]
-                    )
-                try:
-                    text = body.decode("utf-8")
-                except UnicodeDecodeError as error:
-                    raise HTTPException(422, f"body: not UTF-8 text ({error.reason})") from None
-                parsed = from_csv(name, text, settings.max_samples)
+                parsed = from_csv(name, _text(body), settings.max_samples)
+        except ValidationError as error:
+            return _validation_problem(list(error.errors()), prefix=("body",))
         except DatasetError as error:
-            return _validation_problem([{"loc": error.field.split("."), "msg": str(error).split(": ", 1)[1], "type": "value_error"}], prefix=() if error.field == "body" else ("body",))
+            return _problem(tuple(error.field.split(".")), error.message)
         info, created = registry.add_dataset(
-            parsed.name, parsed.content, parsed.content_hash, len(parsed.demos), parsed.dim,
+            parsed.name,
+            parsed.content,
+            parsed.content_hash,
+            len(parsed.demos),
+            parsed.dim,
             parsed.n_samples,
         )
-        if not created:
-            response.status_code = 200
-        else:
+        if created:
             log.info("dataset %s stored (%s, %d demos)", info.id, info.name, info.n_demos)
+        else:
+            response.status_code = 200
         return info
 
     @app.get("/v1/datasets", response_model=list[DatasetInfo])
@@ -252,7 +259,13 @@ def create_app(
         dataset = registry.get_dataset(job.dataset_id)
         if job.targets is not None and any(len(t) != dataset.dim for t in job.targets):
             return _validation_problem(
-                [{"loc": ("body", "targets"), "msg": f"each target needs {dataset.dim} values (the dataset's dimension)", "type": "value_error"}]
+                [
+                    {
+                        "loc": ("body", "targets"),
+                        "msg": f"each target needs {dataset.dim} values (the dataset's dimension)",
+                        "type": "value_error",
+                    }
+                ]
             )
         return runner.submit(
             job.dataset_id, job.model_name, job.fit_options(), job.targets, job.alias
@@ -266,7 +279,9 @@ def create_app(
     def get_job(job_id: Id) -> JobInfo:
         return registry.get_job(job_id)
 
-    @app.delete("/v1/jobs/{job_id}", response_model=JobInfo, responses=ERRORS, dependencies=mutating)
+    @app.delete(
+        "/v1/jobs/{job_id}", response_model=JobInfo, responses=ERRORS, dependencies=mutating
+    )
     def cancel_job(job_id: Id) -> JobInfo:
         """Cancel a queued or running job (a running fit stops at its next step)."""
         return runner.cancel(job_id)
@@ -288,7 +303,10 @@ def create_app(
     @app.get(
         "/v1/models/{name}/versions/{version}/artifact",
         response_class=Response,
-        responses={**ERRORS, 200: {"content": {"application/json": {}}, "description": "model file"}},
+        responses={
+            **ERRORS,
+            200: {"content": {"application/json": {}}, "description": "model file"},
+        },
     )
     def get_artifact(name: Name, version: Version) -> Response:
         """The model file, byte for byte what `attractor fit` writes."""
@@ -327,9 +345,7 @@ def create_app(
         try:
             check_alias(alias)
         except ValueError as error:
-            return _validation_problem(
-                [{"loc": ("path", "alias"), "msg": str(error), "type": "value_error"}]
-            )
+            return _problem(("path", "alias"), str(error))
         info = registry.set_alias(name, alias, body.version)
         if announcer is not None:
             data_hash = registry.get_version(name, body.version).data_hash
@@ -347,7 +363,9 @@ def create_app(
 
     def openapi() -> dict:
         if app.openapi_schema is None:
-            schema = get_openapi(title=app.title, version=app.version, description=app.description, routes=app.routes)
+            schema = get_openapi(
+                title=app.title, version=app.version, description=app.description, routes=app.routes
+            )
             # The dataset body is read by hand (JSON or CSV): its model is added here.
             components = schema.setdefault("components", {}).setdefault("schemas", {})
             body = DatasetIn.model_json_schema(ref_template="#/components/schemas/{model}")

@@ -7,8 +7,8 @@ Velocities are differentiated from positions when absent.
 from __future__ import annotations
 
 import csv
-import io
 import hashlib
+import io
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path

@@ -13,9 +13,7 @@ RESERVED_ALIASES = ("latest", "events")
 def check_name(value: str, what: str = "name") -> str:
     """The name unchanged, or ValueError saying what is wrong with it."""
     if not _NAME.fullmatch(value):
-        raise ValueError(
-            f"{what} {value[:80]!r} must match [a-z0-9][a-z0-9._-]{{0,63}}"
-        )
+        raise ValueError(f"{what} {value[:80]!r} must match [a-z0-9][a-z0-9._-]{{0,63}}")
     return value
 
 

@@ -168,7 +168,9 @@ class Registry:
             created=utc_now(),
         )
         with self._transaction() as db:
-            if db.execute("SELECT 1 FROM datasets WHERE content_hash = ?", (content_hash,)).fetchone():
+            if db.execute(
+                "SELECT 1 FROM datasets WHERE content_hash = ?", (content_hash,)
+            ).fetchone():
                 return self.get_dataset(info.id), False  # the same upload raced us
             db.execute(
                 "INSERT INTO datasets VALUES (?, ?, ?, ?, ?, ?, ?)",
@@ -228,7 +230,9 @@ class Registry:
         if status is None:
             rows = self._query("SELECT * FROM jobs ORDER BY created, rowid")
         else:
-            rows = self._query("SELECT * FROM jobs WHERE status = ? ORDER BY created, rowid", status)
+            rows = self._query(
+                "SELECT * FROM jobs WHERE status = ? ORDER BY created, rowid", status
+            )
         return [_job(r) for r in rows]
 
     def count_jobs(self, *statuses: str) -> int:
@@ -239,7 +243,8 @@ class Registry:
         """Mark a queued job running; False when it is no longer queued (cancelled)."""
         with self._transaction() as db:
             cursor = db.execute(
-                "UPDATE jobs SET status = 'running', started = ? WHERE id = ? AND status = 'queued'",
+                "UPDATE jobs SET status = 'running', started = ?"
+                " WHERE id = ? AND status = 'queued'",
                 (utc_now(), job_id),
             )
         return cursor.rowcount == 1
@@ -336,9 +341,12 @@ class Registry:
         out = []
         for row in self._query("SELECT name FROM models ORDER BY name"):
             name = row[0]
-            versions = [r[0] for r in self._query(
-                "SELECT version FROM versions WHERE name = ? ORDER BY version", name
-            )]
+            versions = [
+                r[0]
+                for r in self._query(
+                    "SELECT version FROM versions WHERE name = ? ORDER BY version", name
+                )
+            ]
             aliases = {a.alias: a.version for a in self.list_aliases(name)}
             out.append(
                 ModelSummary(

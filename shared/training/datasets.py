@@ -64,23 +64,24 @@ class ParsedDataset:
 
 
 class DatasetError(ValueError):
-    """A dataset that cannot be learned from; `field` names where the fault is."""
+    """A dataset that cannot be learned from; `field` names where the fault is (body.demos)."""
 
     def __init__(self, field: str, message: str) -> None:
         super().__init__(f"{field}: {message}")
         self.field = field
+        self.message = message
 
 
 def from_model(dataset: DatasetIn, max_samples: int) -> ParsedDataset:
     demos = [Demonstration(t=d.t, x=d.x, v=d.v, label=i) for i, d in enumerate(dataset.demos)]
-    return _finish(dataset.name, demos, max_samples, field="demos")
+    return _finish(dataset.name, demos, max_samples, field="body.demos")
 
 
 def from_csv(name: str, text: str, max_samples: int) -> ParsedDataset:
     try:
-        demos = read_demos_csv(text, source="body")
+        demos = read_demos_csv(text, source="csv")
     except DemoError as error:
-        raise DatasetError("body", str(error).removeprefix("body: ")) from None
+        raise DatasetError("body", str(error)) from None
     return _finish(name, demos, max_samples, field="body")
 
 

@@ -13,9 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shared.ds.learn import FitOptions
 from shared.ds.model import StableDS
-from shared.ds.region import RegionOptions
+from shared.ds.options import FitOptions
 from shared.training.datasets import load_canonical
 from shared.training.progress import JobCancelledError, ProgressSink, attempt_event
 
@@ -38,13 +37,6 @@ class FitOutcome:
     worker_pid: int
 
 
-def fit_options(options: dict) -> FitOptions:
-    values = dict(options)
-    if isinstance(values.get("region"), dict):
-        values["region"] = RegionOptions(**values["region"])
-    return FitOptions(**values)
-
-
 def run_fit(task: FitTask, sink: ProgressSink) -> FitOutcome:
     """Fit the task's demonstrations, telling `sink` of each step; stops if cancelled."""
 
@@ -56,7 +48,7 @@ def run_fit(task: FitTask, sink: ProgressSink) -> FitOutcome:
     tell({"step": "started", "pid": os.getpid()})
     demos = load_canonical(task.dataset)
     targets = None if task.targets is None else np.asarray(task.targets, dtype=float)
-    model = StableDS(fit_options(task.options)).fit(
+    model = StableDS(FitOptions.from_dict(task.options)).fit(
         demos,
         targets=targets,
         progress=lambda line: tell({"line": line}),

@@ -146,7 +146,8 @@ class JobRunner:
     def _finished(self, job_id: str, future: Future) -> None:
         with self._lock:
             self._futures.pop(job_id, None)
-            self._progress.pop(job_id, None)
+            progress = self._progress.pop(job_id, JobProgress())
+        self.registry.set_progress(job_id, fold(progress, {"step": "finished"}))
         try:
             outcome: FitOutcome = future.result()
         except (CancelledError, JobCancelledError):
@@ -158,7 +159,9 @@ class JobRunner:
                 log.warning("job %s failed: %s", job_id, reason)
             return
         if not outcome.passed:
-            self.registry.finish_job(job_id, "failed", f"no model passed every check: {outcome.failure}")
+            self.registry.finish_job(
+                job_id, "failed", f"no model passed every check: {outcome.failure}"
+            )
             return
         self.registry.start_job(job_id)  # in case the worker's first event has not come yet
         try:

@@ -15,7 +15,9 @@ from fastapi.openapi.utils import get_openapi
 from fastapi.responses import JSONResponse
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from services.trainer.body_limit import BodySizeLimit
 from shared.distribution import ModelAnnouncer
 from shared.registry.names import NAME_PATTERN, check_alias
 from shared.registry.records import (
@@ -121,8 +123,8 @@ def create_app(
         title="Attractor trainer",
         version="1",
         description="Fits, versions and publishes stable dynamical systems (Table III).",
-        max_body_size=settings.max_upload_bytes,
     )
+    app.add_middleware(BodySizeLimit, max_bytes=settings.max_upload_bytes)
 
     def authorised(credentials: Credentials) -> None:
         if settings.token is None:
@@ -141,8 +143,8 @@ def create_app(
     async def _invalid(_request: Request, error: RequestValidationError) -> JSONResponse:
         return _validation_problem(list(error.errors()))
 
-    @app.exception_handler(HTTPException)
-    async def _http(_request: Request, error: HTTPException) -> JSONResponse:
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_request: Request, error: StarletteHTTPException) -> JSONResponse:
         return JSONResponse(
             status_code=error.status_code,
             content={"detail": str(error.detail), "errors": []},
@@ -215,7 +217,7 @@ def create_app(
         kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
         if kind not in ("application/json", "text/csv"):
             raise HTTPException(415, "content-type: send application/json or text/csv")
-        body = await request.body()  # the app's max_body_size stops it while reading
+        body = await request.body()  # BodySizeLimit stops it while reading
         try:
             if kind == "application/json":
                 parsed = from_model(DatasetIn.model_validate_json(body), settings.max_samples)

@@ -127,8 +127,6 @@ def create_app(
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_upload_bytes)
 
     def authorised(credentials: Credentials) -> None:
-        if settings.token is None:
-            return
         given = credentials.credentials if credentials is not None else ""
         if not hmac.compare_digest(given.encode(), settings.token.encode()):
             raise HTTPException(
@@ -137,7 +135,8 @@ def create_app(
                 {"WWW-Authenticate": "Bearer"},
             )
 
-    mutating = [Depends(authorised)]
+    # Without a token the API is open, and its OpenAPI document declares no security.
+    mutating = [Depends(authorised)] if settings.token else []
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(_request: Request, error: RequestValidationError) -> JSONResponse:

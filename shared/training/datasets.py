@@ -10,12 +10,23 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from shared.ds.demos import DemoError, Demonstration, data_hash, read_demos_csv, validate
+from shared.ds.demos import (
+    MIN_SAMPLES,
+    DemoError,
+    Demonstration,
+    data_hash,
+    read_demos_csv,
+    validate,
+)
 from shared.registry.names import NAME_PATTERN
+
+
+Row = Annotated[list[float], Field(min_length=1)]
 
 
 class DemoIn(BaseModel):
@@ -23,16 +34,16 @@ class DemoIn(BaseModel):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
-    t: list[float] = Field(description="s, increasing")
-    x: list[list[float]] = Field(description="positions, one row of d values per sample")
-    v: list[list[float]] | None = Field(default=None, description="velocities, like x")
+    t: list[float] = Field(min_length=MIN_SAMPLES, description="s, increasing")
+    x: list[Row] = Field(
+        min_length=MIN_SAMPLES, description="positions, one row of d values per sample"
+    )
+    v: list[Row] | None = Field(default=None, description="velocities, like x")
 
     @model_validator(mode="after")
     def _rectangular(self) -> DemoIn:
         for field, rows in (("x", self.x), ("v", self.v or [])):
             widths = {len(row) for row in rows}
-            if 0 in widths:
-                raise ValueError(f"{field} has a row with no values")
             if len(widths) > 1:
                 raise ValueError(f"{field} is ragged: rows of {sorted(widths)} values")
         return self

@@ -8,7 +8,7 @@ refuses NaN and infinite numbers anywhere.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -35,7 +35,7 @@ class JobRequest(BaseModel):
     dataset_id: str = Field(pattern=r"^[0-9a-f]{16}$", description="from POST /v1/datasets")
     model_name: str = Field(pattern=NAME_PATTERN, description="the model the version is of")
     options: FitOptions = Field(default_factory=FitOptions)
-    targets: list[list[float]] | None = Field(
+    targets: list[Annotated[list[float], Field(min_length=1)]] | None = Field(
         default=None,
         min_length=1,
         max_length=64,

@@ -25,7 +25,6 @@ from shared.ds.demos import (
 )
 from shared.registry.names import NAME_PATTERN
 
-
 Row = Annotated[list[float], Field(min_length=1)]
 
 

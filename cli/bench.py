@@ -10,11 +10,13 @@ import argparse
 import importlib
 
 # Module names under `bench/`; each registers one `attractor bench NAME` subcommand.
-BENCH_MODULES: list[str] = ["runtime", "lasa", "bus", "systems", "dmp"]
+BENCH_MODULES: list[str] = ["runtime", "lasa", "bus", "systems", "dmp", "trainer"]
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("bench", help="run a benchmark (runtime, systems, lasa, dmp)")
+    parser = subparsers.add_parser(
+        "bench", help="run a benchmark (runtime, systems, lasa, dmp, bus, trainer)"
+    )
     bench_subparsers = parser.add_subparsers(dest="bench", required=True, metavar="BENCH")
     for name in BENCH_MODULES:
         importlib.import_module(f"bench.{name}").register(bench_subparsers)

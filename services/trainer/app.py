@@ -169,7 +169,7 @@ def create_app(
     # -- health --------------------------------------------------------------------------
 
     @app.get("/healthz", response_model=Health)
-    def healthz() -> Health:
+    async def healthz() -> Health:  # on the event loop itself: no thread hop
         return Health(status="ok")
 
     @app.get("/readyz", response_model=Readiness, responses={503: {"model": Readiness}})

@@ -3,7 +3,8 @@
 - `process` (default): a local process pool (spawn start method: Zenoh sessions must
   not be forked, DESIGN) sized to the cores; progress and cancel flags go through a
   multiprocessing manager. Pool workers and the manager end themselves when the trainer
-  dies (even by SIGKILL), so no fit outlives its service.
+  dies (even by SIGKILL), so no fit outlives its service; workers run niced, so that the
+  API keeps answering while every core fits.
 - `dask://HOST:PORT`: a Dask cluster through `distributed.Client.get_executor()`;
   progress through a `distributed.Queue`, cancel flags as `distributed.Event`s. This is
   how training scales past one machine; the workers need this project importable.
@@ -26,8 +27,11 @@ from typing import Any
 log = logging.getLogger(__name__)
 
 
+WORKER_NICENESS = 10  # fits yield the CPU to the API process: /healthz stays quick
+
+
 def die_with_parent(parent_pid: int) -> None:
-    """Pool initializer: end this process soon after its parent is gone."""
+    """Initializer of the manager: end this process soon after its parent is gone."""
 
     def watch() -> None:
         while os.getppid() == parent_pid:
@@ -35,6 +39,12 @@ def die_with_parent(parent_pid: int) -> None:
         os._exit(1)
 
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def init_worker(parent_pid: int) -> None:
+    """Initializer of a pool worker: a lower priority, and death with the trainer."""
+    os.nice(WORKER_NICENESS)
+    die_with_parent(parent_pid)
 
 
 class JobExecutor:
@@ -83,7 +93,7 @@ class ProcessJobExecutor(JobExecutor):
         self._queue = self._manager.Queue()
         self._flags = self._manager.dict()
         self.executor = ProcessPoolExecutor(
-            self.workers, mp_context=context, initializer=die_with_parent, initargs=(os.getpid(),)
+            self.workers, mp_context=context, initializer=init_worker, initargs=(os.getpid(),)
         )
         self.description = f"process pool of {self.workers} (spawn)"
 

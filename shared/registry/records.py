@@ -34,6 +34,7 @@ class Decision(BaseModel):
 
 class JobProgress(BaseModel):
     step: str = Field(default="waiting", description="what the job is doing now")
+    worker_pid: int | None = Field(default=None, description="the process fitting it")
     k: int | None = Field(default=None, description="K of the latest attempt")
     decisions: list[Decision] = Field(default_factory=list, description="attempts so far")
     log: list[str] = Field(default_factory=list, description="the fit's progress lines (last 50)")

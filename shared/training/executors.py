@@ -68,6 +68,9 @@ class JobExecutor:
     def alive(self) -> bool:
         raise NotImplementedError
 
+    def renew(self, broken: Executor) -> None:
+        """Replace `broken` (a worker died) if it is still the one in use."""
+
     def close(self) -> None:
         raise NotImplementedError
 
@@ -92,10 +95,22 @@ class ProcessJobExecutor(JobExecutor):
         self._manager.start(die_with_parent, (os.getpid(),))
         self._queue = self._manager.Queue()
         self._flags = self._manager.dict()
-        self.executor = ProcessPoolExecutor(
+        self._renew_lock = threading.Lock()
+        self.executor = self._pool()
+        self.description = f"process pool of {self.workers} (spawn)"
+
+    def _pool(self) -> ProcessPoolExecutor:
+        context = multiprocessing.get_context("spawn")
+        return ProcessPoolExecutor(
             self.workers, mp_context=context, initializer=init_worker, initargs=(os.getpid(),)
         )
-        self.description = f"process pool of {self.workers} (spawn)"
+
+    def renew(self, broken: Executor) -> None:
+        with self._renew_lock:
+            if self.executor is broken:  # once per breakage, however many jobs it failed
+                log.warning("a pool worker died; starting a new pool")
+                broken.shutdown(wait=False, cancel_futures=True)
+                self.executor = self._pool()
 
     def sink(self) -> ManagedSink:
         return ManagedSink(self._queue, self._flags)

@@ -41,6 +41,8 @@ def fold(progress: JobProgress, event: dict) -> JobProgress:
     out = progress.model_copy(deep=True)
     if "step" in event:
         out.step = event["step"]
+    if "pid" in event:
+        out.worker_pid = event["pid"]
     if "line" in event:
         out.log = [*out.log, event["line"]][-LOG_LINES:]
     if "attempt" in event:

@@ -12,7 +12,7 @@ import logging
 import threading
 import uuid
 from collections.abc import Callable
-from concurrent.futures import CancelledError, Future
+from concurrent.futures import BrokenExecutor, CancelledError, Executor, Future
 
 from shared.registry.records import AliasInfo, JobInfo, JobProgress, VersionInfo
 from shared.registry.store import ConflictError, NotFoundError, Registry
@@ -119,10 +119,16 @@ class JobRunner:
             options=job.options,
             targets=job.targets,
         )
-        future = self.executor.executor.submit(run_fit, task, self.executor.sink())
+        pool = self.executor.executor
+        try:
+            future = pool.submit(run_fit, task, self.executor.sink())
+        except BrokenExecutor:  # a worker died (killed, out of memory): a fresh pool
+            self.executor.renew(pool)
+            pool = self.executor.executor
+            future = pool.submit(run_fit, task, self.executor.sink())
         with self._lock:
             self._futures[job.id] = future
-        future.add_done_callback(lambda done: self._finished(job.id, done))
+        future.add_done_callback(lambda done: self._finished(job.id, done, pool))
 
     def _follow(self) -> None:
         while not self._stop.is_set():
@@ -143,17 +149,21 @@ class JobRunner:
                 self._progress[job_id] = progress
             self.registry.set_progress(job_id, progress)
 
-    def _finished(self, job_id: str, future: Future) -> None:
+    def _finished(self, job_id: str, future: Future, pool: Executor) -> None:
         with self._lock:
             self._futures.pop(job_id, None)
             progress = self._progress.pop(job_id, JobProgress())
         self.registry.set_progress(job_id, fold(progress, {"step": "finished"}))
         try:
             outcome: FitOutcome = future.result()
-        except (CancelledError, JobCancelledError):
-            self.registry.finish_job(job_id, "cancelled", "cancelled on request")
-            return
         except Exception as error:
+            if self._stop.is_set():
+                return  # stopping: the next start re-queues or fails the job, saying why
+            if isinstance(error, (CancelledError, JobCancelledError)):
+                self.registry.finish_job(job_id, "cancelled", "cancelled on request")
+                return
+            if isinstance(error, BrokenExecutor):
+                self.executor.renew(pool)
             reason = str(error).splitlines()[0] if str(error) else type(error).__name__
             if self.registry.finish_job(job_id, "failed", reason):
                 log.warning("job %s failed: %s", job_id, reason)

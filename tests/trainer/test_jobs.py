@@ -144,3 +144,22 @@ def test_sigterm_stops_within_two_seconds_while_a_job_runs(procs, env, tmp_path)
     for leftover in alive:
         leftover.kill()
     assert not alive
+
+
+def test_a_dead_worker_fails_its_job_and_the_pool_recovers(procs, env, tmp_path):
+    trainer = Trainer(procs, env, tmp_path / "data", "--workers", "1")
+    http = trainer.start().client()
+    dataset_id = _upload(http, 4)
+    slow = http.post("/v1/jobs", json=_job(dataset_id, slow_options_json())).json()
+    running = wait_for_job(http, slow["id"], until=_running_with_decisions)
+    worker = running["progress"]["worker_pid"]
+    assert worker in [p.pid for p in _children(trainer.proc.pid)]
+    os.kill(worker, signal.SIGKILL)  # as the out-of-memory killer would
+    failed = wait_for_job(http, slow["id"], timeout_s=30)
+    assert failed["status"] == "failed" and "terminated abruptly" in failed["error"], failed
+    after = wait_for_job(
+        http, http.post("/v1/jobs", json=_job(dataset_id, quick_options_json())).json()["id"]
+    )
+    assert after["status"] == "succeeded", (after, trainer.log()[-2000:])
+    assert after["progress"]["worker_pid"] != worker
+    assert http.get("/readyz").status_code == 200

@@ -169,9 +169,9 @@ class JobRunner:
                 log.warning("job %s failed: %s", job_id, reason)
             return
         if not outcome.passed:
-            self.registry.finish_job(
-                job_id, "failed", f"no model passed every check: {outcome.failure}"
-            )
+            reason = f"no model passed every check: {outcome.failure}"
+            self.registry.finish_job(job_id, "failed", reason)
+            log.warning("job %s failed: %s", job_id, reason)
             return
         self.registry.start_job(job_id)  # in case the worker's first event has not come yet
         try:

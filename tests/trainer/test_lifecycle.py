@@ -8,10 +8,19 @@ import signal
 
 from shared.bus.messages import ModelEvent
 from shared.distribution import fetch_model, fetch_model_bytes
-from shared.ds import loads_model
+from shared.ds import fit, loads_model
 from tests.bus.procs import stop
 from tests.trainer.service import Trainer, wait_for_job
-from tests.trainer.small import demos_csv, demos_json, quick_options_json, sshape
+from tests.trainer.small import demos_csv, demos_json, quick_options, quick_options_json, sshape
+
+
+def _without_times(value):
+    """A model file's content without the fit's timings (the one part that varies)."""
+    if isinstance(value, dict):
+        return {k: _without_times(v) for k, v in value.items() if k != "seconds"}
+    if isinstance(value, list):
+        return [_without_times(v) for v in value]
+    return value
 
 
 def _events(inbox, count: int) -> list[ModelEvent]:
@@ -66,6 +75,10 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
     assert artifact.headers["content-type"] == "application/json"
     model = loads_model(artifact.content)
     assert model.report.k == version["k"] == json.loads(artifact.content)["n_components"]
+    # The same file `attractor fit` writes: the service's fit is the learning core's.
+    local = fit(sshape(), quick_options())
+    assert artifact.content.decode() != local.dumps()  # (the timings differ, nothing else)
+    assert _without_times(json.loads(artifact.content)) == _without_times(local.to_dict())
     assert http.get("/v1/models/sshape/versions/1/plot.png").content[:8] == b"\x89PNG\r\n\x1a\n"
 
     # The bus: published, then aliased; the queryable answers with the artifact itself.
@@ -76,9 +89,19 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
     assert fetch_model_bytes(bus, "sshape", 1) == artifact.content
     assert fetch_model(bus, "sshape", "latest").n_components == model.n_components
 
-    # A second version; the alias moves; an aliased version cannot be deleted.
-    job2 = wait_for_job(http, http.post("/v1/jobs", json={**body, "alias": None}).json()["id"])
-    assert job2["version"] == 2, job2
+    # The alias moves; an aliased version cannot be deleted.
+    # A fit that passes no check fails its job, with the reason, and makes no version.
+    hopeless = {**body, "alias": None, "targets": [[0.0, 0.0]]}
+    failed = wait_for_job(http, http.post("/v1/jobs", json=hopeless).json()["id"])
+    assert failed["status"] == "failed" and failed["version"] is None, failed
+    assert failed["error"].startswith("no model passed every check: region of attractor 0")
+
+    # A second version, with the target given (near where the demonstrations end).
+    second = {**body, "alias": None, "targets": [[-0.1, 0.02]]}
+    job2 = wait_for_job(http, http.post("/v1/jobs", json=second).json()["id"])
+    assert job2["version"] == 2 and job2["targets"] == [[-0.1, 0.02]], job2
+    attractors = http.get("/v1/models/sshape/versions/2/artifact").json()["attractors"]
+    assert attractors == [[-0.1, 0.02]]
     assert _events(events, 1)[0].event == "published"
     assert http.delete("/v1/models/sshape/versions/1").status_code == 409
     moved = http.put("/v1/models/sshape/aliases/production", json={"version": 2})
@@ -101,6 +124,7 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
     assert http.get("/v1/models/sshape/versions/2/artifact").content == v2
     assert {j["id"]: j["status"] for j in http.get("/v1/jobs").json()} == {
         job["id"]: "succeeded",
+        failed["id"]: "failed",
         job2["id"]: "succeeded",
     }
     assert fetch_model_bytes(bus, "sshape", "production", timeout_s=10) == v2

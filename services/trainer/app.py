@@ -269,7 +269,7 @@ def create_app(
                 ]
             )
         return runner.submit(
-            job.dataset_id, job.model_name, job.fit_options(), job.targets, job.alias
+            job.dataset_id, job.model_name, job.fit_options(), job.targets, job.alias, job.plot
         )
 
     @app.get("/v1/jobs", response_model=list[JobInfo], responses=ERRORS)

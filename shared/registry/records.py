@@ -49,6 +49,7 @@ class JobInfo(BaseModel):
     options: dict[str, Any] = Field(description="the FitOptions the job fits with")
     targets: list[list[float]] | None = None
     alias: str | None = Field(default=None, description="alias set to the new version")
+    plot: bool = Field(default=True, description="whether the job draws the model's figure")
     version: int | None = Field(default=None, description="the version it made, once done")
     error: str | None = None
     created: str

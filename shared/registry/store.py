@@ -50,6 +50,7 @@ CREATE TABLE IF NOT EXISTS jobs (
     options TEXT NOT NULL,
     targets TEXT,
     alias TEXT,
+    plot INTEGER NOT NULL DEFAULT 1,
     status TEXT NOT NULL,
     progress TEXT NOT NULL,
     version INTEGER,
@@ -201,12 +202,13 @@ class Registry:
         options: dict,
         targets: list[list[float]] | None,
         alias: str | None,
+        plot: bool = True,
     ) -> JobInfo:
         self.get_dataset(dataset_id)
         with self._transaction() as db:
             db.execute(
-                "INSERT INTO jobs (id, dataset_id, model_name, options, targets, alias, status,"
-                " progress, created) VALUES (?, ?, ?, ?, ?, ?, 'queued', ?, ?)",
+                "INSERT INTO jobs (id, dataset_id, model_name, options, targets, alias, plot,"
+                " status, progress, created) VALUES (?, ?, ?, ?, ?, ?, ?, 'queued', ?, ?)",
                 (
                     job_id,
                     dataset_id,
@@ -214,6 +216,7 @@ class Registry:
                     json.dumps(options),
                     None if targets is None else json.dumps(targets),
                     alias,
+                    int(plot),
                     JobProgress().model_dump_json(),
                     utc_now(),
                 ),
@@ -464,4 +467,5 @@ def _job(row: sqlite3.Row) -> JobInfo:
     data["options"] = json.loads(data["options"])
     data["targets"] = None if data["targets"] is None else json.loads(data["targets"])
     data["progress"] = JobProgress.model_validate_json(data["progress"])
+    data["plot"] = bool(data["plot"])
     return JobInfo(**data)

@@ -41,6 +41,13 @@ def die_with_parent(parent_pid: int) -> None:
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
+def warm_up() -> int:
+    """A pool's first task: load what a fit needs, so that the first job starts at once."""
+    import shared.training.job  # noqa: F401 - numpy, scipy and the learning core
+
+    return os.getpid()
+
+
 def init_worker(parent_pid: int) -> None:
     """Initializer of a pool worker: a lower priority, and death with the trainer."""
     os.nice(WORKER_NICENESS)
@@ -101,9 +108,12 @@ class ProcessJobExecutor(JobExecutor):
 
     def _pool(self) -> ProcessPoolExecutor:
         context = multiprocessing.get_context("spawn")
-        return ProcessPoolExecutor(
+        pool = ProcessPoolExecutor(
             self.workers, mp_context=context, initializer=init_worker, initargs=(os.getpid(),)
         )
+        # Start every worker now (imports take seconds), not when the first jobs come.
+        self._warming = [pool.submit(warm_up) for _ in range(self.workers)]
+        return pool
 
     def renew(self, broken: Executor) -> None:
         with self._renew_lock:
@@ -125,11 +135,12 @@ class ProcessJobExecutor(JobExecutor):
         self._flags[job_id] = True
 
     def alive(self) -> bool:
+        """The manager answers and every worker has started (and imported the core)."""
         try:
             len(self._flags)  # a round trip to the manager
         except (OSError, EOFError):
             return False
-        return True
+        return all(f.done() and f.exception() is None for f in self._warming)
 
     def close(self) -> None:
         # Running fits are not waited for: they see their flag and stop, or die with us.

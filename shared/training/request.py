@@ -41,6 +41,7 @@ class JobRequest(BaseModel):
         max_length=64,
         description="the attractor(s); default: the demonstrations' mean end point",
     )
+    plot: bool = Field(default=True, description="draw the figure served at .../plot.png")
     alias: str | None = Field(
         default=None,
         pattern=NAME_PATTERN,

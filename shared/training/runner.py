@@ -83,12 +83,13 @@ class JobRunner:
         options: dict,
         targets: list[list[float]] | None = None,
         alias: str | None = None,
+        plot: bool = True,
     ) -> JobInfo:
         queued = self.registry.count_jobs("queued")
         if queued >= self.max_queued:
             raise QueueFullError(queued, self._retry_after())
         job = self.registry.add_job(
-            uuid.uuid4().hex[:16], dataset_id, model_name, options, targets, alias
+            uuid.uuid4().hex[:16], dataset_id, model_name, options, targets, alias, plot
         )
         self._submit(job)
         return job
@@ -118,6 +119,7 @@ class JobRunner:
             dataset=self.registry.dataset_content(job.dataset_id),
             options=job.options,
             targets=job.targets,
+            plot=job.plot,
         )
         pool = self.executor.executor
         try:

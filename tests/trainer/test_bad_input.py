@@ -309,7 +309,12 @@ def trainer(module_procs, module_env, tmp_path_factory):
     trainer = Trainer(module_procs, module_env, data, *flags).start()
     http = trainer.client()
     dataset = http.post("/v1/datasets", json=demos_json(sshape())).json()
-    body = {"dataset_id": dataset["id"], "model_name": "sshape", "options": quick_options_json()}
+    body = {
+        "dataset_id": dataset["id"],
+        "model_name": "sshape",
+        "options": quick_options_json(),
+        "plot": False,
+    }
     job = wait_for_job(
         http, http.post("/v1/jobs", json={**body, "alias": "production"}).json()["id"]
     )

@@ -36,7 +36,12 @@ def test_jobs_run_on_a_dask_cluster(procs, env, tmp_path, cluster):
     ready = http.get("/readyz").json()
     assert ready["ready"] and ready["executor"].startswith("Dask cluster at tcp://127.0.0.1")
     dataset = http.post("/v1/datasets", json=demos_json(sshape())).json()
-    body = {"dataset_id": dataset["id"], "model_name": "sshape", "options": quick_options_json()}
+    body = {
+        "dataset_id": dataset["id"],
+        "model_name": "sshape",
+        "options": quick_options_json(),
+        "plot": False,
+    }
     job = wait_for_job(http, http.post("/v1/jobs", json=body).json()["id"])
     assert job["status"] == "succeeded" and job["version"] == 1, (job, trainer.log()[-3000:])
     assert job["progress"]["decisions"], "progress came back through the cluster's queue"

@@ -8,6 +8,7 @@ import sqlite3
 import time
 
 import psutil
+import pytest
 
 from tests.trainer.service import Trainer, wait_for_job
 from tests.trainer.small import demos_json, quick_options_json, slow_options_json, sshape
@@ -24,13 +25,23 @@ def _upload(http, n_demos: int = 2) -> str:
 
 
 def _job(dataset_id: str, options: dict, **extra) -> dict:
-    return {"dataset_id": dataset_id, "model_name": "sshape", "options": options, **extra}
+    body = {"dataset_id": dataset_id, "model_name": "sshape", "options": options, "plot": False}
+    return {**body, **extra}
 
 
-def test_full_queue_and_cancel(procs, env, tmp_path):
-    trainer = Trainer(procs, env, tmp_path / "data", "--workers", "1", "--max-queued", "1")
-    http = trainer.start().client()
-    dataset_id = _upload(http, 4)
+@pytest.fixture(scope="module")
+def one_worker(module_procs, module_env, tmp_path_factory) -> Trainer:
+    """One trainer with one worker and room for one queued job, shared by the tests below
+    (each leaves every job finished; the last one stops it)."""
+    data = tmp_path_factory.mktemp("one-worker") / "data"
+    flags = ["--workers", "1", "--max-queued", "1"]
+    trainer = Trainer(module_procs, module_env, data, *flags).start()
+    trainer.dataset_id = _upload(trainer.client(), 4)
+    return trainer
+
+
+def test_full_queue_and_cancel(one_worker):
+    http, dataset_id = one_worker.client(), one_worker.dataset_id
     slow = http.post("/v1/jobs", json=_job(dataset_id, slow_options_json())).json()
     wait_for_job(http, slow["id"], until=_running_with_decisions)
     queued = http.post("/v1/jobs", json=_job(dataset_id, quick_options_json()))
@@ -53,6 +64,37 @@ def test_full_queue_and_cancel(procs, env, tmp_path):
     assert done["status"] == "succeeded" and done["version"] == 1, done
     assert http.get(f"/v1/jobs/{slow['id']}").json()["status"] == "cancelled"
     assert [m["versions"] for m in http.get("/v1/models").json()] == [1]
+
+
+def test_a_dead_worker_fails_its_job_and_the_pool_recovers(one_worker):
+    http, dataset_id = one_worker.client(), one_worker.dataset_id
+    slow = http.post("/v1/jobs", json=_job(dataset_id, slow_options_json())).json()
+    running = wait_for_job(http, slow["id"], until=_running_with_decisions)
+    worker = running["progress"]["worker_pid"]
+    assert worker in [p.pid for p in _children(one_worker.proc.pid)]
+    os.kill(worker, signal.SIGKILL)  # as the out-of-memory killer would
+    failed = wait_for_job(http, slow["id"], timeout_s=30)
+    assert failed["status"] == "failed" and "terminated abruptly" in failed["error"], failed
+    quick = http.post("/v1/jobs", json=_job(dataset_id, quick_options_json())).json()
+    after = wait_for_job(http, quick["id"])
+    assert after["status"] == "succeeded", (after, one_worker.log()[-2000:])
+    assert after["progress"]["worker_pid"] != worker
+    assert http.get("/readyz").status_code == 200
+
+
+def test_sigterm_stops_within_two_seconds_while_a_job_runs(one_worker):
+    http = one_worker.client()
+    slow = http.post("/v1/jobs", json=_job(one_worker.dataset_id, slow_options_json())).json()
+    wait_for_job(http, slow["id"], until=_running_with_decisions)
+    workers = _children(one_worker.proc.pid)
+    t0 = time.monotonic()
+    os.kill(one_worker.proc.pid, signal.SIGTERM)
+    one_worker.proc.wait(5)
+    assert time.monotonic() - t0 < 2.5
+    _, alive = psutil.wait_procs(workers, timeout=10)
+    for leftover in alive:  # (ours: end them before failing)
+        leftover.kill()
+    assert not alive, [p.cmdline() for p in alive]
 
 
 def test_token_is_required_on_mutating_endpoints(procs, env, tmp_path):
@@ -128,38 +170,3 @@ def test_kill_9_during_a_job_then_restart(procs, env, tmp_path):
     requeued = wait_for_job(http, waiting["id"])
     assert requeued["status"] == "succeeded" and requeued["version"] == 2, requeued
     assert {d["id"] for d in http.get("/v1/datasets").json()} == {dataset_id, big}
-
-
-def test_sigterm_stops_within_two_seconds_while_a_job_runs(procs, env, tmp_path):
-    trainer = Trainer(procs, env, tmp_path / "data", "--workers", "1")
-    http = trainer.start().client()
-    slow = http.post("/v1/jobs", json=_job(_upload(http, 4), slow_options_json())).json()
-    wait_for_job(http, slow["id"], until=_running_with_decisions)
-    workers = _children(trainer.proc.pid)
-    t0 = time.monotonic()
-    os.kill(trainer.proc.pid, signal.SIGTERM)
-    trainer.proc.wait(5)
-    assert time.monotonic() - t0 < 2.5
-    _, alive = psutil.wait_procs(workers, timeout=10)
-    for leftover in alive:
-        leftover.kill()
-    assert not alive
-
-
-def test_a_dead_worker_fails_its_job_and_the_pool_recovers(procs, env, tmp_path):
-    trainer = Trainer(procs, env, tmp_path / "data", "--workers", "1")
-    http = trainer.start().client()
-    dataset_id = _upload(http, 4)
-    slow = http.post("/v1/jobs", json=_job(dataset_id, slow_options_json())).json()
-    running = wait_for_job(http, slow["id"], until=_running_with_decisions)
-    worker = running["progress"]["worker_pid"]
-    assert worker in [p.pid for p in _children(trainer.proc.pid)]
-    os.kill(worker, signal.SIGKILL)  # as the out-of-memory killer would
-    failed = wait_for_job(http, slow["id"], timeout_s=30)
-    assert failed["status"] == "failed" and "terminated abruptly" in failed["error"], failed
-    after = wait_for_job(
-        http, http.post("/v1/jobs", json=_job(dataset_id, quick_options_json())).json()["id"]
-    )
-    assert after["status"] == "succeeded", (after, trainer.log()[-2000:])
-    assert after["progress"]["worker_pid"] != worker
-    assert http.get("/readyz").status_code == 200

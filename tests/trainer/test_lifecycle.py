@@ -91,17 +91,19 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
 
     # The alias moves; an aliased version cannot be deleted.
     # A fit that passes no check fails its job, with the reason, and makes no version.
-    hopeless = {**body, "alias": None, "targets": [[0.0, 0.0]]}
+    hopeless = {**body, "alias": None, "targets": [[0.0, 0.0]], "plot": False}
     failed = wait_for_job(http, http.post("/v1/jobs", json=hopeless).json()["id"])
     assert failed["status"] == "failed" and failed["version"] is None, failed
     assert failed["error"].startswith("no model passed every check: region of attractor 0")
 
     # A second version, with the target given (near where the demonstrations end).
-    second = {**body, "alias": None, "targets": [[-0.1, 0.02]]}
+    second = {**body, "alias": None, "targets": [[-0.1, 0.02]], "plot": False}
     job2 = wait_for_job(http, http.post("/v1/jobs", json=second).json()["id"])
     assert job2["version"] == 2 and job2["targets"] == [[-0.1, 0.02]], job2
     attractors = http.get("/v1/models/sshape/versions/2/artifact").json()["attractors"]
     assert attractors == [[-0.1, 0.02]]
+    no_plot = http.get("/v1/models/sshape/versions/2/plot.png")
+    assert no_plot.status_code == 404 and "has no plot" in no_plot.json()["detail"]
     assert _events(events, 1)[0].event == "published"
     assert http.delete("/v1/models/sshape/versions/1").status_code == 409
     moved = http.put("/v1/models/sshape/aliases/production", json={"version": 2})
@@ -129,5 +131,5 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
     }
     assert fetch_model_bytes(bus, "sshape", "production", timeout_s=10) == v2
     # Numbers are never reused: the next version is 3, not 1 again.
-    job3 = wait_for_job(http, http.post("/v1/jobs", json=body).json()["id"])
+    job3 = wait_for_job(http, http.post("/v1/jobs", json={**body, "plot": False}).json()["id"])
     assert job3["version"] == 3, job3

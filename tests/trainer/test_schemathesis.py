@@ -37,7 +37,12 @@ def test_schemathesis_finds_no_server_error(procs, env, tmp_path):
     trainer = Trainer(procs, env, tmp_path / "data", *flags).start()
     http = trainer.client()
     dataset = http.post("/v1/datasets", json=demos_json(sshape())).json()
-    body = {"dataset_id": dataset["id"], "model_name": "sshape", "options": quick_options_json()}
+    body = {
+        "dataset_id": dataset["id"],
+        "model_name": "sshape",
+        "options": quick_options_json(),
+        "plot": False,
+    }
     job = wait_for_job(
         http, http.post("/v1/jobs", json={**body, "alias": "production"}).json()["id"]
     )
@@ -50,6 +55,7 @@ def test_schemathesis_finds_no_server_error(procs, env, tmp_path):
         "alias": ["production"],
     }
     config = _config(tmp_path / "schemathesis.toml", known)
+    before = len(trainer.log())  # (the 503s of /readyz while the workers started)
     report = tmp_path / "report.json"
     exclude = "positive_data_acceptance,allow_header_conformance"
     run = subprocess.run(
@@ -89,6 +95,6 @@ def test_schemathesis_finds_no_server_error(procs, env, tmp_path):
     print(f"schemathesis: {generated} test cases, failures {result['failures']}")
     assert run.returncode == 0, run.stdout[-6000:]
     assert generated >= 200 and result["failures"] == [] and result["errors"] == []
-    statuses = re.findall(r'HTTP/1\.1" (\d{3})', trainer.log())
+    statuses = re.findall(r'HTTP/1\.1" (\d{3})', trainer.log()[before:])
     assert len(statuses) >= generated and not [s for s in statuses if s.startswith("5")]
     assert http.get("/readyz").status_code == 200

@@ -68,7 +68,7 @@ class JobRunner:
             future.cancel()
             self.executor.cancel(job_id)
         if self._drain.is_alive():
-            self._drain.join(timeout=2.0)
+            self._drain.join(timeout=0.5)  # it wakes every 0.2 s; the exit deadline is 1.8 s
 
     @property
     def alive(self) -> bool:
@@ -142,14 +142,19 @@ class JobRunner:
                 return
             if item is None:
                 continue
-            job_id, event = item
-            if event.get("step") == "started":
-                self.registry.start_job(job_id)
-                log.info("job %s running (worker pid %s)", job_id, event.get("pid"))
-            with self._lock:
-                progress = fold(self._progress.get(job_id, JobProgress()), event)
-                self._progress[job_id] = progress
-            self.registry.set_progress(job_id, progress)
+            try:
+                self._record_progress(*item)
+            except Exception:  # one bad event must not stop the following of every job
+                log.exception("progress event %r could not be recorded", item)
+
+    def _record_progress(self, job_id: str, event: dict) -> None:
+        if event.get("step") == "started":
+            self.registry.start_job(job_id)
+            log.info("job %s running (worker pid %s)", job_id, event.get("pid"))
+        with self._lock:
+            progress = fold(self._progress.get(job_id, JobProgress()), event)
+            self._progress[job_id] = progress
+        self.registry.set_progress(job_id, progress)
 
     def _finished(self, job_id: str, future: Future, pool: Executor) -> None:
         with self._lock:

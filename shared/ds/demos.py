@@ -152,7 +152,13 @@ def data_hash(demos: Sequence[Demonstration]) -> str:
 def load_demos(path: str | Path) -> list[Demonstration]:
     """Read demonstrations from the DESIGN CSV format; DemoError on any malformed input."""
     path = Path(path)
-    rows = _read_rows(path)
+    return read_demos_csv(_read_file(path), source=str(path))
+
+
+def read_demos_csv(content: str | bytes, source: str = "demos.csv") -> list[Demonstration]:
+    """Demonstrations from the content of a DESIGN CSV file; messages start with `source`."""
+    path = source
+    rows = _parse_rows(content, source)
     if not rows:
         raise DemoError(f"{path}: the file is empty")
     header = [name.strip() for name in rows[0]]
@@ -209,30 +215,34 @@ def save_demos(path: str | Path, demos: Sequence[Demonstration], velocities: boo
                 writer.writerow([label, *(repr(float(value)) for value in row)])
 
 
-def _read_rows(path: Path) -> list[list[str]]:
-    """The CSV's rows; a spreadsheet's UTF-8 byte-order mark is dropped."""
+def _read_file(path: Path) -> bytes:
     if path.is_dir():
         raise DemoError(f"{path}: is a folder, not a CSV file")
     if path.exists() and not path.is_file():
         raise DemoError(f"{path}: not a regular file (a pipe or a device)")
     try:
-        raw = path.read_bytes()
+        return path.read_bytes()
     except FileNotFoundError:
         raise DemoError(f"{path}: no such file") from None
     except OSError as error:
         raise DemoError(f"{path}: {error.strerror}") from None
+
+
+def _parse_rows(content: str | bytes, source: str) -> list[list[str]]:
+    """The CSV's rows; a spreadsheet's UTF-8 byte-order mark is dropped."""
+    if isinstance(content, bytes):
+        try:
+            content = content.decode("utf-8-sig")
+        except UnicodeDecodeError as error:
+            line = content[: error.start].count(b"\n") + 1
+            raise DemoError(f"{source}, line {line}: not UTF-8 text ({error.reason})") from None
     try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        line = raw[: error.start].count(b"\n") + 1
-        raise DemoError(f"{path}, line {line}: not UTF-8 text ({error.reason})") from None
-    try:
-        return list(csv.reader(io.StringIO(text, newline="")))
+        return list(csv.reader(io.StringIO(content.removeprefix("\ufeff"), newline="")))
     except csv.Error as error:
-        raise DemoError(f"{path}: not CSV ({error})") from None
+        raise DemoError(f"{source}: not CSV ({error})") from None
 
 
-def _check_header(header: list[str], path: Path) -> None:
+def _check_header(header: list[str], path: str) -> None:
     if len(header) == 1:
         for name, separator in (("semicolons", ";"), ("tabs", "\t"), ("spaces", " ")):
             if separator in header[0].strip():
@@ -248,7 +258,7 @@ def _check_header(header: list[str], path: Path) -> None:
 
 
 def _numbered_columns(
-    header: list[str], prefix: str, path: Path, required: bool = True
+    header: list[str], prefix: str, path: str, required: bool = True
 ) -> list[int]:
     """Indices of columns prefix1..prefixd, in order; DemoError when they are not contiguous."""
     found = {}

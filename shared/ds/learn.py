@@ -36,6 +36,7 @@ from shared.ds.synthetic import rotate_around_target
 from shared.ds.tracking import path_deviation
 
 Progress = Callable[[str], None]
+AttemptHook = Callable[[Attempt], None]  # told of each attempt and its verdict, as it is made
 Mixture = tuple[np.ndarray, np.ndarray, np.ndarray]  # weights, means, covariances
 
 
@@ -213,6 +214,7 @@ class _Search:
 
     checks: _Checks
     say: Progress
+    on_attempt: AttemptHook | None = None
     attempts: list[Attempt] = field(default_factory=list)
     best: Candidate | None = None  # the one that got furthest, if none passes
     accepted: Candidate | None = None  # the last that passed every check
@@ -265,6 +267,8 @@ class _Search:
     def _record(self, candidate: Candidate) -> Candidate:
         self.attempts.append(candidate.attempt)
         self.say(candidate.attempt.summary())
+        if self.on_attempt is not None:
+            self.on_attempt(candidate.attempt)
         if self.best is None or candidate.score > self.best.score:
             self.best = candidate
         if candidate.attempt.off_path and (
@@ -280,6 +284,7 @@ def train(
     targets: np.ndarray | None = None,
     labels: Sequence[int] | None = None,
     progress: Progress | None = None,
+    on_attempt: AttemptHook | None = None,
 ) -> TrainedMixture:
     """Run the Table III loop; see the module docstring."""
     started = time.perf_counter()
@@ -294,7 +299,7 @@ def train(
     if not k_range:
         raise DemoError(f"{m} attractors need K above {m}, but k_max is {options.k_max}")
     k_target, held_out = _held_out_k(checks, k_range, say)
-    search = _Search(checks, say)
+    search = _Search(checks, say, on_attempt)
     search.run(k_range, k_target)
 
     chosen = search.accepted or search.fallback or search.best

@@ -16,7 +16,7 @@ import numpy as np
 
 from shared.ds.demos import DemoError, Demonstration, data_hash
 from shared.ds.gmr import GMRDynamics
-from shared.ds.learn import Progress, train
+from shared.ds.learn import AttemptHook, Progress, train
 from shared.ds.model_file import ModelFileError, check_model_data
 from shared.ds.options import FitOptions, OptionsError
 from shared.ds.report import TrainingReport
@@ -42,8 +42,9 @@ class StableDS:
         targets: np.ndarray | None = None,
         labels: Sequence[int] | None = None,
         progress: Progress | None = None,
+        on_attempt: AttemptHook | None = None,
     ) -> StableDS:
-        trained = train(demos, self.options, targets, labels, progress)
+        trained = train(demos, self.options, targets, labels, progress, on_attempt)
         self.weights_ = trained.weights
         self.means_ = trained.means
         self.covariances_ = trained.covariances
@@ -132,8 +133,12 @@ class StableDS:
             "data_hash": self.data_hash_,
         }
 
+    def dumps(self) -> str:
+        """The model file's text, exactly what `save` writes."""
+        return json.dumps(self.to_dict(), indent=1)
+
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+        Path(path).write_text(self.dumps())
 
     @classmethod
     def from_dict(cls, data: dict) -> StableDS:
@@ -165,9 +170,13 @@ def fit(
     targets: np.ndarray | None = None,
     labels: Sequence[int] | None = None,
     progress: Progress | None = None,
+    on_attempt: AttemptHook | None = None,
 ) -> StableDS:
-    """Learn a stable DS from demonstrations with the Table III loop."""
-    return StableDS(options).fit(demos, targets, labels, progress)
+    """Learn a stable DS from demonstrations with the Table III loop.
+
+    `progress` gets one line per step; `on_attempt` each attempt with its verdict.
+    """
+    return StableDS(options).fit(demos, targets, labels, progress, on_attempt)
 
 
 def load_model(path: str | Path) -> StableDS:
@@ -183,21 +192,27 @@ def load_model(path: str | Path) -> StableDS:
         raise ModelFileError(f"{path}: no such file") from None
     except OSError as error:
         raise ModelFileError(f"{path}: {error.strerror}") from None
+    return loads_model(raw, source=str(path))
+
+
+def loads_model(content: str | bytes, source: str = "model") -> StableDS:
+    """A model from the content of its file (as served over the bus or HTTP)."""
+    raw = content.encode() if isinstance(content, str) else content
     try:
         data = json.loads(raw.decode("utf-8-sig"))
     except UnicodeDecodeError as error:
         line = raw[: error.start].count(b"\n") + 1
-        raise ModelFileError(f"{path}, line {line}: not UTF-8 text ({error.reason})") from None
+        raise ModelFileError(f"{source}, line {line}: not UTF-8 text ({error.reason})") from None
     except json.JSONDecodeError as error:
-        raise ModelFileError(f"{path}, line {error.lineno}: not JSON ({error.msg})") from None
+        raise ModelFileError(f"{source}, line {error.lineno}: not JSON ({error.msg})") from None
     except RecursionError:
-        raise ModelFileError(f"{path}: not JSON (nested too deeply)") from None
+        raise ModelFileError(f"{source}: not JSON (nested too deeply)") from None
     try:
         return StableDS.from_dict(data)
     except (KeyError, TypeError, ValueError) as error:
         if isinstance(error, ModelFileError):
-            raise ModelFileError(f"{path}: {error}") from None
-        raise ModelFileError(f"{path}: malformed model file ({error!r})") from None
+            raise ModelFileError(f"{source}: {error}") from None
+        raise ModelFileError(f"{source}: malformed model file ({error!r})") from None
 
 
-__all__ = ["DemoError", "ModelFileError", "StableDS", "fit", "load_model"]
+__all__ = ["DemoError", "ModelFileError", "StableDS", "fit", "load_model", "loads_model"]

@@ -52,7 +52,11 @@ def test_teach_then_extract_returns_the_path_and_fit_learns_it(
     task_name, procs, env, bus, hub, tmp_path: Path
 ) -> None:
     robot = get_task(task_name).robot
-    procs.start(["-m", "services.simulator", "--robot", robot, "--lockstep"], env, "sim")
+    procs.start(
+        ["-m", "services.simulator", "--robot", robot, "--task", task_name, "--lockstep"],
+        env,
+        "sim",
+    )
     assert wait_for_services(bus, ["simulator"], timeout_s=30), procs.log("sim")
 
     rec, summary = tmp_path / "rec.mcap", tmp_path / "taught.json"

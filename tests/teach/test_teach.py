@@ -17,7 +17,8 @@ from scipy.spatial.transform import Rotation
 
 from shared.bus.lifecycle import wait_for_services
 from shared.ds import FitOptions, fit
-from shared.ds.demos import load_demos
+from shared.ds.demos import Demonstration, load_demos
+from shared.ds.region import RegionOptions
 from shared.robots.demo_paths import PathNoise
 from shared.robots.tasks import get_task
 from shared.teach.paths import resample
@@ -81,7 +82,12 @@ def test_teach_then_extract_returns_the_path_and_fit_learns_it(
         distance = np.linalg.norm(demo.x - reference, axis=1)
         assert distance.max() < 1e-3, f"demonstration {demo.label}: {distance.max() * 1e3:.2f} mm"
 
-    model = fit(demos, FitOptions(k_max=6, select_k=False, random_state=0))
+    # A small fit, to stay fast: every second sample, a coarser region mesh, first K.
+    small = [Demonstration(t=d.t[::2], x=d.x[::2], label=d.label) for d in demos]
+    options = FitOptions(
+        k_max=6, select_k=False, region=RegionOptions(mesh_per_dim=6), random_state=0
+    )
+    model = fit(small, options)
     assert model.report.passed, model.report.summary()
     assert model.report.locally_stable
     assert model.report.converged_fraction == 1.0

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+# The tidy branch makes these public (min_jerk); after merging it, import that name.
 from shared.eval.pingpong import _min_jerk as min_jerk
 from shared.eval.pingpong import _smooth_noise as smooth_noise
 

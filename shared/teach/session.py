@@ -135,7 +135,8 @@ def teach(
     timeout_s: float = 10.0,
 ) -> list[TaughtDemo]:
     """Play each joint path (sampled at `dt`, the simulator's period) as demonstration
-    `label`; `paths` (label, t, x) are the Cartesian paths they came from."""
+    `label`; `paths` (label, t, x) are the Cartesian paths they came from. Returns the
+    demonstrations completed (all of them unless `stop` is set)."""
     link = _Link(bus, spec, target, timeout_s)
     kinematics = Kinematics(spec)
     v_max = np.array([j.velocity for j in spec.joints])
@@ -147,6 +148,8 @@ def teach(
         # To the first posture, then hold there for a moment.
         approach = move_to(q, Q[0], dt, v_max)
         for q_next in [*approach[1:], *[Q[0]] * int(round(settle_s / dt))]:
+            if stop.is_set():
+                return taught
             link.answer(state, deadbeat(q, q_next, dt, v_max))
             state, q = link.next_state()
         link.mark(state, label, "start")
@@ -159,6 +162,8 @@ def teach(
             errors.append(float(np.linalg.norm(kinematics.fk(q) - reference)))
             if now >= player.duration - 1e-9:
                 break
+            if stop.is_set():  # no end marker: extraction leaves this one out
+                return taught
             link.answer(state, player.command(now, q))
             state, q = link.next_state()
         link.mark(state, label, "end")

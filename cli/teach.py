@@ -157,13 +157,20 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
             result["stats"] = recorder.stop()
 
     code = run_service("teach", body, settings)
-    if code != 0 or "error" in result or not result.get("taught"):
+    taught = result.get("taught", [])
+    if 0 < len(taught) < len(paths):  # stopped (SIGTERM): keep what was taught, aside
+        print(
+            f"error: stopped after {len(taught)} of {len(paths)} demonstrations; the partial "
+            f"recording is {partial} ({out} is untouched)",
+            file=sys.stderr,
+        )
+        return 1
+    if code != 0 or "error" in result or not taught:
         Path(partial).unlink(missing_ok=True)
         if "error" in result:
             print(f"error: {result['error']}", file=sys.stderr)
         return code or 1
     Path(partial).replace(out)
-    taught = result["taught"]
     for demo in taught:
         print(
             f"demonstration {demo.label}: {demo.samples} samples, largest distance from the "

@@ -42,7 +42,7 @@ class Task:
     via_points: ViaPoints
     objects: tuple[SceneObject, ...]
     duration_s: tuple[float, float] = (1.6, 2.2)  # s, drawn uniformly; within joint speeds
-    start_jitter: float = 0.01  # m, added to each start
+    start_jitter: float = 0.007  # m, added to each start
     target_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
 
     @property
@@ -144,41 +144,41 @@ TASKS: dict[str, Task] = {
             ),
         ),  # fmt: skip
     ),
-    # HOAP-3 (shoulder 0.43 m high, 0.111 m right of the mid-plane, reach 0.28 m): a box
-    # thin along x stands on a small table; the hand comes from behind at a height, then
-    # lowers so that the clench closes on the box's top edge. The goal is the wrist,
-    # 4.5 cm above the box.
+    # HOAP-3 (shoulder 0.43 m high, 0.111 m right of the mid-plane; the wrist reaches
+    # 0.16-0.28 m from it): a box thin along y stands on a small table; the hand comes
+    # from the right at a height, then lowers so that the clench closes on the box's top
+    # edge. The goal is the wrist, 4.5 cm above the box.
     "hoap3_box": Task(
         name="hoap3_box",
         robot="hoap3",
         description="HOAP-3 approaches a thin box from one direction, then lowers its hand",
-        target_position=(0.15, -0.15, 0.165),  # the box's centre
+        target_position=(0.14, -0.14, 0.175),  # the box's centre
         goal_offset=(0.0, 0.0, 0.095),
         starts=(
-            (-0.06, -0.09, -0.05),
-            (-0.01, -0.11, -0.01),
-            (-0.09, -0.05, -0.06),
-            (0.0, -0.06, 0.04),
-            (-0.06, -0.10, 0.03),
+            (-0.05, -0.07, -0.05),
+            (-0.01, -0.09, -0.01),
+            (-0.08, -0.03, -0.05),
+            (0.0, -0.05, 0.04),
+            (-0.06, -0.08, 0.03),
         ),
         via_points=_box_via_points,
         objects=(
             SceneObject(
                 "table",
                 "box",
-                (0.12, 0.12, 0.115),
-                (0.15, -0.15, 0.0575),
+                (0.12, 0.12, 0.125),
+                (0.14, -0.14, 0.0625),
                 colour=(0.5, 0.5, 0.55, 1.0),
             ),
             SceneObject(
                 "thin_box",
                 "box",
                 (0.08, 0.02, 0.10),
-                (0.15, -0.15, 0.165),
+                (0.14, -0.14, 0.175),
                 colour=(0.2, 0.6, 0.3, 1.0),
             ),
         ),  # fmt: skip
-        duration_s=(2.2, 2.8),
+        duration_s=(2.4, 3.0),
     ),
     # iCub (waist 0.62 m high, right shoulder 0.79 m high, palm reach about 0.35 m): a
     # forehand towards a ping-pong ball held in front of the right shoulder; the hand stops
@@ -190,11 +190,11 @@ TASKS: dict[str, Task] = {
         target_position=(0.27, -0.06, 0.70),  # the ball
         goal_offset=(-0.02, -0.055, -0.01),
         starts=(
-            (-0.13, -0.10, -0.10),
+            (-0.12, -0.09, -0.08),
             (-0.10, -0.13, -0.06),
             (-0.12, -0.05, -0.11),
             (-0.09, -0.11, -0.12),
-            (-0.12, -0.12, -0.04),
+            (-0.11, -0.11, -0.04),
         ),
         via_points=_forehand_via_points,
         objects=(
@@ -202,7 +202,7 @@ TASKS: dict[str, Task] = {
                 "ball", "sphere", (0.02,), (0.27, -0.06, 0.70), colour=(1.0, 0.55, 0.1, 1.0)
             ),
         ),  # fmt: skip
-        duration_s=(2.0, 2.6),  # 100 deg/s joints
+        duration_s=(2.3, 2.9),  # 100 deg/s joints
     ),
 }
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from shared.robots import Kinematics, get_robot
+from shared.robots.demo_paths import PathNoise
 from shared.robots.reach import UnreachableError, joint_path, joint_speeds
 from shared.robots.tasks import UnknownTaskError, get_task, task_names
 
@@ -31,12 +32,16 @@ def test_demonstrations_are_reachable_within_1mm_and_within_joint_speeds(name: s
 
 @pytest.mark.parametrize("name", task_names())
 def test_demonstrations_look_human(name: str) -> None:
-    """Bell-shaped speed: at rest at both ends, one main peak in between, small noise."""
-    for demo in get_task(name).demonstrations():
-        raw = np.linalg.norm(np.gradient(demo.x, demo.t, axis=0), axis=1)
-        speed = np.convolve(raw, np.ones(5) / 5, mode="same")  # the sensor-like noise off
+    """Bell-shaped speed: at rest at both ends, its peak in between (the per-sample noise,
+    a sensor's, left out), and that noise small."""
+    task = get_task(name)
+    for demo, noisy in zip(
+        task.demonstrations(noise=PathNoise(sample=0.0)), task.demonstrations(), strict=True
+    ):
+        speed = np.linalg.norm(np.gradient(demo.x, demo.t, axis=0), axis=1)
         n = len(speed)
-        assert speed[[0, -1]].max() < 0.1 * speed.max()
+        assert speed[[0, -1]].max() < 0.02 * speed.max()
+        assert np.abs(noisy.x - demo.x).max() < 2e-3
         assert n // 5 < int(np.argmax(speed)) < 4 * n // 5
 
 

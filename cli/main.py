@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, learning
+from cli import bench, bus, learning, viewer
 
-COMMAND_MODULES = [learning, bench, bus]
+COMMAND_MODULES = [learning, bench, bus, viewer]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,1 @@
+"""The viewer service: the live scene in Meshcat (logic in shared.viewer)."""

@@ -1,0 +1,287 @@
+"""Wiring of the viewer: flags, the Meshcat server process, the feed, the drawing loop.
+
+One thread (this one) talks to Meshcat; bus callbacks or the log player only fill the
+`WorldState`, and slow work runs on the painter's worker.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import threading
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+
+log = logging.getLogger("services.viewer")
+
+RATE_RANGE = (10.0, 30.0)
+STATS_PERIOD_S = 10.0
+SCREENSHOT_SETTLE_S = 1.5  # after the first robot is drawn, let a few frames go out
+
+
+@dataclass
+class ViewerStats:
+    """Measured over the whole run: what docs/notes/viewer.md reports."""
+
+    url: str = ""
+    frames: int = 0
+    seconds: float = 0.0
+    rate_hz: float = 0.0
+    cpu_share: float = 0.0  # process CPU time / wall time (1.0 = one core)
+    first_robot_drawn_s: float | None = None  # since the process started the viewer
+    link_updates: int = 0
+    meshcat_commands: int = 0
+    robots: int = 0
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--rate",
+        type=float,
+        default=env_default("--rate", "20"),
+        help="scene updates per second, 10-30 (ATTRACTOR_RATE; 20)",
+    )
+    parser.add_argument(
+        "--host",
+        default=env_default("--host", "127.0.0.1"),
+        help="interface the web page is served on (ATTRACTOR_HOST; 127.0.0.1)",
+    )
+    parser.add_argument(
+        "--log",
+        default=env_default("--log"),
+        metavar="REC.mcap",
+        help="play this recording instead of the live bus (ATTRACTOR_LOG)",
+    )
+    parser.add_argument(
+        "--model-file",
+        default=env_default("--model-file"),
+        help="draw this model's field instead of fetching what the controller reports "
+        "(ATTRACTOR_MODEL_FILE)",
+    )
+    parser.add_argument(
+        "--demos",
+        default=env_default("--demos"),
+        metavar="DEMOS.csv",
+        help="demonstrations of the model, in its coordinates (ATTRACTOR_DEMOS; the model "
+        "file holds none)",
+    )
+    parser.add_argument(
+        "--trail-seconds",
+        type=float,
+        default=env_default("--trail-seconds", "5"),
+        help="how much of the end effector's past to draw, s (ATTRACTOR_TRAIL_SECONDS; 5)",
+    )
+    parser.add_argument(
+        "--screenshot",
+        default=None,
+        metavar="PATH.png",
+        help="take one headless-Chromium screenshot once a robot is drawn, then exit",
+    )
+    parser.add_argument(
+        "--screenshot-size", default="960x640", help="WIDTHxHEIGHT of --screenshot (960x640)"
+    )
+    parser.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
+    parser.add_argument("--json", default=None, help="write the run's measurements as JSON")
+    add_bus_arguments(parser)
+
+
+def _check(args: argparse.Namespace) -> str | None:
+    """The first problem with the flags, as one line, or None."""
+    low, high = RATE_RANGE
+    if not low <= args.rate <= high:
+        return f"--rate {args.rate:g}: must be between {low:g} and {high:g} Hz"
+    for flag, value in (("--log", args.log), ("--model-file", args.model_file)):
+        if value and not Path(value).is_file():
+            return f"{flag} {value}: no such file"
+    if args.demos and not Path(args.demos).is_file():
+        return f"--demos {args.demos}: no such file"
+    if args.trail_seconds <= 0:
+        return "--trail-seconds must be positive"
+    try:
+        width, height = (int(v) for v in args.screenshot_size.lower().split("x"))
+    except ValueError:
+        return f"--screenshot-size {args.screenshot_size}: expected WIDTHxHEIGHT"
+    if width < 64 or height < 64:
+        return "--screenshot-size: at least 64x64"
+    return None
+
+
+class Viewer:
+    """The drawing loop with its Meshcat server; `run(stop)` until stopped."""
+
+    def __init__(self, args: argparse.Namespace, fetcher, source: str) -> None:
+        from shared.robots.catalogue import get_robot
+        from shared.viewer.meshcat_server import MeshcatServer
+        from shared.viewer.model_source import load_demo_paths
+        from shared.viewer.painter import Painter
+        from shared.viewer.scene import MeshcatScene
+        from shared.viewer.world import WorldState
+
+        self.args = args
+        self.world = WorldState(trail_seconds=args.trail_seconds)
+        self.server = MeshcatServer.start(host=args.host)
+        try:
+            self.scene = MeshcatScene(self.server.zmq_url)
+            self.scene.setup()
+            demos = load_demo_paths(args.demos) if args.demos else None
+            self.painter = Painter(
+                self.scene,
+                get_robot,
+                fetcher,
+                default_model=Path(args.model_file).name if args.model_file else None,
+                demos=demos,
+                source=source,
+            )
+        except BaseException:
+            self.server.stop()
+            raise
+        self.stats = ViewerStats(url=self.server.web_url)
+
+    def close(self) -> None:
+        self.painter.close()
+        self.server.stop()
+
+    def run(self, stop: threading.Event) -> None:
+        from shared.viewer.browser import screenshot
+
+        period = 1.0 / self.args.rate
+        t0, cpu0 = time.monotonic(), time.process_time()
+        last_stats = t0
+        deadline = t0 + self.args.duration if self.args.duration else None
+        shot: threading.Thread | None = None
+        shot_error: list[str] = []
+        next_tick = t0
+        while not stop.is_set():
+            self.painter.draw(self.world.snapshot())
+            now = time.monotonic()
+            if now - last_stats >= STATS_PERIOD_S:
+                self._log_stats(now - t0, time.process_time() - cpu0)
+                last_stats = now
+            if deadline is not None and now >= deadline:
+                break
+            if self.args.screenshot and shot is None and self._settled(now - t0):
+                shot = threading.Thread(
+                    target=self._screenshot, args=(screenshot, stop, shot_error), daemon=True
+                )
+                shot.start()
+            next_tick += period
+            if next_tick < now:  # fell behind: skip, do not burst
+                next_tick = now
+            stop.wait(max(0.0, next_tick - time.monotonic()))
+        self._log_stats(time.monotonic() - t0, time.process_time() - cpu0)
+        if shot_error:
+            raise RuntimeError(shot_error[0])
+
+    def _settled(self, elapsed: float) -> bool:
+        """A robot has been drawn and a few frames have gone out since."""
+        drawn = self.painter.counts.first_robot_drawn_s
+        return drawn is not None and elapsed >= drawn + SCREENSHOT_SETTLE_S
+
+    def _screenshot(self, take, stop: threading.Event, errors: list[str]) -> None:
+        width, height = (int(v) for v in self.args.screenshot_size.lower().split("x"))
+        try:
+            path = take(self.server.web_url, self.args.screenshot, size=(width, height))
+            log.info("screenshot written to %s", path)
+        except Exception as exc:
+            errors.append(f"screenshot failed: {exc}")
+        stop.set()
+
+    def _log_stats(self, seconds: float, cpu: float) -> None:
+        counts = self.painter.counts
+        self.stats.frames = counts.frames
+        self.stats.seconds = round(seconds, 3)
+        self.stats.rate_hz = round(counts.frames / seconds, 2) if seconds > 0 else 0.0
+        self.stats.cpu_share = round(cpu / seconds, 4) if seconds > 0 else 0.0
+        self.stats.first_robot_drawn_s = counts.first_robot_drawn_s
+        self.stats.link_updates = counts.link_updates
+        self.stats.meshcat_commands = self.scene.commands
+        self.stats.robots = sum(1 for _ in self.world.snapshot().robots)
+        log.info(
+            "%d frames in %.1f s (%.1f Hz), CPU %.0f %% of a core, %d robots",
+            self.stats.frames,
+            seconds,
+            self.stats.rate_hz,
+            100 * self.stats.cpu_share,
+            self.stats.robots,
+        )
+
+
+def _announce(url: str) -> None:
+    log.info("viewer at %s", url)
+    # The URL is the command's output (DESIGN: `attractor viewer` prints its URL).
+    print(url, flush=True)
+
+
+def run(args: argparse.Namespace) -> int:
+    setup_logging(args.log_level)
+    problem = _check(args)
+    if problem:
+        log.error("%s", problem)
+        return 2
+    from shared.bus.lifecycle import ServiceContext, install_stop_handlers, run_service
+    from shared.viewer.model_source import bus_fetcher, file_fetcher
+
+    result: dict[str, object] = {}
+
+    def serve(viewer: Viewer, stop: threading.Event) -> None:
+        _announce(viewer.server.web_url)
+        try:
+            viewer.run(stop)
+        finally:
+            result.update(asdict(viewer.stats))
+            viewer.close()
+
+    if args.log:
+        from shared.bus.keys import Keys
+        from shared.viewer.feeds import play_log
+
+        stop = install_stop_handlers()
+        fetcher = file_fetcher(args.model_file) if args.model_file else None
+        viewer = Viewer(args, fetcher, source=f"log {Path(args.log).name}")
+        player = threading.Thread(
+            target=play_log,
+            args=(args.log, viewer.world, stop),
+            kwargs={"keys": Keys(settings_from_args(args).prefix)},
+            name="log-player",
+            daemon=True,
+        )
+        player.start()
+        try:
+            serve(viewer, stop)
+        except Exception as exc:
+            log.error("viewer failed: %s", exc)
+            return 1
+        code = 0
+    else:
+
+        def body(ctx: ServiceContext) -> None:
+            from shared.viewer.feeds import subscribe_world
+
+            fetcher = file_fetcher(args.model_file) if args.model_file else bus_fetcher(ctx.bus)
+            viewer = Viewer(args, fetcher, source="live bus")
+            subscribers = subscribe_world(ctx.bus, viewer.world)
+            ctx.ready()
+            try:
+                serve(viewer, ctx.stop)
+            finally:
+                for subscriber in subscribers:
+                    subscriber.undeclare()
+
+        code = run_service("viewer", body, settings_from_args(args), ready_at_start=False)
+    if args.json and result:
+        Path(args.json).write_text(json.dumps(result, indent=2))
+    return code
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m services.viewer",
+        description="The live scene in Meshcat: robots, targets, trails, the learned field.",
+    )
+    add_arguments(parser)
+    return run(parser.parse_args(argv))

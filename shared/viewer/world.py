@@ -1,0 +1,88 @@
+"""What the viewer knows of the world: the latest message per robot and target.
+
+Bus callbacks (Zenoh's threads) or the log player call `update`; the drawing thread
+calls `snapshot` and gets plain copies, so nothing is shared while Meshcat is talked to.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from shared.bus.messages import (
+    ControllerStatus,
+    EndEffectorPose,
+    JointState,
+    Message,
+    TargetPose,
+)
+from shared.viewer.trail import Trail
+
+TRAIL_SECONDS = 5.0
+
+
+@dataclass
+class RobotView:
+    joint_state: JointState | None = None
+    ee_position: np.ndarray | None = None
+    trail: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    status: ControllerStatus | None = None
+
+
+@dataclass
+class Snapshot:
+    robots: dict[str, RobotView]
+    targets: dict[str, TargetPose]
+    messages: int  # received so far, all kinds
+
+
+class WorldState:
+    """Latest joint state, end-effector trail and controller status per robot; targets."""
+
+    def __init__(self, trail_seconds: float = TRAIL_SECONDS) -> None:
+        self._lock = threading.Lock()
+        self._robots: dict[str, RobotView] = {}
+        self._trails: dict[str, Trail] = {}
+        self._targets: dict[str, TargetPose] = {}
+        self._trail_seconds = trail_seconds
+        self.messages = 0
+
+    def update(self, relative_key: str, message: Message) -> None:
+        """File a message by its key relative to the prefix (`robots/NAME/joint_state`...)."""
+        parts = relative_key.split("/")
+        with self._lock:
+            self.messages += 1
+            if len(parts) == 3 and parts[0] == "robots":
+                self._robot_message(parts[1], parts[2], message)
+            elif len(parts) == 3 and parts[0] == "targets" and isinstance(message, TargetPose):
+                self._targets[parts[1]] = message
+            elif len(parts) == 3 and isinstance(message, ControllerStatus):
+                self._robot(parts[1]).status = message
+
+    def _robot(self, name: str) -> RobotView:
+        return self._robots.setdefault(name, RobotView())
+
+    def _robot_message(self, name: str, topic: str, message: Message) -> None:
+        if topic == "joint_state" and isinstance(message, JointState):
+            self._robot(name).joint_state = message
+        elif topic == "ee_pose" and isinstance(message, EndEffectorPose):
+            p = message.pose.position
+            position = np.array([p.x, p.y, p.z])
+            self._robot(name).ee_position = position
+            trail = self._trails.setdefault(name, Trail(self._trail_seconds))
+            trail.add(message.header.stamp_ns / 1e9, position)
+
+    def snapshot(self) -> Snapshot:
+        with self._lock:
+            robots = {
+                name: RobotView(
+                    joint_state=view.joint_state,
+                    ee_position=view.ee_position,
+                    trail=self._trails[name].points() if name in self._trails else np.zeros((0, 3)),
+                    status=view.status,
+                )
+                for name, view in self._robots.items()
+            }
+            return Snapshot(robots=robots, targets=dict(self._targets), messages=self.messages)

@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, learning, viewer
+from cli import bench, bus, learning, sim, viewer
 
-COMMAND_MODULES = [learning, bench, bus, viewer]
+COMMAND_MODULES = [learning, bench, bus, sim, viewer]
 
 
 def build_parser() -> argparse.ArgumentParser:

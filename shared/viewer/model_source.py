@@ -79,7 +79,7 @@ def field_drawing(model: StableDS, label: str, demos: list[np.ndarray] | None) -
     notes = []
     usable = [d for d in demos or [] if d.ndim == 2 and d.shape[1] == 3]
     if demos is None:
-        notes.append("demonstrations not shown (the model file holds none; --demos CSV)")
+        notes.append("no demonstrations shown (none in a model file; --demos CSV)")
     elif len(usable) < len(demos):
         notes.append(f"{len(demos) - len(usable)} demonstrations are not 3-D: not shown")
     return FieldDrawing(

@@ -19,14 +19,16 @@ from shared.robots.catalogue import RobotSpec
 from shared.viewer.model_source import FieldDrawing, ModelFetcher, field_drawing
 from shared.viewer.robot_model import RobotModel
 from shared.viewer.scene import MeshcatScene
-from shared.viewer.status import StatusLines, render_png
+from shared.viewer.status import PANEL_WIDTH, StatusLines, panel_height, render_png
 from shared.viewer.transforms import message_pose_matrix, model_to_world
 from shared.viewer.world import RobotView, Snapshot
 
 log = logging.getLogger(__name__)
 
 DEFAULT_TARGET = "target"
+DEFAULT_FIELD = "model"  # the field of --model-file while no controller reports a model
 STATUS_PERIOD_S = 0.5  # the panel is a picture: redraw it at most this often
+SAME_INSTANT_NS = 1_000_000  # a joint state and an EE pose this close belong together
 RETRY_S = 5.0  # a model that could not be fetched is asked for again after this long
 
 
@@ -100,7 +102,14 @@ class Painter:
         if not self.scene.has_robot(name):
             self.scene.add_robot(name, model)
         state = view.joint_state
-        poses = model.link_poses(dict(zip(state.names, state.position, strict=True)))
+        positions = dict(zip(state.names, state.position, strict=True))
+        poses = model.link_poses(positions)
+        same_instant = view.ee_stamp_ns is not None and (
+            abs(view.ee_stamp_ns - state.header.stamp_ns) <= SAME_INSTANT_NS
+        )
+        if same_instant and model.place_by_end_effector(view.ee_position):
+            log.info("robot %s stands at %s (from its end-effector pose)", name, model.base[:3, 3])
+            poses = model.link_poses(positions)
         self.counts.link_updates += self.scene.pose_robot(name, poses)
         if self.counts.first_robot_drawn_s is None:
             self.counts.first_robot_drawn_s = time.monotonic() - self._t0
@@ -136,22 +145,28 @@ class Painter:
     # -- the learned field ----------------------------------------------------------------
 
     def _wanted_models(self, snapshot: Snapshot) -> dict[str, tuple[str, str]]:
-        """robot -> (model label, target name) for every field that should be shown."""
-        wanted = {}
-        for name, view in snapshot.robots.items():
-            status = view.status
-            if status is not None and status.model:
-                wanted[name] = (status.model, status.target or DEFAULT_TARGET)
-            elif self.default_model is not None:
-                wanted[name] = (self.default_model, DEFAULT_TARGET)
+        """field key -> (model label, target name) for every field that should be shown.
+
+        One field per controller that reports a model (keyed by its robot); without any,
+        the `default_model` (`--model-file`) around the default target.
+        """
+        wanted = {
+            name: (view.status.model, view.status.target or DEFAULT_TARGET)
+            for name, view in snapshot.robots.items()
+            if view.status is not None and view.status.model
+        }
         if not wanted and self.default_model is not None:
-            wanted["model"] = (self.default_model, DEFAULT_TARGET)
+            wanted[DEFAULT_FIELD] = (self.default_model, DEFAULT_TARGET)
         return wanted
 
     def _draw_fields(self, snapshot: Snapshot) -> None:
         if self.fetch_model is None:
             return
-        for key, (label, target) in self._wanted_models(snapshot).items():
+        wanted = self._wanted_models(snapshot)
+        for key in [k for k in self._fields if k not in wanted]:
+            self.scene.clear_field(key)
+            del self._fields[key]
+        for key, (label, target) in wanted.items():
             drawn = self._fields.get(key)
             if drawn is None or drawn.label != label:
                 drawn = self._field_ready(key, label)
@@ -221,5 +236,5 @@ class Painter:
         lines = self.status_lines(snapshot)
         if lines == self._status_lines or now - self._status_at < STATUS_PERIOD_S:
             return
-        self.scene.set_status(render_png(lines))
+        self.scene.set_status(render_png(lines), panel_height(len(lines)) / PANEL_WIDTH)
         self._status_lines, self._status_at = lines, now

@@ -193,6 +193,26 @@ class RobotModel:
         cfg.update({j: float(v) for j, v in positions.items() if j in self._actuated})
         return cfg
 
+    def ee_position(self) -> np.ndarray:
+        """World position of the end-effector link at the configuration last posed."""
+        T = self.urdf.get_transform(frame_to=self.spec.ee_link, frame_from=self.urdf.base_link)
+        return (self.base @ T)[:3, 3]
+
+    def place_by_end_effector(self, measured: np.ndarray, tolerance: float = 2e-3) -> bool:
+        """Move the base so the end effector lands where it was measured; True if it moved.
+
+        A simulator may place a robot away from its catalogue base (side by side with
+        others): the end-effector pose it publishes in the world, against our forward
+        kinematics of the same joint state, says by how much. Call after `link_poses`
+        with the joint state of the same instant.
+        """
+        error = np.asarray(measured, dtype=float) - self.ee_position()
+        if np.linalg.norm(error) < tolerance:
+            return False
+        self.base = self.base.copy()
+        self.base[:3, 3] += error
+        return True
+
     def link_poses(self, positions: dict[str, float]) -> dict[str, np.ndarray]:
         """World pose (4, 4) of every link that carries a visual part."""
         self.urdf.update_cfg(self.configuration(positions))

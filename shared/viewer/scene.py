@@ -18,13 +18,14 @@ from shared.viewer.robot_model import RobotModel
 
 ROOT = "attractor"
 # Default view: the camera at CAMERA_POSITION in the world, looking at CAMERA_TARGET.
-CAMERA_TARGET = (0.0, 0.0, 0.45)
-CAMERA_POSITION = (1.7, 1.15, 1.05)
+CAMERA_TARGET = (0.1, 0.05, 0.4)
+CAMERA_POSITION = (1.55, 1.05, 0.95)
 FLOOR_HALF_SIZE_M = 1.5
 FLOOR_SPACING_M = 0.25
 FLOOR_COLOR = 0x9AA5B1
-STATUS_SIZE_M = (0.8, 0.25)
-STATUS_CENTRE = (-0.1, -0.75, 1.05)
+STATUS_WIDTH_M = 0.5
+# The panel hangs between the target of the view and the camera, up and to the left.
+STATUS_DEPTH, STATUS_LEFT_M, STATUS_UP_M = 0.6, 0.3, 0.22
 
 TARGET_COLOR = 0xE8443A
 TRAIL_COLOR = 0xFFD23F
@@ -55,15 +56,22 @@ def _floor_segments(half: float = FLOOR_HALF_SIZE_M, spacing: float = FLOOR_SPAC
     return np.array(lines, dtype=float).reshape(-1, 3)
 
 
-def _billboard(centre, camera) -> np.ndarray:
-    """A transform whose +z faces the camera horizontally and whose +y is the world's up."""
+def _facing(centre, camera) -> np.ndarray:
+    """A transform at `centre` whose +z points at the camera, +y as close to up as it can."""
     n = np.asarray(camera, float) - np.asarray(centre, float)
-    n[2] = 0.0
     n /= np.linalg.norm(n)
-    up = np.array([0.0, 0.0, 1.0])
+    x = np.cross([0.0, 0.0, 1.0], n)
+    x /= np.linalg.norm(x)
     T = np.eye(4)
-    T[:3, 0], T[:3, 1], T[:3, 2] = np.cross(up, n), up, n
+    T[:3, 0], T[:3, 1], T[:3, 2] = x, np.cross(n, x), n
     T[:3, 3] = centre
+    return T
+
+
+def _status_pose(camera, target) -> np.ndarray:
+    camera, target = np.asarray(camera, float), np.asarray(target, float)
+    T = _facing(target + STATUS_DEPTH * (camera - target), camera)
+    T[:3, 3] += -STATUS_LEFT_M * T[:3, 0] + STATUS_UP_M * T[:3, 1]
     return T
 
 
@@ -79,6 +87,7 @@ class MeshcatScene:
         self._targets: set[str] = set()
         self._field_transforms: dict[str, np.ndarray] = {}
         self.commands = 0  # Meshcat commands sent, for the measurements
+        self._status_pose = _status_pose(CAMERA_POSITION, CAMERA_TARGET)
 
     def _send(self, path: str):
         self.commands += 1
@@ -91,7 +100,7 @@ class MeshcatScene:
         self.vis["/Cameras/default"].set_transform(_translation(target))
         x, y, z = np.asarray(camera, float) - np.asarray(target, float)
         self.vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
-        self._camera = camera
+        self._status_pose = _status_pose(camera, target)
         # Meshcat's own 20 m grid renders broken in software GL: a small floor instead.
         self.vis["/Grid"].set_property("visible", False)
         self._send("floor").set_object(
@@ -184,15 +193,15 @@ class MeshcatScene:
 
     # -- status ---------------------------------------------------------------------------
 
-    def set_status(self, png: bytes) -> None:
-        """The status panel: a PNG on a thin board facing the default camera."""
-        w, h = STATUS_SIZE_M
+    def set_status(self, png: bytes, aspect: float) -> None:
+        """The status panel: a PNG (height / width = `aspect`) on a board facing the camera."""
+        width = STATUS_WIDTH_M
         node = self._send("status")
         node.set_object(
             g.Mesh(
-                g.Box([w, h, 0.002]),
-                # Front faces only: a translucent board would show its mirrored back.
+                g.Box([width, width * aspect, 0.002]),
+                # Front faces only: the board's back would show the text mirrored.
                 g.MeshBasicMaterial(map=g.ImageTexture(image=g.PngImage(png)), side=0),
             )
         )
-        node.set_transform(_billboard(STATUS_CENTRE, getattr(self, "_camera", CAMERA_POSITION)))
+        node.set_transform(self._status_pose)

@@ -9,7 +9,9 @@ from PIL import Image, ImageDraw, ImageFont
 
 from shared.bus.messages import ControllerStatus
 
-PANEL_PIXELS = (640, 200)
+PANEL_WIDTH = 900  # px; the height follows the number of lines
+MAX_LINES = 6
+TITLE_PX, BODY_PX, LINE_GAP_PX, MARGIN_PX = 40, 32, 8, 16
 
 
 @dataclass
@@ -46,16 +48,23 @@ def _font(size: int) -> ImageFont.ImageFont:
         return ImageFont.load_default()
 
 
-def render_png(lines: list[str], size: tuple[int, int] = PANEL_PIXELS) -> bytes:
-    """The lines, dark on a light translucent panel, as PNG bytes."""
-    image = Image.new("RGBA", size, (250, 250, 250, 215))
+def render_png(lines: list[str], width: int = PANEL_WIDTH) -> bytes:
+    """The lines, dark on a light panel, as PNG bytes; as tall as the lines need."""
+    lines = lines[:MAX_LINES]
+    height = panel_height(len(lines))
+    image = Image.new("RGBA", (width, height), (250, 250, 250, 235))
     draw = ImageDraw.Draw(image)
-    title, body = _font(30), _font(24)
-    y = 14
-    for i, line in enumerate(lines[:6]):
-        font = title if i == 0 else body
-        draw.text((18, y), line, fill=(20, 24, 32, 255), font=font)
-        y += 40 if i == 0 else 30
+    title, body = _font(TITLE_PX), _font(BODY_PX)
+    y = MARGIN_PX
+    for i, line in enumerate(lines):
+        draw.text((MARGIN_PX, y), line, fill=(20, 24, 32, 255), font=title if i == 0 else body)
+        y += (TITLE_PX if i == 0 else BODY_PX) + LINE_GAP_PX
     buffer = io.BytesIO()
     image.save(buffer, format="PNG", optimize=True)
     return buffer.getvalue()
+
+
+def panel_height(n_lines: int) -> int:
+    """Pixels the panel needs for `n_lines` (at most MAX_LINES are shown)."""
+    body_lines = max(min(n_lines, MAX_LINES) - 1, 0)
+    return 2 * MARGIN_PX + TITLE_PX + body_lines * (BODY_PX + LINE_GAP_PX)

@@ -27,6 +27,7 @@ TRAIL_SECONDS = 5.0
 class RobotView:
     joint_state: JointState | None = None
     ee_position: np.ndarray | None = None
+    ee_stamp_ns: int | None = None
     trail: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     status: ControllerStatus | None = None
 
@@ -70,7 +71,8 @@ class WorldState:
         elif topic == "ee_pose" and isinstance(message, EndEffectorPose):
             p = message.pose.position
             position = np.array([p.x, p.y, p.z])
-            self._robot(name).ee_position = position
+            view = self._robot(name)
+            view.ee_position, view.ee_stamp_ns = position, message.header.stamp_ns
             trail = self._trails.setdefault(name, Trail(self._trail_seconds))
             trail.add(message.header.stamp_ns / 1e9, position)
 
@@ -80,6 +82,7 @@ class WorldState:
                 name: RobotView(
                     joint_state=view.joint_state,
                     ee_position=view.ee_position,
+                    ee_stamp_ns=view.ee_stamp_ns,
                     trail=self._trails[name].points() if name in self._trails else np.zeros((0, 3)),
                     status=view.status,
                 )

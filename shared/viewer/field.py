@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shared.ds.model import StableDS
+from shared.ds.rk4 import integrate_rk4
 
 # The 12 edges of a box as pairs of corner indices; corner i has bit k set for upper in dim k.
 BOX_EDGES = [(i, i | 1 << k) for i in range(8) for k in range(3) if not i & 1 << k]
@@ -61,31 +62,33 @@ def streamlines(
     lower: np.ndarray,
     upper: np.ndarray,
     per_side: int = 3,
-    steps: int = 300,
+    steps: int = 400,
     step_fraction: float = 0.01,
 ) -> Streamlines:
     """Paths of the field from seeds on the faces of the box (lower, upper).
 
-    The time step is chosen so that a typical step covers `step_fraction` of the box's
-    diagonal; a path is cut where it comes within one such step of the attractor.
+    A streamline is a curve, not a trajectory: the field is followed at unit speed (RK4 on
+    f/|f|), each step `step_fraction` of the box's diagonal long, so slow regions near the
+    attractor are drawn as fully as fast ones far out. A path is cut where it comes
+    within one step of the attractor.
     """
     if model.dim != 3:
         raise ValueError(f"streamlines need a 3-D model, this one has {model.dim} dimensions")
     seeds = face_seeds(lower, upper, per_side)
-    diagonal = float(np.linalg.norm(upper - lower))
-    speed = float(np.median(np.linalg.norm(model.velocity(seeds), axis=1)))
-    if not np.isfinite(speed) or speed <= 0:
-        return Streamlines([])
-    dt = step_fraction * diagonal / speed
-    path = model.rollout(seeds, dt=dt, steps=steps)  # (steps + 1, n, 3)
+    step = step_fraction * float(np.linalg.norm(upper - lower))
+
+    def direction(X: np.ndarray) -> np.ndarray:
+        V = model.velocity(X)
+        return V / np.maximum(np.linalg.norm(V, axis=1, keepdims=True), 1e-12)
+
+    path = integrate_rk4(direction, seeds, step, steps)  # (steps + 1, n, 3)
     attractor = model.attractors[0]
-    close = step_fraction * diagonal
     lines = []
     for i in range(len(seeds)):
         p = path[:, i]
         finite = np.all(np.isfinite(p), axis=1)
         p = p[: np.argmin(finite)] if not finite.all() else p
-        near = np.linalg.norm(p - attractor, axis=1) < close
+        near = np.linalg.norm(p - attractor, axis=1) < step
         if near.any():
             p = np.vstack([p[: int(np.argmax(near)) + 1], attractor])
         lines.append(p)

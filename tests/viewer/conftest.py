@@ -18,3 +18,7 @@ def pingpong_model(tmp_path_factory: pytest.TempPathFactory) -> tuple[StableDS, 
     path = tmp_path_factory.mktemp("model") / "pingpong.json"
     model.save(path)
     return model, path
+
+
+# The bus fixtures (hub, test session, processes cleaned up by pid) are the bus tests' own.
+from tests.bus.conftest import bus, endpoint, env, hub, procs  # noqa: E402, F401

@@ -1,9 +1,10 @@
 """A robot's visual geometry from its URDF, and the pose of every link for a joint state.
 
-`yourdfpy` parses the URDF and does the forward kinematics; `trimesh` loads the meshes
-(STL, OBJ, DAE) and builds the primitives, so that every visual part reaches the scene
-as one kind of thing: a triangle mesh in its link's frame. A mesh that cannot be loaded
-becomes a box of the link's size, with one warning naming the file.
+`yourdfpy` parses the URDF's visuals and `trimesh` loads the meshes (STL, OBJ, DAE) and
+builds the primitives, so that every visual part reaches the scene as one kind of
+thing: a triangle mesh in its link's frame. Pinocchio poses every link in one pass
+(yourdfpy's scene-graph look-ups cost 7 ms a frame for the iCub's 39 links). A mesh
+that cannot be loaded becomes a box of the link's size, with one warning naming the file.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import trimesh
 import yourdfpy
 
@@ -117,7 +119,7 @@ class RobotModel:
             self.urdf = yourdfpy.URDF.load(
                 str(spec.urdf),
                 load_meshes=False,
-                build_scene_graph=True,
+                build_scene_graph=False,
                 build_collision_scene_graph=False,
                 load_collision_meshes=False,
             )
@@ -127,8 +129,18 @@ class RobotModel:
         self.failed_meshes: list[str] = []
         self.parts = self._parts()
         self.links = sorted({p.link for p in self.parts})
-        self._actuated = set(self.urdf.actuated_joint_names)
-        self._fixed = {j: v for j, v in spec.fixed_joints.items() if j in self._actuated}
+        try:
+            self._kin = pin.buildModelFromUrdf(str(spec.urdf))
+        except (RuntimeError, ValueError) as exc:
+            raise URDFError(
+                f"robot {spec.name!r}: pinocchio cannot load {spec.urdf}: {exc}"
+            ) from None
+        self._kin_data = self._kin.createData()
+        self._frames = {link: self._kin.getFrameId(link) for link in [*self.links, spec.ee_link]}
+        self._joints = {
+            name: self._kin.joints[i] for i, name in enumerate(self._kin.names) if i > 0
+        }
+        self._fixed = {j: v for j, v in spec.fixed_joints.items() if j in self._joints}
 
     def _parts(self) -> list[VisualPart]:
         materials = {m.name: m for m in self.urdf.robot.materials}
@@ -187,16 +199,36 @@ class RobotModel:
         return box
 
     def configuration(self, positions: dict[str, float]) -> dict[str, float]:
-        """Every actuated joint's value: given ones, else the catalogue's fixed value, else 0."""
-        cfg = dict.fromkeys(self._actuated, 0.0)
+        """Every moving joint's value: given ones, else the catalogue's fixed value, else 0."""
+        cfg = dict.fromkeys(self._joints, 0.0)
         cfg.update(self._fixed)
-        cfg.update({j: float(v) for j, v in positions.items() if j in self._actuated})
+        cfg.update({j: float(v) for j, v in positions.items() if j in self._joints})
         return cfg
+
+    def _q(self, cfg: dict[str, float]) -> np.ndarray:
+        q = pin.neutral(self._kin)
+        for name, value in cfg.items():
+            joint = self._joints[name]
+            if joint.nq == 1:
+                q[joint.idx_q] = value
+            elif joint.nq == 2:  # a continuous joint: (cos, sin) of its angle
+                q[joint.idx_q : joint.idx_q + 2] = np.cos(value), np.sin(value)
+        return q
+
+    def link_poses(self, positions: dict[str, float]) -> dict[str, np.ndarray]:
+        """World pose (4, 4) of every link that carries a visual part."""
+        pin.framesForwardKinematics(
+            self._kin, self._kin_data, self._q(self.configuration(positions))
+        )
+        frames = self._kin_data.oMf
+        return {link: self.base @ frames[self._frames[link]].homogeneous for link in self.links}
 
     def ee_position(self) -> np.ndarray:
         """World position of the end-effector link at the configuration last posed."""
-        T = self.urdf.get_transform(frame_to=self.spec.ee_link, frame_from=self.urdf.base_link)
-        return (self.base @ T)[:3, 3]
+        return (
+            self.base[:3, :3] @ self._kin_data.oMf[self._frames[self.spec.ee_link]].translation
+            + self.base[:3, 3]
+        )
 
     def place_by_end_effector(self, measured: np.ndarray, tolerance: float = 2e-3) -> bool:
         """Move the base so the end effector lands where it was measured; True if it moved.
@@ -212,12 +244,3 @@ class RobotModel:
         self.base = self.base.copy()
         self.base[:3, 3] += error
         return True
-
-    def link_poses(self, positions: dict[str, float]) -> dict[str, np.ndarray]:
-        """World pose (4, 4) of every link that carries a visual part."""
-        self.urdf.update_cfg(self.configuration(positions))
-        root = self.urdf.base_link
-        return {
-            link: self.base @ self.urdf.get_transform(frame_to=link, frame_from=root)
-            for link in self.links
-        }

@@ -1,4 +1,5 @@
-"""Robot geometry from URDFs: every catalogue arm loads, FK agrees with pinocchio, bad meshes."""
+"""Robot geometry from URDFs: every catalogue arm loads, links sit where PyBullet puts them,
+a mesh that cannot load is a box."""
 
 from __future__ import annotations
 
@@ -6,14 +7,16 @@ import logging
 from pathlib import Path
 
 import numpy as np
+import pybullet as p
 import pytest
 
-from shared.robots.catalogue import JointSpec, RobotSpec, get_robot
+from shared.robots.catalogue import JointSpec, RobotSpec, get_robot, robot_names
 from shared.robots.kinematics import Kinematics
 from shared.viewer.robot_model import RobotModel, resolve_mesh_path
+from tests.robots.pybullet_body import loaded
 
 
-@pytest.mark.parametrize("name", ["kuka_iiwa", "panda", "xarm6"])
+@pytest.mark.parametrize("name", robot_names())
 def test_catalogue_robot_loads_every_mesh(name: str) -> None:
     model = RobotModel(get_robot(name))
     assert model.failed_meshes == []
@@ -21,15 +24,30 @@ def test_catalogue_robot_loads_every_mesh(name: str) -> None:
     assert not any(p.fallback for p in model.parts)
 
 
-@pytest.mark.parametrize("name", ["kuka_iiwa", "panda", "xarm6"])
-def test_end_effector_matches_pinocchio(name: str) -> None:
+@pytest.mark.parametrize("name", robot_names())
+def test_every_link_is_where_pybullet_puts_it(name: str) -> None:
     spec = get_robot(name)
-    model, kinematics = RobotModel(spec), Kinematics(spec)
+    model = RobotModel(spec)
     rng = np.random.default_rng(0)
-    for _ in range(5):
-        q = np.array([rng.uniform(j.lower, j.upper) for j in spec.joints])
-        model.link_poses(dict(zip(spec.joint_names, q, strict=True)))
-        np.testing.assert_allclose(model.ee_position(), kinematics.fk(q), atol=1e-6)
+    q = np.array([rng.uniform(j.lower, j.upper) for j in spec.joints])
+    poses = model.link_poses(dict(zip(spec.joint_names, q, strict=True)))
+    with loaded(spec) as b:
+        by_joint = {joint: info[0] for joint, info in b.infos.items()}
+        for joint, value in [*zip(spec.joint_names, q, strict=True), *spec.fixed_joints.items()]:
+            p.resetJointState(b.body, by_joint[joint], value, physicsClientId=b.client)
+        compared = 0
+        for link, T in poses.items():
+            if link not in b.links:  # the root: PyBullet's base, placed by the spec
+                continue
+            state = p.getLinkState(
+                b.body, b.links[link], computeForwardKinematics=True, physicsClientId=b.client
+            )
+            np.testing.assert_allclose(T[:3, 3], state[4], atol=1e-6, err_msg=link)
+            R = np.array(p.getMatrixFromQuaternion(state[5])).reshape(3, 3)
+            np.testing.assert_allclose(T[:3, :3], R, atol=1e-6, err_msg=link)
+            compared += 1
+    assert compared >= spec.dof
+    np.testing.assert_allclose(model.ee_position(), Kinematics(spec).fk(q), atol=1e-9)
 
 
 def test_base_pose_and_placement_by_end_effector() -> None:

@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, learning, robots, sim, viewer
+from cli import bench, bus, learning, robots, sim, trainer, viewer
 
-COMMAND_MODULES = [learning, bench, bus, robots, sim, viewer]
+COMMAND_MODULES = [learning, bench, bus, robots, sim, trainer, viewer]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -10,15 +10,14 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
 from shared.ds.demos import DemoError, Demonstration, data_hash
 from shared.ds.gmr import GMRDynamics
-from shared.ds.learn import FitOptions, Progress, train
-from shared.ds.region import RegionOptions
+from shared.ds.learn import AttemptHook, Progress, train
+from shared.ds.options import FitOptions, OptionsError
 from shared.ds.report import TrainingReport
 from shared.ds.rk4 import integrate_rk4
 
@@ -46,8 +45,9 @@ class StableDS:
         targets: np.ndarray | None = None,
         labels: Sequence[int] | None = None,
         progress: Progress | None = None,
+        on_attempt: AttemptHook | None = None,
     ) -> StableDS:
-        trained = train(demos, self.options, targets, labels, progress)
+        trained = train(demos, self.options, targets, labels, progress, on_attempt)
         self.weights_ = trained.weights
         self.means_ = trained.means
         self.covariances_ = trained.covariances
@@ -131,13 +131,17 @@ class StableDS:
             "attractors": self.attractors_.tolist(),
             "attractor_components": self.attractor_components_,
             "background_components": self.background_components_,
-            "options": asdict(self.options),
+            "options": self.options.model_dump(mode="json"),
             "report": self.report_.to_dict(),
             "data_hash": self.data_hash_,
         }
 
+    def dumps(self) -> str:
+        """The model file's text, exactly what `save` writes."""
+        return json.dumps(self.to_dict(), indent=1)
+
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+        Path(path).write_text(self.dumps())
 
     @classmethod
     def from_dict(cls, data: dict) -> StableDS:
@@ -146,9 +150,11 @@ class StableDS:
         if data.get("format_version") != FORMAT_VERSION:
             version = data.get("format_version")
             raise ModelFileError(f"model format version {version}; this reads {FORMAT_VERSION}")
-        options = dict(data["options"])
-        options["region"] = RegionOptions(**options["region"])
-        model = cls(FitOptions(**options))
+        try:
+            options = FitOptions.from_dict(data["options"])
+        except OptionsError as error:
+            raise ModelFileError(f"training options: {error}") from None
+        model = cls(options)
         model.weights_ = np.array(data["priors"], dtype=float)
         model.means_ = np.array(data["means"], dtype=float)
         model.covariances_ = np.array(data["covariances"], dtype=float)
@@ -167,25 +173,36 @@ def fit(
     targets: np.ndarray | None = None,
     labels: Sequence[int] | None = None,
     progress: Progress | None = None,
+    on_attempt: AttemptHook | None = None,
 ) -> StableDS:
-    """Learn a stable DS from demonstrations with the Table III loop."""
-    return StableDS(options).fit(demos, targets, labels, progress)
+    """Learn a stable DS from demonstrations with the Table III loop.
+
+    `progress` gets one line per step; `on_attempt` each attempt with its verdict.
+    """
+    return StableDS(options).fit(demos, targets, labels, progress, on_attempt)
 
 
 def load_model(path: str | Path) -> StableDS:
     path = Path(path)
     try:
-        data = json.loads(path.read_text())
+        text = path.read_bytes()
     except FileNotFoundError:
         raise ModelFileError(f"{path}: no such file") from None
+    return loads_model(text, source=str(path))
+
+
+def loads_model(text: str | bytes, source: str = "model") -> StableDS:
+    """A model from the text of its file (as served over the bus or HTTP)."""
+    try:
+        data = json.loads(text)
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise ModelFileError(f"{path}: not JSON ({error})") from None
+        raise ModelFileError(f"{source}: not JSON ({error})") from None
     try:
         return StableDS.from_dict(data)
     except (KeyError, TypeError, ValueError) as error:
         if isinstance(error, ModelFileError):
-            raise ModelFileError(f"{path}: {error}") from None
-        raise ModelFileError(f"{path}: malformed model file ({error!r})") from None
+            raise ModelFileError(f"{source}: {error}") from None
+        raise ModelFileError(f"{source}: malformed model file ({error!r})") from None
 
 
-__all__ = ["DemoError", "ModelFileError", "StableDS", "fit", "load_model"]
+__all__ = ["DemoError", "ModelFileError", "StableDS", "fit", "load_model", "loads_model"]

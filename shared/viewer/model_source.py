@@ -94,19 +94,13 @@ def field_drawing(model: StableDS, label: str, demos: list[np.ndarray] | None) -
 
 def bus_fetcher(bus, timeout_s: float = 3.0) -> ModelFetcher:
     """Labels answered by the models queryable (`models/{name}/{version|alias}`)."""
-    import json
-
-    from shared.ds.model import ModelFileError
+    from shared.distribution import fetch_model
 
     def fetch(label: str) -> StableDS:
-        name, version = split_label(label)
-        key = bus.keys.model(name, version)
-        payload = bus.fetch(key, timeout_s=timeout_s)
-        if payload is None:
-            raise ModelUnavailableError(f"no answer from {key} within {timeout_s:.0f} s")
+        name, ref = split_label(label)
         try:
-            return StableDS.from_dict(json.loads(payload))
-        except (ValueError, KeyError, TypeError, ModelFileError) as exc:
-            raise ModelUnavailableError(f"{key} answered with no readable model: {exc}") from None
+            return fetch_model(bus, name, ref, timeout_s=timeout_s)
+        except (LookupError, ValueError) as exc:  # not served, or not a readable model
+            raise ModelUnavailableError(str(exc).splitlines()[0]) from None
 
     return fetch

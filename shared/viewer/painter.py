@@ -82,6 +82,16 @@ class Painter:
     def close(self) -> None:
         self._worker.shutdown(wait=False, cancel_futures=True)
 
+    @property
+    def fields(self) -> dict[str, str]:
+        """Field key -> label of the model drawn there."""
+        return {key: drawing.label for key, drawing in self._fields.items()}
+
+    @property
+    def robots(self) -> list[str]:
+        """Robots built in the scene so far."""
+        return sorted(self._robots)
+
     # -- one frame ------------------------------------------------------------------------
 
     def draw(self, snapshot: Snapshot) -> None:

@@ -155,9 +155,40 @@ class Perturbation(Message):
         return self
 
 
+class TickStatistics(BaseModel):
+    """A controller loop's timing: over the last `window` ticks, and counts since start."""
+
+    model_config = ConfigDict(frozen=True)
+
+    ticks: int = Field(default=0, ge=0, description="ticks run since start")
+    missed: int = Field(default=0, ge=0, description="deadlines skipped since start")
+    window: int = Field(default=0, ge=0, description="ticks the percentiles cover")
+    period_mean_s: float | None = None
+    lateness_p50_s: float | None = None
+    lateness_p99_s: float | None = None
+    lateness_max_s: float | None = None
+    compute_p50_s: float | None = None
+    compute_p99_s: float | None = None
+    compute_max_s: float | None = None
+
+
 class ControllerStatus(Message):
     robot: str
-    state: Literal["idle", "running", "converged", "stopped", "error"]
+    # idle: holding for want of state, target or model; stale: the state stopped coming
+    # (zero velocity); invalid: NaN or malformed state or target (holding); outside: out
+    # of region C or below the confidence threshold with `--outside stop` (holding);
+    # fallback: the same, driving with the attractor's linear system.
+    state: Literal[
+        "idle",
+        "running",
+        "converged",
+        "stopped",
+        "error",
+        "stale",
+        "invalid",
+        "outside",
+        "fallback",
+    ]
     model: str = Field(default="", description="model in use, e.g. 'reach@3'")
     target: str = Field(default="", description="target being tracked")
     distance_to_target: float | None = Field(default=None, description="m (or rad)")
@@ -166,6 +197,15 @@ class ControllerStatus(Message):
     )
     rate_hz: float | None = None
     detail: str = ""
+    since_ns: int | None = Field(default=None, description="when `state` began (wall clock)")
+    confident: bool | None = Field(
+        default=None, description="whether the confidence map (Eq. 18) is above its threshold"
+    )
+    outside_policy: Literal["stop", "fallback"] | None = Field(
+        default=None, description="what applies out of region C or below the threshold"
+    )
+    invalid_inputs: int = Field(default=0, ge=0, description="NaN or malformed inputs seen")
+    ticks: TickStatistics | None = None
 
 
 class ModelEvent(Message):

@@ -22,6 +22,7 @@ from shared.bus.messages import (
     Quaternion,
     SimClock,
     TargetPose,
+    TickStatistics,
     Vector3,
 )
 from shared.bus.registry import Registry
@@ -43,6 +44,16 @@ EXAMPLES = [
     ),
     Perturbation(header=H, kind="displace", joint_names=["a"], joint_offsets=[0.1]),
     ControllerStatus(header=H, robot="iiwa", state="running", distance_to_target=0.02),
+    ControllerStatus(
+        header=H,
+        robot="katana",
+        state="fallback",
+        since_ns=5,
+        confident=False,
+        outside_policy="fallback",
+        invalid_inputs=2,
+        ticks=TickStatistics(ticks=10, missed=1, window=10, compute_p99_s=2e-4),
+    ),
     ModelEvent(
         header=H, name="reach", version=3, event="published", key="attractor/models/reach/3"
     ),
@@ -132,3 +143,10 @@ def test_settings_from_environment_and_flags():
     s = BusSettings.from_env(env, prefix="lab2", connect="tcp/127.0.0.1:1234", listen=None)
     assert s.prefix == "lab2" and s.connect == ["tcp/127.0.0.1:1234"]
     assert BusSettings.from_env({}).connect == ["tcp/127.0.0.1:7447"]
+
+
+def test_controller_status_extensions_are_optional():
+    # An older publisher's status (without the controller's new fields) still parses.
+    old = '{"header": {"stamp_ns": 1}, "robot": "iiwa", "state": "stopped"}'
+    status = ControllerStatus.model_validate_json(old)
+    assert status.ticks is None and status.invalid_inputs == 0 and status.outside_policy is None

@@ -1,0 +1,276 @@
+"""The control law of Table V with its safety rules, for one robot or a batch of robots.
+
+Each tick: the end effector's position is expressed in the target's frame, the model gives
+x_dot there (speed factor, then a Cartesian speed clamp), the velocity goes back to the
+world frame and `ik_step` turns it into joint velocities within the robot's limits.
+
+Before that, the safety rules decide whether to drive at all (first match wins):
+no state yet -> idle (nothing to answer); state older than `stale_periods` periods ->
+stale, zero; NaN or malformed state or target -> invalid, zero (counted); no model ->
+idle or error, zero; no target -> idle, zero; within `tolerance` of the target ->
+converged, zero until the distance exceeds `resume_distance` again (the target moved or
+the arm was pushed); out of region C or below the confidence threshold -> the policy's
+`outside` rule (stop: zero; fallback: the attractor's linear system).
+
+No bus here: inputs are arrays (`Observation`), outputs are arrays (`ControlOutput`).
+`step_batch` evaluates every robot that shares a model in one GMR call.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+
+from shared.control.frame import TargetFrame
+from shared.control.policy import DSPolicy, PolicyOutput, limit_speed
+from shared.robots.catalogue import RobotSpec
+from shared.robots.ik import IKOptions, JointLimits, ik_step
+from shared.robots.kinematics import Kinematics
+
+
+class Mode(StrEnum):
+    IDLE = "idle"
+    RUNNING = "running"
+    CONVERGED = "converged"
+    STALE = "stale"
+    INVALID = "invalid"
+    OUTSIDE = "outside"
+    FALLBACK = "fallback"
+    ERROR = "error"
+
+
+@dataclass(frozen=True)
+class ControllerOptions:
+    period_s: float = 0.02  # the loop's nominal period (50 Hz)
+    speed_factor: float = 1.0  # scales the model's velocity
+    max_speed: float = 0.3  # m/s, Cartesian clamp after the speed factor
+    tolerance: float = 0.002  # m: converged within this distance of the target
+    resume_distance: float = 0.004  # m: a converged arm moves again beyond this
+    stale_periods: float = 3.0
+    velocity_scale: float = 1.0  # on the robot's joint velocity limits (< 1: a slowed robot)
+    ik: IKOptions = field(default_factory=IKOptions)
+
+    def __post_init__(self) -> None:
+        positive = ("period_s", "max_speed", "tolerance", "stale_periods", "velocity_scale")
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        if self.speed_factor < 0:
+            raise ValueError(f"speed_factor must be >= 0, got {self.speed_factor}")
+        if self.resume_distance < self.tolerance:
+            raise ValueError("resume_distance must be at least the tolerance")
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What one robot's loop sees at one tick."""
+
+    q: np.ndarray | None = None  # joint positions, catalogue order; None before any state
+    state_stamp_ns: int = 0  # header stamp of the state, answered in the command
+    state_age_s: float | None = None  # since the state arrived; None: fresh by definition
+    target: TargetFrame | None = None
+    state_error: str = ""  # why the latest state could not be read, if it could not
+    target_error: str = ""  # why the latest target could not be read, if it could not
+    target_stamp_ns: int = 0
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    velocities: np.ndarray  # (dof,) rad/s, zeros when holding
+    state_stamp_ns: int
+    mode: Mode
+    detail: str = ""
+    model: str = ""
+    distance: float | None = None  # m, end effector to target
+    inside: bool | None = None  # inside region C
+    confident: bool | None = None  # above the confidence threshold
+    answer: bool = True  # False when there is no state to answer yet
+
+
+@dataclass(frozen=True)
+class _Pending:
+    """A tick that passed the safety rules and waits for its model velocity."""
+
+    observation: Observation
+    policy: DSPolicy
+    x_local: np.ndarray
+    J: np.ndarray
+    distance: float
+
+
+class Controller:
+    """One robot's loop state: its kinematics, limits, model and safety mode."""
+
+    def __init__(
+        self,
+        spec: RobotSpec,
+        options: ControllerOptions | None = None,
+        kinematics: Kinematics | None = None,
+    ) -> None:
+        self.spec = spec
+        self.options = options or ControllerOptions()
+        self.kinematics = kinematics or Kinematics(spec)
+        self.limits = JointLimits.of(spec, self.options.velocity_scale)
+        self.home = np.asarray(spec.home, dtype=float)
+        self.policy: DSPolicy | None = None
+        self.model_error = ""
+        self.mode = Mode.IDLE
+        self.detail = "starting"
+        self.since_ns: int | None = None  # when the current mode began (caller's clock)
+        self.invalid_inputs = 0
+        self.last: ControlOutput | None = None
+        self.events: list[str] = []  # mode changes since the caller last drained them
+        self._converged = False
+        self._last_invalid: tuple[int, int] | None = None
+
+    # -- model --------------------------------------------------------------------------
+
+    def set_policy(self, policy: DSPolicy) -> None:
+        """Use this model from the next tick on (call between ticks)."""
+        self.policy = policy
+        self.model_error = ""
+
+    def set_model_error(self, reason: str) -> None:
+        """No usable model: hold, and say why."""
+        self.policy = None
+        self.model_error = reason
+
+    @property
+    def model_label(self) -> str:
+        return self.policy.label if self.policy is not None else ""
+
+    # -- one tick -----------------------------------------------------------------------
+
+    def step(self, observation: Observation, now_ns: int = 0) -> ControlOutput:
+        return step_batch([self], [observation], now_ns)[0]
+
+    def _hold(
+        self, obs: Observation, mode: Mode, detail: str, now_ns: int, **extra: object
+    ) -> ControlOutput:
+        return self._emit(
+            ControlOutput(
+                velocities=np.zeros(self.spec.dof),
+                state_stamp_ns=obs.state_stamp_ns,
+                mode=mode,
+                detail=detail,
+                model=self.model_label,
+                **extra,
+            ),
+            now_ns,
+        )
+
+    def _emit(self, output: ControlOutput, now_ns: int) -> ControlOutput:
+        if output.mode != self.mode:
+            self.events.append(f"{self.mode} -> {output.mode}: {output.detail}")
+            self.mode, self.since_ns = output.mode, now_ns
+        elif self.since_ns is None:
+            self.since_ns = now_ns
+        self.detail = output.detail
+        self.last = output
+        return output
+
+    def _invalid(self, obs: Observation, detail: str, now_ns: int) -> ControlOutput:
+        key = (obs.state_stamp_ns, obs.target_stamp_ns)
+        if key != self._last_invalid:  # count inputs, not the ticks that see them again
+            self.invalid_inputs += 1
+            self._last_invalid = key
+        return self._hold(obs, Mode.INVALID, detail, now_ns)
+
+    def _prepare(self, obs: Observation, now_ns: int) -> ControlOutput | _Pending:
+        o = self.options
+        if obs.q is None and not obs.state_error:
+            return self._hold(obs, Mode.IDLE, "waiting for joint state", now_ns, answer=False)
+        if obs.state_age_s is not None and obs.state_age_s > o.stale_periods * o.period_s:
+            return self._hold(
+                obs, Mode.STALE, f"no joint state for {obs.state_age_s * 1e3:.0f} ms", now_ns
+            )
+        state_problem = obs.state_error or _check_positions(obs.q, self.spec.dof)
+        if state_problem:
+            return self._invalid(obs, f"invalid joint state: {state_problem}", now_ns)
+        if obs.target_error:
+            return self._invalid(obs, f"invalid target: {obs.target_error}", now_ns)
+        policy = self.policy  # read once: a swap between ticks never splits a tick
+        if policy is None:
+            if self.model_error:
+                return self._hold(obs, Mode.ERROR, self.model_error, now_ns)
+            return self._hold(obs, Mode.IDLE, "waiting for a model", now_ns)
+        if obs.target is None:
+            return self._hold(obs, Mode.IDLE, "waiting for a target pose", now_ns)
+        x, J = self.kinematics.fk_jacobian(obs.q)
+        x_local = obs.target.to_local(x)
+        distance = float(np.linalg.norm(x_local))
+        limit = o.resume_distance if self._converged else o.tolerance
+        self._converged = distance <= limit
+        if self._converged:
+            return self._hold(
+                obs, Mode.CONVERGED, f"within {limit * 1e3:.1f} mm", now_ns, distance=distance
+            )
+        return _Pending(obs, policy, x_local, J, distance)
+
+    def _finish(self, p: _Pending, out: PolicyOutput, row: int, now_ns: int) -> ControlOutput:
+        o = self.options
+        inside, confident = bool(out.inside[row]), bool(out.confident[row])
+        facts = {"distance": p.distance, "inside": inside, "confident": confident}
+        why = _why_outside(inside, confident)
+        if not (inside and confident) and not out.fallback[row]:
+            return self._hold(p.observation, Mode.OUTSIDE, f"{why}; stopped", now_ns, **facts)
+        v_local = limit_speed(out.velocity[row], o.speed_factor, o.max_speed)
+        v_world = p.observation.target.velocity_to_world(v_local)
+        q_dot = ik_step(p.J, v_world, p.observation.q, self.home, self.limits, o.period_s, o.ik)
+        if not np.all(np.isfinite(q_dot)):
+            return self._hold(p.observation, Mode.ERROR, "non-finite joint velocity", now_ns)
+        mode, detail = (
+            (Mode.FALLBACK, f"{why}; attractor's linear system")
+            if out.fallback[row]
+            else (Mode.RUNNING, "")
+        )
+        return self._emit(
+            ControlOutput(
+                velocities=q_dot,
+                state_stamp_ns=p.observation.state_stamp_ns,
+                mode=mode,
+                detail=detail,
+                model=p.policy.label,
+                **facts,
+            ),
+            now_ns,
+        )
+
+
+def step_batch(
+    controllers: Sequence[Controller], observations: Sequence[Observation], now_ns: int = 0
+) -> list[ControlOutput]:
+    """One tick of several robots; those that share a model share one GMR evaluation."""
+    outputs: dict[int, ControlOutput] = {}
+    pending: dict[int, list[tuple[int, _Pending]]] = defaultdict(list)
+    for i, (controller, observation) in enumerate(zip(controllers, observations, strict=True)):
+        result = controller._prepare(observation, now_ns)
+        if isinstance(result, _Pending):
+            pending[id(result.policy)].append((i, result))
+        else:
+            outputs[i] = result
+    for items in pending.values():
+        out = items[0][1].policy.evaluate(np.stack([p.x_local for _, p in items]))
+        for row, (i, p) in enumerate(items):
+            outputs[i] = controllers[i]._finish(p, out, row, now_ns)
+    return [outputs[i] for i in range(len(controllers))]
+
+
+def _check_positions(q: np.ndarray | None, dof: int) -> str:
+    if q is None:
+        return "no positions"
+    if q.shape != (dof,):
+        return f"{q.size} positions for {dof} joints"
+    if not np.all(np.isfinite(q)):
+        return "non-finite position"
+    return ""
+
+
+def _why_outside(inside: bool, confident: bool) -> str:
+    if not inside:
+        return "outside region C"
+    return "" if confident else "below the confidence threshold"

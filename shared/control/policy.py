@@ -1,0 +1,107 @@
+"""A learned model made ready for the loop: read-out, region C, confidence, fallback.
+
+The model's input is the end-effector position in the target's frame, shifted so that the
+target sits on the model's first attractor (0 for a model trained in the target frame, but
+any stored attractor works). At each point the policy says whether the model may be used:
+inside its verified region C and above its confidence threshold (Eq. 18). Elsewhere it
+either stops or, with `fallback`, drives with the attractor component's own linear system
+x_dot = A* (x - x*), which is globally asymptotically stable when the symmetric part of
+A* is negative definite: the Table III loop checks exactly that (Eq. 11-12).
+
+Everything is batched: `evaluate` takes (n, 3) points that share this model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import StrEnum
+
+import numpy as np
+
+from shared.ds.model import StableDS
+
+CARTESIAN_DIM = 3
+
+
+class OutsidePolicy(StrEnum):
+    STOP = "stop"
+    FALLBACK = "fallback"
+
+
+class UnsuitableModelError(ValueError):
+    """A model that loads but cannot drive a Cartesian task; the message says why."""
+
+
+@dataclass(frozen=True)
+class PolicyOutput:
+    velocity: np.ndarray  # (n, 3) in the target's frame; 0 where stopped
+    inside: np.ndarray  # (n,) bool: inside region C (True when the model has none)
+    confident: np.ndarray  # (n,) bool: confidence map above its threshold
+    fallback: np.ndarray  # (n,) bool: driven by the linear system
+
+    @property
+    def usable(self) -> np.ndarray:
+        return self.inside & self.confident
+
+
+class DSPolicy:
+    """One model, prepared once (off the loop thread) and then only read."""
+
+    def __init__(
+        self,
+        model: StableDS,
+        label: str,
+        outside: OutsidePolicy | str = OutsidePolicy.FALLBACK,
+        confidence_threshold: float | None = None,
+    ) -> None:
+        if model.dim != CARTESIAN_DIM:
+            raise UnsuitableModelError(
+                f"model {label} has dimension {model.dim}; a Cartesian task needs {CARTESIAN_DIM}"
+            )
+        self.model = model
+        self.label = label
+        self.outside = OutsidePolicy(outside)
+        self.origin = np.asarray(model.attractors_[0], dtype=float)
+        self.threshold = (
+            model.options.confidence_threshold
+            if confidence_threshold is None
+            else float(confidence_threshold)
+        )
+        regions = model.report.regions
+        self.region: tuple[np.ndarray, np.ndarray] | None = (
+            (np.asarray(regions[0]["lower"]), np.asarray(regions[0]["upper"])) if regions else None
+        )
+        k = model.attractor_components_[0]
+        self.A_fallback = np.array(model.dynamics_.A[k])
+        top = float(np.linalg.eigvalsh(0.5 * (self.A_fallback + self.A_fallback.T)).max())
+        self.fallback_stable = top < 0.0
+        if self.outside is OutsidePolicy.FALLBACK and not self.fallback_stable:
+            raise UnsuitableModelError(
+                f"model {label}: its attractor's linear system is not stable "
+                f"((A+A^T)/2 has eigenvalue {top:.3g}); use --outside stop"
+            )
+
+    def evaluate(self, X_local: np.ndarray) -> PolicyOutput:
+        """Velocities in the target's frame at positions (n, 3) in the target's frame."""
+        X = np.asarray(X_local, dtype=float) + self.origin
+        inside = (
+            np.all((self.region[0] <= X) & (self.region[1] >= X), axis=1)
+            if self.region is not None
+            else np.ones(len(X), dtype=bool)
+        )
+        confident = self.model.likelihood(X) > self.threshold
+        usable = inside & confident
+        V = np.zeros_like(X)
+        if usable.any():
+            V[usable] = self.model.velocity(X[usable])
+        fallback = ~usable & (self.outside is OutsidePolicy.FALLBACK)
+        if fallback.any():
+            V[fallback] = (X[fallback] - self.origin) @ self.A_fallback.T
+        return PolicyOutput(V, inside, confident, fallback)
+
+
+def limit_speed(V: np.ndarray, speed_factor: float, max_speed: float) -> np.ndarray:
+    """Scale velocities (n, 3) by the factor, then clamp each one's norm, keeping direction."""
+    V = np.asarray(V, dtype=float) * speed_factor
+    speed = np.linalg.norm(V, axis=-1, keepdims=True)
+    return V * np.minimum(1.0, max_speed / np.maximum(speed, 1e-300))

@@ -9,14 +9,15 @@ converges; stall points are clustered and reported as spurious attractors.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from enum import IntEnum
 
 import numpy as np
 from scipy.cluster.hierarchy import fclusterdata
 
-Field = Callable[[np.ndarray], np.ndarray]
+from shared.ds.options import RegionOptions
+from shared.ds.rk4 import Field, rk4_step
 
 
 class Outcome(IntEnum):
@@ -55,21 +56,6 @@ class Box:
 
     def copy(self) -> Box:
         return Box(self.lower.copy(), self.upper.copy())
-
-
-@dataclass
-class RegionOptions:
-    expansion: float = 0.5  # C starts as the data box widened by this fraction on each side
-    mesh_per_dim: int = 10  # mesh nodes per dimension
-    max_starts: int = 800  # above this, boundary starts are drawn at random instead
-    interior: bool = False  # also start from the interior of C
-    shrink_fraction: float = 0.5  # a failing face moves by this share of its margin
-    max_shrinks: int = 8
-    convergence_tolerance: float = 0.02  # of the data's largest extent
-    stall_speed: float = 1e-3  # of the demonstrations' median speed
-    leave_margin: float = 0.5  # of C's extent: a start this far outside C has diverged
-    max_steps: int = 1000
-    step_length: float = 0.04  # largest step, as a share of C's diagonal
 
 
 @dataclass
@@ -160,10 +146,7 @@ def integrate(
             if len(active) == 0:
                 break
         dt = np.minimum(dt_max, max_move / np.maximum(speed, 1e-300))[:, None]
-        k2 = velocity(xa + 0.5 * dt * k1)
-        k3 = velocity(xa + 0.5 * dt * k2)
-        k4 = velocity(xa + dt * k3)
-        x[active] = xa + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        x[active] = rk4_step(velocity, xa, dt, k1)
     return Integration(outcome=outcome, end=x, reached=reached)
 
 

@@ -3,13 +3,12 @@ import json
 import numpy as np
 import pytest
 
-from shared.ds import ModelFileError, fit, load_model
-from tests.ds.test_learn import curve_demos
+from shared.ds import ModelFileError, load_model
 
 
-@pytest.fixture(scope="module")
-def model():
-    return fit(curve_demos(np.zeros(2)))
+@pytest.fixture
+def model(curve_model):
+    return curve_model
 
 
 def test_save_load_round_trip_is_exact(model, tmp_path):
@@ -62,3 +61,12 @@ def test_bad_model_files_are_named(tmp_path, text, message):
         load_model(path)
     with pytest.raises(ModelFileError, match="no such file"):
         load_model(tmp_path / "missing.json")
+
+
+def test_bad_training_options_in_a_model_file_are_named(model, tmp_path):
+    data = model.to_dict()
+    data["options"]["k_selection"] = "everything"
+    path = tmp_path / "model.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(ModelFileError, match="training options: k_selection"):
+        load_model(path)

@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, learning, robots, sim
+from cli import bench, bus, controller, learning, robots, sim
 
-COMMAND_MODULES = [learning, bench, bus, robots, sim]
+COMMAND_MODULES = [learning, bench, bus, robots, sim, controller]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -43,6 +43,9 @@ class Mode(StrEnum):
     ERROR = "error"
 
 
+OUTSIDE_MODES = (Mode.OUTSIDE, Mode.FALLBACK)
+
+
 @dataclass(frozen=True)
 class ControllerOptions:
     period_s: float = 0.02  # the loop's nominal period (50 Hz)
@@ -76,6 +79,7 @@ class Observation:
     state_error: str = ""  # why the latest state could not be read, if it could not
     target_error: str = ""  # why the latest target could not be read, if it could not
     target_stamp_ns: int = 0
+    arrivals: int = 0  # messages received so far: tells a new bad input from one seen again
 
 
 @dataclass(frozen=True)
@@ -125,7 +129,7 @@ class Controller:
         self.last: ControlOutput | None = None
         self.events: list[str] = []  # mode changes since the caller last drained them
         self._converged = False
-        self._last_invalid: tuple[int, int] | None = None
+        self._last_invalid: tuple[int, int, int] | None = None
 
     # -- model --------------------------------------------------------------------------
 
@@ -174,7 +178,7 @@ class Controller:
         return output
 
     def _invalid(self, obs: Observation, detail: str, now_ns: int) -> ControlOutput:
-        key = (obs.state_stamp_ns, obs.target_stamp_ns)
+        key = (obs.state_stamp_ns, obs.target_stamp_ns, obs.arrivals)
         if key != self._last_invalid:  # count inputs, not the ticks that see them again
             self.invalid_inputs += 1
             self._last_invalid = key
@@ -254,7 +258,9 @@ def step_batch(
         else:
             outputs[i] = result
     for items in pending.values():
-        out = items[0][1].policy.evaluate(np.stack([p.x_local for _, p in items]))
+        X = np.stack([p.x_local for _, p in items])
+        strict = np.array([controllers[i].mode in OUTSIDE_MODES for i, _ in items])
+        out = items[0][1].policy.evaluate(X, strict)
         for row, (i, p) in enumerate(items):
             outputs[i] = controllers[i]._finish(p, out, row, now_ns)
     return [outputs[i] for i in range(len(controllers))]

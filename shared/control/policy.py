@@ -21,6 +21,7 @@ import numpy as np
 from shared.ds.model import StableDS
 
 CARTESIAN_DIM = 3
+REENTRY_NATS = 1.0  # log-density margin above the threshold to count as back inside
 
 
 class OutsidePolicy(StrEnum):
@@ -53,6 +54,7 @@ class DSPolicy:
         label: str,
         outside: OutsidePolicy | str = OutsidePolicy.FALLBACK,
         confidence_threshold: float | None = None,
+        reentry_margin: float = 0.1,
     ) -> None:
         if model.dim != CARTESIAN_DIM:
             raise UnsuitableModelError(
@@ -61,6 +63,7 @@ class DSPolicy:
         self.model = model
         self.label = label
         self.outside = OutsidePolicy(outside)
+        self.reentry_margin = reentry_margin
         self.origin = np.asarray(model.attractors_[0], dtype=float)
         self.threshold = (
             model.options.confidence_threshold
@@ -81,15 +84,23 @@ class DSPolicy:
                 f"((A+A^T)/2 has eigenvalue {top:.3g}); use --outside stop"
             )
 
-    def evaluate(self, X_local: np.ndarray) -> PolicyOutput:
-        """Velocities in the target's frame at positions (n, 3) in the target's frame."""
+    def evaluate(self, X_local: np.ndarray, strict: np.ndarray | None = None) -> PolicyOutput:
+        """Velocities in the target's frame at positions (n, 3) in the target's frame.
+
+        `strict` rows (those already outside) count as inside only well within C (the box
+        shrunk by `reentry_margin` of its extent on each side) and above the threshold
+        by `REENTRY_NATS`: without this margin, a model whose flow leaves C near a face
+        and the fallback that brings it back would take turns at that face for ever.
+        """
         X = np.asarray(X_local, dtype=float) + self.origin
-        inside = (
-            np.all((self.region[0] <= X) & (self.region[1] >= X), axis=1)
-            if self.region is not None
-            else np.ones(len(X), dtype=bool)
-        )
-        confident = self.model.likelihood(X) > self.threshold
+        strict = np.zeros(len(X), dtype=bool) if strict is None else np.asarray(strict)
+        if self.region is None:
+            inside = np.ones(len(X), dtype=bool)
+        else:
+            lower, upper = self.region
+            pad = np.where(strict[:, None], self.reentry_margin * (upper - lower), 0.0)
+            inside = np.all((lower + pad <= X) & (upper - pad >= X), axis=1)
+        confident = self.model.likelihood(X) > self.threshold + np.where(strict, REENTRY_NATS, 0.0)
         usable = inside & confident
         V = np.zeros_like(X)
         if usable.any():

@@ -3,8 +3,8 @@
 One step maps a desired end-effector velocity to joint velocities:
     q_dot = J#(v) + (I - J# J) k_null (q_home - q),   J# = J^T (J J^T + lambda^2 I)^-1,
 where lambda grows near singularities (Nakamura and Hanafusa's manipulability-based
-damping), then joint position limits are avoided by scaling back any velocity that would
-cross a limit within one step, and the whole vector is scaled so that every joint
+damping); a joint that would cross a position limit within one step is clamped and the
+others solve the task again; then the whole vector is scaled so that every joint
 respects its velocity limit: the direction of motion is kept.
 """
 
@@ -76,11 +76,28 @@ def ik_step(
     dt: float,
     options: IKOptions = IKOptions(),
 ) -> np.ndarray:
-    """Joint velocities that realise the end-effector velocity `v` for one period `dt`."""
-    J_pinv = damped_pinv(J, options)
-    null = np.eye(J.shape[1]) - J_pinv @ J
-    q_dot = J_pinv @ v + null @ (options.null_gain * (q_home - q))
-    q_dot = avoid_position_limits(q, q_dot, limits, dt, options.limit_margin)
+    """Joint velocities that realise the end-effector velocity `v` for one period `dt`.
+
+    A joint that would pass a position limit is clamped there and the task is solved
+    again by the other joints (a clamping loop, after Raunhardt and Boulic), so the end
+    effector keeps its direction as long as the free joints can still produce it.
+    """
+    n = J.shape[1]
+    free = np.ones(n, dtype=bool)
+    q_dot = np.zeros(n)
+    posture = options.null_gain * (q_home - q)
+    for _ in range(n):
+        J_free = J * free
+        J_pinv = damped_pinv(J_free, options)
+        null = (np.eye(n) - J_pinv @ J_free) * free[:, None]
+        wanted = J_pinv @ (v - J @ (q_dot * ~free)) + null @ (posture * free)
+        wanted[~free] = q_dot[~free]
+        allowed = avoid_position_limits(q, wanted, limits, dt, options.limit_margin)
+        clamped = free & (allowed != wanted)
+        q_dot = allowed
+        if not clamped.any():
+            break
+        free &= ~clamped
     return scale_to_limits(q_dot, limits.velocity)
 
 

@@ -18,9 +18,16 @@ DEMO_START = np.array([0.0, 0.22, 0.10])  # m, in the target's frame
 
 
 def reaching_demos(
-    n: int = 5, end: np.ndarray | None = None, seed: int = 0, duration: float = 2.0
+    n: int = 5,
+    end: np.ndarray | None = None,
+    seed: int = 0,
+    duration: float = 2.0,
+    start: np.ndarray = DEMO_START,
+    spread: float = 0.03,
+    arch: float = 0.06,
 ) -> list[Demonstration]:
-    """Minimum-jerk reaches from around DEMO_START to `end` (default the origin), arched up."""
+    """Minimum-jerk reaches from around `start` (m, target frame) to `end` (default the
+    origin), arched up by `arch`; starts scattered by `spread`."""
     rng = np.random.default_rng(seed)
     end = np.zeros(3) if end is None else np.asarray(end, dtype=float)
     t = np.linspace(0.0, duration, 200)
@@ -28,9 +35,9 @@ def reaching_demos(
     s = 10 * s**3 - 15 * s**4 + 6 * s**5
     demos = []
     for _ in range(n):
-        start = end + DEMO_START + rng.normal(0.0, 0.03, 3)
-        x = start + (end - start) * s[:, None]
-        x[:, 2] += 0.06 * np.sin(np.pi * s)
+        x0 = end + np.asarray(start) + rng.normal(0.0, spread, 3)
+        x = x0 + (end - x0) * s[:, None]
+        x[:, 2] += arch * np.sin(np.pi * s)
         demos.append(Demonstration(t=t, x=x))
     return demos
 

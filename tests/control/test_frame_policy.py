@@ -90,3 +90,16 @@ def test_speed_factor_then_clamp_keeps_the_direction() -> None:
     out = limit_speed(V, 2.0, 0.5)
     np.testing.assert_allclose(np.linalg.norm(out, axis=1), [0.5, 0.02])
     np.testing.assert_allclose(out[0] / 0.5, V[0] / 0.5)
+
+
+def test_back_inside_only_well_within_region_c(reach_model) -> None:
+    policy = DSPolicy(reach_model, "reach@1", outside="fallback")
+    lower, upper = policy.region
+    # Just inside the upper y face: inside for a state that was inside, not yet for one
+    # coming back from outside (else model and fallback could take turns at the face).
+    x = 0.5 * (lower + upper)
+    x[1] = upper[1] - 0.02 * (upper[1] - lower[1])
+    X = (x - policy.origin)[None]
+    assert policy.evaluate(X).usable[0]
+    strict = policy.evaluate(X, strict=np.array([True]))
+    assert not strict.inside[0] and strict.fallback[0]

@@ -45,3 +45,21 @@ def test_solve_position_reaches_a_reachable_point() -> None:
     solution = solve_position(kinematics, target, np.array(spec.home))
     assert solution.error < 1e-4
     np.testing.assert_allclose(kinematics.fk(solution.q), target, atol=1e-4)
+
+
+def test_a_joint_clamped_at_its_limit_leaves_the_task_to_the_others() -> None:
+    spec = get_robot("kuka_iiwa")
+    kinematics = Kinematics(spec)
+    limits = JointLimits.of(spec)
+    q = np.array(spec.home)
+    q[3] = limits.lower[3] + 0.051  # the elbow just inside its margin
+    J = kinematics.jacobian(q)
+    # A velocity whose plain solution drives the elbow further toward its limit.
+    for v in np.array([[0.1, 0, 0], [-0.1, 0, 0], [0, 0, 0.1], [0, 0, -0.1]]):
+        plain = np.linalg.pinv(J) @ v
+        if plain[3] < 0:
+            break
+    q_dot = ik_step(J, v, q, q, limits, 0.02)
+    assert q[3] + q_dot[3] * 0.02 >= limits.lower[3] + 0.05 - 1e-12
+    achieved = J @ q_dot
+    assert achieved @ v / (np.linalg.norm(achieved) * np.linalg.norm(v)) > 0.999

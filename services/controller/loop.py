@@ -1,0 +1,244 @@
+"""The loop's timing and wiring: subscriptions, the two clocks, commands and status.
+
+Timer mode: ticks on absolute deadlines t0 + k / rate (no drift), each using the latest
+state and target. Lock-step (`--lockstep`): each joint state is answered as soon as it
+arrives, so the simulator can run faster than real time.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import time
+from dataclasses import dataclass, field
+
+from services.controller.models import ModelLoader, Swap
+from shared.bus.lifecycle import ServiceContext
+from shared.bus.messages import JointState
+from shared.bus.session import Publisher, describe_error
+from shared.control import Controller, Deadlines, Mode, TickRecorder, step_batch
+from shared.control.conversions import command_message, status_message
+from shared.control.inputs import LatestInputs
+
+log = logging.getLogger("services.controller")
+
+LOG_EVERY_S = 10.0  # a status line per robot in the log this often
+WARN_MODES = (Mode.STALE, Mode.INVALID, Mode.ERROR, Mode.OUTSIDE)
+
+
+@dataclass
+class RobotSlot:
+    controller: Controller
+    target: str
+    inputs: LatestInputs = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.inputs = LatestInputs(self.controller.spec.joint_names)
+
+    @property
+    def name(self) -> str:
+        return self.controller.spec.name
+
+
+class Runner:
+    def __init__(
+        self,
+        ctx: ServiceContext,
+        slots: list[RobotSlot],
+        *,
+        rate_hz: float,
+        lockstep: bool,
+        status_rate_hz: float,
+        loader: ModelLoader | None,
+        duration_s: float | None = None,
+    ) -> None:
+        self.ctx = ctx
+        self.slots = slots
+        self.rate_hz = rate_hz
+        self.lockstep = lockstep
+        self.status_period_s = 1.0 / status_rate_hz
+        self.loader = loader
+        self.duration_s = duration_s
+        self.recorder = TickRecorder()
+        self.arrivals: queue.SimpleQueue[int] = queue.SimpleQueue()
+        bus, keys = ctx.bus, ctx.bus.keys
+        self.command_pubs: list[Publisher] = [bus.publisher(keys.command(s.name)) for s in slots]
+        self.status_pubs: list[Publisher] = [
+            bus.publisher(keys.controller_status(s.name)) for s in slots
+        ]
+        self._subscribers = []
+        for i, slot in enumerate(slots):
+            self._subscribers += [
+                bus.subscribe(
+                    keys.joint_state(slot.name),
+                    lambda m, i=i: self._on_state(i, m),
+                    on_error=lambda _k, e, i=i: self._on_state_error(i, e),
+                ),
+                bus.subscribe(
+                    keys.target_pose(slot.target),
+                    lambda m, s=slot: s.inputs.set_target(m),
+                    on_error=lambda _k, e, s=slot: s.inputs.set_target_error(describe_error(e)),
+                ),
+            ]
+        self._next_status = 0.0
+        self.final_status: dict[str, dict] = {}
+        self._next_log = time.monotonic() + LOG_EVERY_S
+
+    # -- inputs (Zenoh's threads: store and return) --------------------------------------
+
+    def _on_state(self, i: int, message: JointState) -> None:
+        self.slots[i].inputs.set_state(message, time.monotonic())
+        if self.lockstep:
+            self.arrivals.put(i)
+
+    def _on_state_error(self, i: int, exc: Exception) -> None:
+        self.slots[i].inputs.set_state_error(describe_error(exc), time.monotonic())
+        if self.lockstep:
+            self.arrivals.put(i)
+
+    # -- the loops -------------------------------------------------------------------
+
+    def run(self) -> None:
+        if self.loader is not None:
+            self.loader.start()
+        self.ctx.ready()
+        started = time.monotonic()
+        try:
+            if self.lockstep:
+                self._run_lockstep(started)
+            else:
+                self._run_timer(started)
+        finally:
+            if self.loader is not None:
+                self.loader.stop()
+            self._publish_status()
+            self._log_status()
+            self.final_status = self.status_dicts()
+
+    def _over(self, started: float) -> bool:
+        return self.ctx.stop.is_set() or (
+            self.duration_s is not None and time.monotonic() - started >= self.duration_s
+        )
+
+    def _run_timer(self, started: float) -> None:
+        period = 1.0 / self.rate_hz
+        deadlines = Deadlines(period, time.monotonic())
+        while not self._over(started):
+            remaining = deadlines.next_s - time.monotonic()
+            if remaining > 0 and self.ctx.stop.wait(remaining):
+                return
+            start = time.monotonic()
+            self._tick(list(range(len(self.slots))), start, deadlines.next_s)
+            deadlines.advance(time.monotonic())
+            self.recorder.missed = deadlines.missed
+
+    def _run_lockstep(self, started: float) -> None:
+        while not self._over(started):
+            try:
+                first = self.arrivals.get(timeout=self.status_period_s / 2)
+            except queue.Empty:
+                self._housekeeping(time.monotonic())
+                continue
+            ready = {first}
+            while True:  # every state that arrived meanwhile goes into the same batch
+                try:
+                    ready.add(self.arrivals.get_nowait())
+                except queue.Empty:
+                    break
+            start = time.monotonic()
+            received = min(self.slots[i].inputs.state_received_s or start for i in ready)
+            self._tick(sorted(ready), start, received, fresh=True)
+
+    def _tick(self, robots: list[int], start: float, due: float, fresh: bool = False) -> None:
+        self._install_swaps()
+        slots = [self.slots[i] for i in robots]
+        observations = [s.inputs.observation(None if fresh else start) for s in slots]
+        outputs = step_batch([s.controller for s in slots], observations, time.time_ns())
+        for i, slot, out in zip(robots, slots, outputs, strict=True):
+            if out.answer:
+                pub = self.command_pubs[i]
+                pub.put(command_message(pub.header(), slot.controller.spec.joint_names, out))
+            self._log_events(slot)
+        end = time.monotonic()
+        self.recorder.record(start, max(start - due, 0.0), end - start)
+        self._housekeeping(end)
+
+    def _install_swaps(self) -> None:
+        if self.loader is None:
+            return
+        while True:
+            try:
+                swap: Swap = self.loader.swaps.get_nowait()
+            except queue.Empty:
+                return
+            controller = self.slots[swap.robot].controller
+            if swap.policy is None:
+                controller.set_model_error(swap.error)
+                continue
+            before = controller.model_label
+            controller.set_policy(swap.policy)
+            log.info(
+                "robot %s: model %s in use (was %s)",
+                controller.spec.name,
+                swap.policy.label,
+                before,
+            )
+
+    # -- reporting -------------------------------------------------------------------
+
+    def _housekeeping(self, now: float) -> None:
+        if now >= self._next_status:
+            self._publish_status()
+            self._next_status = now + self.status_period_s
+        if now >= self._next_log:
+            self._log_status()
+            self._next_log = now + LOG_EVERY_S
+
+    def _log_events(self, slot: RobotSlot) -> None:
+        controller = slot.controller
+        for event in controller.events:
+            level = logging.WARNING if controller.mode in WARN_MODES else logging.INFO
+            log.log(level, "robot %s: %s", slot.name, event)
+        controller.events.clear()
+
+    def statistics(self) -> dict:
+        return self.recorder.summary()
+
+    def _publish_status(self) -> None:
+        ticks = self.statistics()
+        for slot, pub in zip(self.slots, self.status_pubs, strict=True):
+            pub.put(status_message(pub.header(), slot.controller, slot.target, self.rate_hz, ticks))
+
+    def _log_status(self) -> None:
+        s = self.statistics()
+        timing = (
+            f"{s['ticks']} ticks, {s['missed']} missed, compute p50/p99/max "
+            f"{_ms(s.get('compute_p50_s'))}/{_ms(s.get('compute_p99_s'))}/"
+            f"{_ms(s.get('compute_max_s'))} ms, lateness p99 {_ms(s.get('lateness_p99_s'))} ms"
+        )
+        for slot in self.slots:
+            c = slot.controller
+            distance = c.last.distance if c.last is not None else None
+            where = f", {distance * 100:.1f} cm to {slot.target}" if distance is not None else ""
+            log.info(
+                "robot %s: %s (%s)%s; model %s; %s",
+                slot.name,
+                c.mode,
+                c.detail or "-",
+                where,
+                c.model_label or "none",
+                timing,
+            )
+
+    def status_dicts(self) -> dict[str, dict]:
+        ticks = self.statistics()
+        return {
+            slot.name: status_message(
+                pub.header(), slot.controller, slot.target, self.rate_hz, ticks
+            ).model_dump(mode="json")
+            for slot, pub in zip(self.slots, self.status_pubs, strict=True)
+        }
+
+
+def _ms(seconds: float | None) -> str:
+    return "-" if seconds is None else f"{seconds * 1e3:.2f}"

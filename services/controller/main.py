@@ -1,0 +1,278 @@
+"""Wiring of the controller: flags, start-up checks, and the loop in `loop.py`.
+
+`--robot` may be repeated; `--model`, `--model-file` and `--target` given after a
+`--robot` belong to that robot, given before any `--robot` they are every robot's default.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import logging
+from collections.abc import Sequence
+from pathlib import Path
+
+from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+
+log = logging.getLogger("services.controller")
+
+PER_ROBOT = ("model", "model_file", "target")
+
+
+class PerRobot(argparse.Action):
+    """`--robot` opens an entry; `--model`, `--model-file`, `--target` fill the last one."""
+
+    def __call__(self, parser, namespace, value, option_string=None) -> None:
+        entries = list(getattr(namespace, "robots", None) or [])
+        if self.dest == "robot":
+            entries.append({"robot": value})
+        elif entries:
+            if self.dest in entries[-1]:
+                parser.error(f"{option_string} given twice for robot {entries[-1]['robot']}")
+            entries[-1][self.dest] = value
+        else:
+            setattr(namespace, self.dest, value)
+        namespace.robots = entries
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.set_defaults(robots=None)
+    parser.add_argument(
+        "--robot",
+        action=PerRobot,
+        help="robot to control, repeatable (ATTRACTOR_ROBOT, comma-separated)",
+    )
+    parser.add_argument(
+        "--model-file",
+        action=PerRobot,
+        default=env_default("--model-file"),
+        help="model JSON to drive with (ATTRACTOR_MODEL_FILE)",
+    )
+    parser.add_argument(
+        "--model",
+        action=PerRobot,
+        default=env_default("--model"),
+        help="NAME@ALIAS or NAME@VERSION from the trainer, over the bus; follows the alias "
+        "(or @latest) as it moves (ATTRACTOR_MODEL)",
+    )
+    parser.add_argument(
+        "--target",
+        action=PerRobot,
+        default=env_default("--target", "target"),
+        help="target whose pose to reach, targets/NAME/pose (ATTRACTOR_TARGET; target)",
+    )
+    parser.add_argument(
+        "--rate", type=float, default=env_default("--rate", "50"), help="loop rate, Hz (50)"
+    )
+    parser.add_argument(
+        "--lockstep",
+        action="store_true",
+        default=env_default("--lockstep", "0").lower() in ("1", "true", "yes"),
+        help="answer each joint state at once (the simulator's lock-step mode)",
+    )
+    parser.add_argument(
+        "--outside",
+        choices=["stop", "fallback"],
+        default=env_default("--outside", "fallback"),
+        help="out of region C or below the confidence threshold: hold, or drive with the "
+        "attractor's globally stable linear system (ATTRACTOR_OUTSIDE; fallback)",
+    )
+    parser.add_argument(
+        "--speed-factor",
+        type=float,
+        default=env_default("--speed-factor", "1.0"),
+        help="scales the model's velocity (1.0)",
+    )
+    parser.add_argument(
+        "--max-speed",
+        type=float,
+        default=env_default("--max-speed", "0.3"),
+        help="Cartesian speed clamp, m/s (0.3)",
+    )
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=env_default("--tolerance", "0.002"),
+        help="converged within this distance of the target, m; moves again beyond twice it",
+    )
+    parser.add_argument(
+        "--velocity-scale",
+        type=float,
+        default=env_default("--velocity-scale", "1.0"),
+        help="factor on the joint velocity limits (below 1: a slowed robot) (1.0)",
+    )
+    parser.add_argument(
+        "--confidence-threshold",
+        type=float,
+        default=env_default("--confidence-threshold"),
+        help="confidence map threshold (Eq. 18; default: the model's own)",
+    )
+    parser.add_argument(
+        "--spacing",
+        type=float,
+        default=env_default("--spacing", "1.5"),
+        help="robot i sits i * SPACING m along y from its catalogue base, as in the "
+        "simulator (1.5)",
+    )
+    parser.add_argument(
+        "--status-rate",
+        type=float,
+        default=env_default("--status-rate", "4"),
+        help="status messages per second (4)",
+    )
+    parser.add_argument(
+        "--fetch-timeout",
+        type=float,
+        default=env_default("--fetch-timeout", "3"),
+        help="wait this long for the trainer's answer to a model query, s (3)",
+    )
+    parser.add_argument(
+        "--duration", type=float, default=env_default("--duration"), help="stop after, s"
+    )
+    parser.add_argument("--json", default=None, help="write the final status as JSON on exit")
+    add_bus_arguments(parser)
+
+
+class StartupError(ValueError):
+    """Bad input found before the loop starts: one line, exit code 2."""
+
+
+def robot_entries(args: argparse.Namespace) -> list[dict[str, str]]:
+    entries = args.robots or [
+        {"robot": n.strip()} for n in (env_default("--robot") or "").split(",") if n.strip()
+    ]
+    if not entries:
+        raise StartupError("give --robot NAME")
+    resolved = []
+    for entry in entries:
+        full = {key: entry.get(key, getattr(args, key)) for key in PER_ROBOT}
+        full["robot"] = entry["robot"]
+        resolved.append(full)
+    names = [e["robot"] for e in resolved]
+    if len(set(names)) != len(names):
+        raise StartupError(f"a robot is named twice: {', '.join(names)}")
+    return resolved
+
+
+def build(args: argparse.Namespace):
+    """Controllers, model sources and the file models, or StartupError."""
+    from services.controller.loop import RobotSlot
+    from services.controller.models import (
+        ModelSource,
+        ModelSpecError,
+        PolicySettings,
+        load_file_policy,
+    )
+    from shared.control import Controller, ControllerOptions, UnsuitableModelError
+    from shared.ds import ModelFileError
+    from shared.robots import Kinematics, get_robot
+    from shared.robots.catalogue import UnknownRobotError
+    from shared.robots.urdf_limits import URDFError
+
+    if not args.rate > 0 or not args.status_rate > 0:
+        raise StartupError("--rate and --status-rate must be positive")
+    try:
+        options = ControllerOptions(
+            period_s=1.0 / args.rate,
+            speed_factor=args.speed_factor,
+            max_speed=args.max_speed,
+            tolerance=args.tolerance,
+            resume_distance=2 * args.tolerance,
+            velocity_scale=args.velocity_scale,
+        )
+    except ValueError as exc:
+        raise StartupError(str(exc)) from None
+    settings = PolicySettings(args.outside, args.confidence_threshold)
+    slots, sources, file_policies = [], [], {}
+    for i, entry in enumerate(robot_entries(args)):
+        try:
+            spec = get_robot(entry["robot"])
+        except (UnknownRobotError, URDFError) as exc:
+            raise StartupError(str(exc)) from None
+        base = spec.base_position
+        spec = dataclasses.replace(
+            spec, base_position=(base[0], base[1] + i * args.spacing, base[2])
+        )
+        if bool(entry["model"]) == bool(entry["model_file"]):
+            raise StartupError(
+                f"robot {spec.name}: give one of --model-file PATH or --model NAME@ALIAS"
+            )
+        try:
+            if entry["model_file"]:
+                source = ModelSource(file=Path(entry["model_file"]))
+                file_policies[i] = load_file_policy(source.file, settings)
+            else:
+                source = ModelSource.parse(entry["model"])
+        except (ModelFileError, UnsuitableModelError, ModelSpecError) as exc:
+            raise StartupError(str(exc)) from None
+        slots.append(RobotSlot(Controller(spec, options, Kinematics(spec)), entry["target"]))
+        sources.append(source)
+    return slots, sources, file_policies, settings
+
+
+def run(args: argparse.Namespace) -> int:
+    setup_logging(args.log_level)
+    try:
+        slots, sources, file_policies, settings = build(args)
+    except StartupError as exc:
+        log.error("%s", exc)
+        return 2
+    from services.controller.loop import Runner
+    from services.controller.models import LOAD_ERRORS, ModelLoader, load_bus_policy
+    from shared.bus.lifecycle import ServiceContext, run_service
+
+    outcome: dict[str, object] = {"code": 0}
+
+    def body(ctx: ServiceContext) -> None:
+        for i, policy in file_policies.items():
+            slots[i].controller.set_policy(policy)
+        for i, source in enumerate(sources):
+            if source.file is not None:
+                continue
+            try:
+                policy = load_bus_policy(ctx.bus, source, source.ref, settings, args.fetch_timeout)
+            except LOAD_ERRORS as exc:
+                log.error("%s", exc)
+                outcome["code"] = 2
+                return
+            slots[i].controller.set_policy(policy)
+        for slot in slots:
+            log.info(
+                "robot %s: model %s, target %s, %s at %g Hz, outside C: %s",
+                slot.name,
+                slot.controller.model_label,
+                slot.target,
+                "lock-step" if args.lockstep else "timer",
+                args.rate,
+                args.outside,
+            )
+        bus_sources = any(s.file is None for s in sources)
+        loader = (
+            ModelLoader(ctx.bus, sources, settings, args.fetch_timeout) if bus_sources else None
+        )
+        runner = Runner(
+            ctx,
+            slots,
+            rate_hz=args.rate,
+            lockstep=args.lockstep,
+            status_rate_hz=args.status_rate,
+            loader=loader,
+            duration_s=args.duration,
+        )
+        runner.run()
+        outcome["status"] = runner.final_status
+
+    code = run_service("controller", body, settings_from_args(args), ready_at_start=False)
+    if args.json and "status" in outcome:
+        Path(args.json).write_text(json.dumps(outcome["status"], indent=2))
+    return code or int(outcome["code"])
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m services.controller",
+        description="Drive robots to their targets with learned stable dynamical systems.",
+    )
+    add_arguments(parser)
+    return run(parser.parse_args(argv))

@@ -10,6 +10,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from shared.robots import icub
 from shared.robots.urdf_limits import URDFError, read_joints, read_links
 
 
@@ -60,6 +61,7 @@ class RobotEntry:
     base_orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
     fixed_joints: Mapping[str, float] = field(default_factory=dict)
     velocity_override: Mapping[str, float] = field(default_factory=dict)
+    effort_override: Mapping[str, float] = field(default_factory=dict)
 
 
 URDF_DIR = Path(__file__).parent / "urdf"  # our own URDFs, shipped as package data
@@ -67,12 +69,6 @@ URDF_DIR = Path(__file__).parent / "urdf"  # our own URDFs, shipped as package d
 
 def _bundled(name: str) -> Callable[[], Path]:
     return lambda: URDF_DIR / name
-
-
-def _icub() -> Path:
-    from shared.robots.icub import icub_urdf  # writes the rewritten copy on first use
-
-    return icub_urdf()
 
 
 def _pybullet_data(relative: str) -> Callable[[], Path]:
@@ -87,17 +83,9 @@ def _pybullet_data(relative: str) -> Callable[[], Path]:
 CATALOGUE: dict[str, RobotEntry] = {
     # The paper's three arms.
     "icub": RobotEntry(
-        urdf=_icub,
-        joints=(
-            "r_shoulder_pitch",
-            "r_shoulder_roll",
-            "r_shoulder_yaw",
-            "r_elbow",
-            "r_wrist_prosup",
-            "r_wrist_pitch",
-            "r_wrist_yaw",
-        ),
-        ee_link="r_hand_dh_frame",
+        urdf=icub.icub_urdf,  # writes the rewritten copy on first use
+        joints=icub.ARM_JOINTS,
+        ee_link=icub.EE_LINK,
         home=(-0.52, 0.52, 0.0, 0.79, 0.0, 0.0, 0.0),  # the iCub's home: -30, 30, 0, 45 deg
         # The root link (waist) at the standing height: soles on the plane. Its x axis
         # points backward, so a half turn about z makes the robot face +x.
@@ -105,18 +93,7 @@ CATALOGUE: dict[str, RobotEntry] = {
         base_orientation=(0.0, 0.0, 1.0, 0.0),
         # The URDF's 50000 rad/s is a placeholder; jntVelMax of icub-models'
         # conf/gazebo_icub_right_arm_*.ini is 100 deg/s for every arm joint.
-        velocity_override={
-            j: 1.7453292519943295
-            for j in (
-                "r_shoulder_pitch",
-                "r_shoulder_roll",
-                "r_shoulder_yaw",
-                "r_elbow",
-                "r_wrist_prosup",
-                "r_wrist_pitch",
-                "r_wrist_yaw",
-            )
-        },
+        velocity_override={j: 1.7453292519943295 for j in icub.ARM_JOINTS},
         source="icub-models 3.2.0 iCubGazeboV2_7/model.urdf (official), rewritten: mesh "
         "paths resolved, every joint but the 7 right-arm ones fixed (legs, torso, head at 0; "
         "left arm at -30, 30, 0, 45 deg); velocity limits 100 deg/s from its gazebo conf",
@@ -136,9 +113,21 @@ CATALOGUE: dict[str, RobotEntry] = {
         # not commanded: it does not move the tool point, so a Cartesian model of the
         # end effector has nothing to say about it (its Jacobian column is zero).
         fixed_joints={"katana_r_finger_joint": 0.3, "katana_l_finger_joint": 0.3},
+        # The source's efforts (1.5, 0.6, 0.25, 0.1, 0.01 N m) are what its Gazebo
+        # controller used, not the motors' torque: under gravity the arm collapses with
+        # them in PyBullet. These are twice the largest gravity torque over the joint
+        # ranges (0, 6.9, 2.8, 0.92, 0.01 N m, pinocchio, no payload), at least 0.5.
+        effort_override={
+            "katana_motor1_pan_joint": 8.0,
+            "katana_motor2_lift_joint": 14.0,
+            "katana_motor3_lift_joint": 6.0,
+            "katana_motor4_lift_joint": 2.0,
+            "katana_motor5_wrist_roll_joint": 0.5,
+        },
         source="our URDF (shared/robots/urdf/katana.urdf) from uos/katana_driver "
         "katana_description/urdf/katana_300_6m180.urdf.xacro: origins, axes, limits, "
-        "inertias; primitive geometry; 5 arm joints commanded, gripper held open",
+        "inertias; primitive geometry; 5 arm joints commanded, gripper held open; efforts "
+        "raised to hold the arm against gravity",
     ),
     "hoap3": RobotEntry(
         urdf=_bundled("hoap3_arm.urdf"),
@@ -216,7 +205,7 @@ def build_spec(name: str, entry: RobotEntry) -> RobotSpec:
             lower=in_file[j].lower,
             upper=in_file[j].upper,
             velocity=entry.velocity_override.get(j, in_file[j].velocity),
-            effort=in_file[j].effort,
+            effort=entry.effort_override.get(j, in_file[j].effort),
         )
         for j in entry.joints
     )

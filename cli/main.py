@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, learning, robots, sim, trainer, viewer
+from cli import bench, bus, controller, learning, robots, sim, trainer, viewer
 
-COMMAND_MODULES = [learning, bench, bus, robots, sim, trainer, viewer]
+COMMAND_MODULES = [learning, bench, bus, robots, sim, controller, trainer, viewer]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -85,6 +85,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--screenshot-size", default="960x640", help="WIDTHxHEIGHT of --screenshot (960x640)"
     )
+    parser.add_argument(
+        "--screenshot-delay",
+        type=float,
+        default=SCREENSHOT_SETTLE_S,
+        help=f"seconds after the first robot is drawn to take it ({SCREENSHOT_SETTLE_S:g})",
+    )
     parser.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
     parser.add_argument("--json", default=None, help="write the run's measurements as JSON")
     add_bus_arguments(parser)
@@ -100,6 +106,8 @@ def _check(args: argparse.Namespace) -> str | None:
             return f"{flag} {value}: no such file"
     if args.demos and not Path(args.demos).is_file():
         return f"--demos {args.demos}: no such file"
+    if args.screenshot_delay < 0:
+        return "--screenshot-delay must not be negative"
     if args.trail_seconds <= 0:
         return "--trail-seconds must be positive"
     try:
@@ -180,7 +188,7 @@ class Viewer:
     def _settled(self, elapsed: float) -> bool:
         """A robot has been drawn and a few frames have gone out since."""
         drawn = self.painter.counts.first_robot_drawn_s
-        return drawn is not None and elapsed >= drawn + SCREENSHOT_SETTLE_S
+        return drawn is not None and elapsed >= drawn + self.args.screenshot_delay
 
     def _screenshot(self, take, stop: threading.Event, errors: list[str]) -> None:
         width, height = (int(v) for v in self.args.screenshot_size.lower().split("x"))

@@ -11,7 +11,7 @@ from shared.bus.messages import ControllerStatus
 
 PANEL_WIDTH = 900  # px; the height follows the number of lines
 MAX_LINES = 6
-TITLE_PX, BODY_PX, LINE_GAP_PX, MARGIN_PX = 40, 32, 8, 16
+TITLE_PX, BODY_PX, LINE_GAP_PX, MARGIN_PX = 38, 29, 8, 16
 
 
 @dataclass

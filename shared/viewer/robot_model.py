@@ -25,6 +25,9 @@ from shared.viewer.transforms import pose_matrix
 log = logging.getLogger(__name__)
 
 DEFAULT_RGBA = (0.72, 0.74, 0.78, 1.0)
+# A mesh with more triangles is simplified to this many: the browser draws it in software
+# here (swiftshader), and the iCub's 270 k triangles stalled headless Chromium for minutes.
+MAX_FACES_PER_MESH = 2500
 MIN_BOX_SIDE = 0.04  # m: the fallback box of a link with no children is this big
 
 
@@ -100,6 +103,8 @@ def _load_mesh(path: Path, scale) -> trimesh.Trimesh:
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise ValueError("no triangles in it")
     mesh.merge_vertices()  # OBJ files repeat a vertex per face corner: 2-3x smaller
+    if len(mesh.faces) > MAX_FACES_PER_MESH:
+        mesh = mesh.simplify_quadric_decimation(face_count=MAX_FACES_PER_MESH)
     if scale is not None:
         mesh.apply_scale(np.broadcast_to(np.asarray(scale, dtype=float), (3,)))
     return mesh

@@ -12,7 +12,7 @@ import pytest
 
 from shared.robots.catalogue import JointSpec, RobotSpec, get_robot, robot_names
 from shared.robots.kinematics import Kinematics
-from shared.viewer.robot_model import RobotModel, resolve_mesh_path
+from shared.viewer.robot_model import MAX_FACES_PER_MESH, RobotModel, resolve_mesh_path
 from tests.robots.pybullet_body import loaded
 
 
@@ -22,6 +22,7 @@ def test_catalogue_robot_loads_every_mesh(name: str) -> None:
     assert model.failed_meshes == []
     assert model.parts and all(len(p.faces) > 0 for p in model.parts)
     assert not any(p.fallback for p in model.parts)
+    assert all(len(p.faces) <= MAX_FACES_PER_MESH for p in model.parts)  # simplified if larger
 
 
 @pytest.mark.parametrize("name", robot_names())

@@ -22,6 +22,7 @@ log = logging.getLogger("services.viewer")
 RATE_RANGE = (10.0, 30.0)
 STATS_PERIOD_S = 10.0
 SCREENSHOT_SETTLE_S = 1.5  # after the first robot is drawn, let a few frames go out
+SCREENSHOT_LATEST_S = 30.0  # with no robot by then, the shot shows the scene as it is
 
 
 @dataclass
@@ -186,8 +187,11 @@ class Viewer:
             raise RuntimeError(shot_error[0])
 
     def _settled(self, elapsed: float) -> bool:
-        """A robot has been drawn and a few frames have gone out since."""
+        """A robot was drawn `--screenshot-delay` ago, or none came in SCREENSHOT_LATEST_S."""
         drawn = self.painter.counts.first_robot_drawn_s
+        if drawn is None and elapsed >= SCREENSHOT_LATEST_S:
+            log.warning("no robot after %.0f s: taking the screenshot anyway", elapsed)
+            return True
         return drawn is not None and elapsed >= drawn + self.args.screenshot_delay
 
     def _screenshot(self, take, stop: threading.Event, errors: list[str]) -> None:

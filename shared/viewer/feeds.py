@@ -16,6 +16,8 @@ from shared.viewer.world import WorldState
 
 log = logging.getLogger(__name__)
 
+LOOP_PAUSE_S = 1.0  # between the end of a recording and its start again
+
 # Wildcard subscriptions, relative to the prefix: every robot, target and controller.
 WORLD_TOPICS = (
     "robots/*/joint_state",
@@ -68,16 +70,20 @@ def play_log(
     if not relative:
         log.warning("%s holds no messages under %s/", path, keys.prefix)
         return 0
-    fed = 0
+    fed, rounds = 0, 0
+    first = relative[0][1].log_time_ns
+    duration_s = (relative[-1][1].log_time_ns - first) / 1e9
     while not stop.is_set():
-        first, start = relative[0][1].log_time_ns, time.monotonic()
+        start = time.monotonic()
         for key, m in relative:
             delay = start + (m.log_time_ns - first) / 1e9 / rate - time.monotonic()
             if delay > 0 and stop.wait(delay):
                 return fed
             world.update(key, m.message)
             fed += 1
-        log.info("played %d messages from %s", len(relative), path)
-        if not loop:
+        rounds += 1
+        if rounds == 1:
+            log.info("played %d messages (%.1f s) from %s", len(relative), duration_s, path)
+        if not loop or stop.wait(LOOP_PAUSE_S):
             break
     return fed

@@ -7,6 +7,7 @@ One thread (this one) talks to Meshcat; bus callbacks or the log player only fil
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import logging
 import threading
@@ -147,12 +148,13 @@ class Viewer:
                 source=source,
             )
         except BaseException:
-            self.server.stop()
+            self.server.stop()  # the scene's socket, if any, goes with the process
             raise
         self.stats = ViewerStats(url=self.server.web_url)
 
     def close(self) -> None:
         self.painter.close()
+        self.scene.close()
         self.server.stop()
 
     def run(self, stop: threading.Event) -> None:
@@ -287,6 +289,10 @@ def run(args: argparse.Namespace) -> int:
         code = run_service("viewer", body, settings_from_args(args), ready_at_start=False)
     if args.json and result:
         Path(args.json).write_text(json.dumps(result, indent=2))
+    # Everything is closed. The interpreter's teardown garbage-collects what meshcat
+    # (IPython), pinocchio and trimesh loaded: seconds on a loaded machine, past the 1.8 s
+    # exit deadline. Frozen objects are left out of those collections.
+    gc.freeze()
     return code
 
 

@@ -13,6 +13,8 @@ import io
 import meshcat
 import meshcat.geometry as g
 import numpy as np
+import zmq
+from meshcat.visualizer import ViewerWindow
 
 from shared.viewer.robot_model import RobotModel
 
@@ -75,19 +77,36 @@ def _status_pose(camera, target) -> np.ndarray:
     return T
 
 
+class _Window(ViewerWindow):
+    """Meshcat's window with a ZMQ context of its own (its class shares one), so that
+    closing one scene does not end another's."""
+
+    def __init__(self, zmq_url: str) -> None:
+        self.context = zmq.Context()
+        super().__init__(zmq_url, start_server=False, server_args=[])
+
+
 class MeshcatScene:
     """The viewer's scene on a Meshcat server (`zmq_url`)."""
 
     def __init__(self, zmq_url: str) -> None:
         # Meshcat prints its URL on construction; services log instead of printing.
         with contextlib.redirect_stdout(io.StringIO()):
-            self.vis = meshcat.Visualizer(zmq_url=zmq_url)
+            self.vis = meshcat.Visualizer(window=_Window(zmq_url))
         self.root = self.vis[ROOT]
         self._poses: dict[str, dict[str, np.ndarray]] = {}
         self._targets: set[str] = set()
         self._field_transforms: dict[str, np.ndarray] = {}
         self.commands = 0  # Meshcat commands sent, for the measurements
         self._status_pose = _status_pose(CAMERA_POSITION, CAMERA_TARGET)
+
+    def close(self) -> None:
+        """Close the ZMQ sockets: left open, pyzmq's context blocks the interpreter's exit.
+
+        Meshcat's window opens a socket, asks for the URL and opens another, leaving the
+        first one behind; destroying our own context closes both.
+        """
+        self.vis.window.context.destroy(linger=0)
 
     def _send(self, path: str):
         self.commands += 1

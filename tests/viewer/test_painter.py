@@ -27,6 +27,7 @@ def scene() -> Iterator[MeshcatScene]:
         scene = MeshcatScene(server.zmq_url)
         scene.setup()
         yield scene
+        scene.close()
     finally:
         server.stop()
     assert server.process.poll() is not None

@@ -17,13 +17,12 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shared.bus.keys import Keys
-from shared.bus.mcap_log import LogWriter
-from shared.bus.messages import Header, JointState, Perturbation
+from shared.bus.messages import Perturbation
 from shared.bus.session import Bus
 from shared.robots.catalogue import get_robot
 from shared.viewer.browser import find_chromium, screenshot
 from tests.bus.procs import Procs, stop
+from tests.viewer.conftest import record_joint_states
 
 SIZE = (960, 640)
 # Where the arm stands in the default view (fractions of width and height); the status
@@ -117,20 +116,10 @@ def test_viewer_refuses_bad_flags(procs: Procs, env: dict[str, str], tmp_path: P
 def test_viewer_plays_a_recording(procs: Procs, env: dict[str, str], tmp_path: Path) -> None:
     """`--log REC.mcap`: the robot of a recording is drawn and shot, no bus needed."""
     spec = get_robot("kuka_iiwa")
-    path = tmp_path / "run.mcap"
-    keys = Keys()
-    with LogWriter(path) as writer:
-        for i in range(100):  # 2 s at 50 Hz, the first joint turning
-            t = 1_000_000_000 + i * 20_000_000
-            q = [spec.home[0] + i * 0.01, *spec.home[1:]]
-            state = JointState(header=Header(stamp_ns=t), names=list(spec.joint_names), position=q)
-            writer.write(
-                keys.joint_state("kuka_iiwa"),
-                state.model_dump_json().encode(),
-                log_time_ns=t,
-                publish_time_ns=t,
-                message_type=JointState,
-            )
+    positions = [[spec.home[0] + i * 0.01, *spec.home[1:]] for i in range(100)]  # 2 s, 50 Hz
+    path = record_joint_states(
+        tmp_path / "run.mcap", "kuka_iiwa", list(spec.joint_names), positions, 20_000_000
+    )
     shot = tmp_path / "replay.png"
     args = ["--log", str(path), "--screenshot", str(shot), "--screenshot-delay", "0.5"]
     proc = procs.start(["-m", "cli", "viewer", *args], env, "replay")

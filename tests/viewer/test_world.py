@@ -10,7 +10,6 @@ import numpy as np
 from PIL import Image
 
 from shared.bus.keys import Keys
-from shared.bus.mcap_log import LogWriter
 from shared.bus.messages import (
     ControllerStatus,
     EndEffectorPose,
@@ -24,6 +23,7 @@ from shared.viewer.feeds import play_log
 from shared.viewer.status import StatusLines, panel_height, render_png
 from shared.viewer.trail import Trail
 from shared.viewer.world import WorldState
+from tests.viewer.conftest import record_joint_states
 
 
 def ee(t: float, x: float) -> EndEffectorPose:
@@ -84,21 +84,10 @@ def test_status_lines_say_when_no_robot_is_there() -> None:
 
 
 def test_play_log_feeds_a_recording_with_its_timing(tmp_path: Path) -> None:
-    path = tmp_path / "run.mcap"
-    keys = Keys()
-    with LogWriter(path) as writer:
-        for i in range(20):
-            t = 1_000_000_000 + i * 10_000_000  # 100 Hz for 0.2 s
-            message = JointState(header=Header(stamp_ns=t), names=["a"], position=[i / 10])
-            writer.write(
-                keys.joint_state("panda"),
-                message.model_dump_json().encode(),
-                log_time_ns=t,
-                publish_time_ns=t,
-                message_type=JointState,
-            )
+    positions = [[i / 10] for i in range(20)]  # 100 Hz for 0.2 s
+    path = record_joint_states(tmp_path / "run.mcap", "panda", ["a"], positions, 10_000_000)
     world = WorldState()
     stop = threading.Event()
-    fed = play_log(path, world, stop, keys=keys, loop=False)
+    fed = play_log(path, world, stop, keys=Keys(), loop=False)
     assert fed == 20
     assert world.snapshot().robots["panda"].joint_state.position == [1.9]

@@ -35,7 +35,9 @@ class ViewerStats:
     seconds: float = 0.0
     rate_hz: float = 0.0
     cpu_share: float = 0.0  # process CPU time / wall time (1.0 = one core)
-    first_robot_drawn_s: float | None = None  # since the process started the viewer
+    first_robot_drawn_s: float | None = None  # since the scene was set up
+    first_robot_drawn_unix: float | None = None
+    server_cpu_share: float | None = None  # the Meshcat server process's, same measure
     link_updates: int = 0
     meshcat_commands: int = 0
     robots: int = 0
@@ -212,6 +214,10 @@ class Viewer:
         self.stats.rate_hz = round(counts.frames / seconds, 2) if seconds > 0 else 0.0
         self.stats.cpu_share = round(cpu / seconds, 4) if seconds > 0 else 0.0
         self.stats.first_robot_drawn_s = counts.first_robot_drawn_s
+        self.stats.first_robot_drawn_unix = counts.first_robot_drawn_unix
+        server_cpu = self.server.cpu_seconds()
+        if server_cpu is not None and seconds > 0:
+            self.stats.server_cpu_share = round(server_cpu / seconds, 4)
         self.stats.link_updates = counts.link_updates
         self.stats.meshcat_commands = self.scene.commands
         self.stats.robots = sum(1 for _ in self.world.snapshot().robots)

@@ -15,14 +15,17 @@ from __future__ import annotations
 import argparse
 import contextlib
 import logging
+import os
 import subprocess
 import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 log = logging.getLogger(__name__)
 
 START_TIMEOUT_S = 20.0
+PARENT_CHECK_MS = 500
 
 
 class MeshcatServerError(RuntimeError):
@@ -40,6 +43,7 @@ class MeshcatServer:
     @classmethod
     def start(cls, host: str = "127.0.0.1", timeout_s: float = START_TIMEOUT_S) -> MeshcatServer:
         args = [sys.executable, "-u", "-m", "shared.viewer.meshcat_server", "--host", host]
+        args += ["--parent", str(os.getpid())]
         process = subprocess.Popen(
             args, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, start_new_session=True
         )
@@ -64,6 +68,14 @@ class MeshcatServer:
     @property
     def pid(self) -> int:
         return self.process.pid
+
+    def cpu_seconds(self) -> float | None:
+        """User + system CPU time of the server process so far (Linux /proc), or None."""
+        try:
+            fields = Path(f"/proc/{self.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            return None
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
     def stop(self, timeout_s: float = 3.0) -> None:
         if self.process.poll() is not None:
@@ -95,11 +107,25 @@ def _bridge(web_host: str):
     return bridge
 
 
+def _exit_with_parent(bridge, parent: int) -> None:
+    """Stop serving once the viewer that started us is gone (killed hard, it cannot stop us)."""
+    from tornado.ioloop import PeriodicCallback
+
+    def check() -> None:
+        if os.getppid() != parent:
+            bridge.ioloop.stop()
+
+    PeriodicCallback(check, PARENT_CHECK_MS).start()
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="A Meshcat server bound to one host.")
     parser.add_argument("--host", default="127.0.0.1", help="web interface to bind")
+    parser.add_argument("--parent", type=int, default=None, help="exit when this pid is gone")
     args = parser.parse_args(argv)
     bridge = _bridge(args.host)
+    if args.parent is not None:
+        _exit_with_parent(bridge, args.parent)
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
     with contextlib.suppress(KeyboardInterrupt):

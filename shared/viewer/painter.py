@@ -39,6 +39,7 @@ class FrameCounts:
     frames: int = 0
     link_updates: int = 0
     first_robot_drawn_s: float | None = None  # since the painter was made
+    first_robot_drawn_unix: float | None = None  # wall clock, to compare with a launch time
 
 
 @dataclass
@@ -123,6 +124,7 @@ class Painter:
         self.counts.link_updates += self.scene.pose_robot(name, poses)
         if self.counts.first_robot_drawn_s is None:
             self.counts.first_robot_drawn_s = time.monotonic() - self._t0
+            self.counts.first_robot_drawn_unix = time.time()
             log.info("first robot drawn %.2f s after start", self.counts.first_robot_drawn_s)
 
     def _robot_model(self, name: str) -> RobotModel | None:

@@ -45,7 +45,13 @@ def measure(robots: list[str], seconds: float, rate: float, tmp: Path) -> dict:
         time.sleep(1.5)
         sim_args = ["simulator"] + [a for r in robots for a in ("--robot", r)]
         started.append(start(sim_args, env, tmp / "sim.log"))
-        time.sleep(4.0)  # the simulator is publishing before the viewer starts
+        # The simulator is publishing before the viewer starts: its start-up is not ours.
+        deadline = time.monotonic() + 120
+        while "alive as" not in (tmp / "sim.log").read_text(errors="replace"):
+            if time.monotonic() > deadline:
+                raise RuntimeError("the simulator did not come up")
+            time.sleep(0.2)
+        time.sleep(1.0)
         stats = tmp / "viewer.json"
         launched = time.time()
         viewer = start(

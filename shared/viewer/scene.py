@@ -19,6 +19,7 @@ from meshcat.visualizer import ViewerWindow
 from shared.viewer.robot_model import RobotModel
 
 ROOT = "attractor"
+POSE_TOLERANCE = 1e-4  # a link that moved less than this (m, rad) is not sent again
 # Default view: the camera at CAMERA_POSITION in the world, looking at CAMERA_TARGET.
 CAMERA_TARGET = (0.1, 0.05, 0.4)
 CAMERA_POSITION = (1.55, 1.05, 0.95)
@@ -138,8 +139,14 @@ class MeshcatScene:
             node.set_transform(part.origin)
         self._poses[name] = {}
 
-    def pose_robot(self, name: str, poses: dict[str, np.ndarray], tolerance: float = 1e-5) -> int:
-        """Send the link transforms that moved since the last call; returns how many."""
+    def pose_robot(
+        self, name: str, poses: dict[str, np.ndarray], tolerance: float = POSE_TOLERANCE
+    ) -> int:
+        """Send the link transforms that moved since the last call; returns how many.
+
+        A held arm jitters by micrometres in the simulator; below `tolerance` (m, and
+        rad in the rotation's entries) nothing visible changes, so nothing is sent.
+        """
         last = self._poses.setdefault(name, {})
         sent = 0
         for link, T in poses.items():

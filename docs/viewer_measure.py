@@ -1,18 +1,22 @@
 """Measures the viewer: update rate, CPU share, and launch-to-first-drawn-robot time, with
-one and with three simulated robots on a real bus. Writes docs/notes/viewer_measure_RATEhz.json.
+one and with three simulated robots on a real bus, held still or (`--moving`) driven by
+sinusoidal joint-velocity commands from this script. Writes
+docs/notes/viewer_measure_RATEhz[_moving].json.
 
-    PYTHONPATH=. .venv/bin/python docs/viewer_measure.py [--seconds 20] [--rate 20]
+    PYTHONPATH=. .venv/bin/python docs/viewer_measure.py [--seconds 20] [--rate 20] [--moving]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -35,11 +39,33 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def measure(robots: list[str], seconds: float, rate: float, tmp: Path) -> dict:
-    env = dict(
-        os.environ, ATTRACTOR_ZENOH_CONNECT=f"tcp/127.0.0.1:{free_port()}", PYTHONPATH=str(REPO)
-    )
+def drive(robots: list[str], endpoint: str, stop: threading.Event) -> None:
+    """Joint-velocity commands at 50 Hz: the first two joints of each robot swing."""
+    from shared.bus.messages import JointVelocityCommand
+    from shared.bus.session import Bus
+    from shared.bus.settings import BusSettings
+    from shared.robots.catalogue import get_robot
+
+    names = {r: list(get_robot(r).joint_names) for r in robots}
+    with Bus.open(BusSettings(connect=[endpoint], hub_fallback=False)) as bus:
+        pubs = {r: bus.publisher(bus.keys.command(r)) for r in robots}
+        t0 = time.monotonic()
+        while not stop.wait(0.02):
+            w = 0.6 * math.sin(1.5 * (time.monotonic() - t0))
+            for r, pub in pubs.items():
+                v = [w, 0.5 * w] + [0.0] * (len(names[r]) - 2)
+                pub.put(
+                    JointVelocityCommand(
+                        header=pub.header(), names=names[r], velocities=v, state_stamp_ns=0
+                    )
+                )
+
+
+def measure(robots: list[str], seconds: float, rate: float, tmp: Path, moving: bool) -> dict:
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    env = dict(os.environ, ATTRACTOR_ZENOH_CONNECT=endpoint, PYTHONPATH=str(REPO))
     started: list[subprocess.Popen] = []
+    stop_driving = threading.Event()
     try:
         started.append(start(["bus"], env, tmp / "hub.log"))
         time.sleep(1.5)
@@ -52,6 +78,8 @@ def measure(robots: list[str], seconds: float, rate: float, tmp: Path) -> dict:
                 raise RuntimeError("the simulator did not come up")
             time.sleep(0.2)
         time.sleep(1.0)
+        if moving:
+            threading.Thread(target=drive, args=(robots, endpoint, stop_driving)).start()
         stats = tmp / "viewer.json"
         launched = time.time()
         viewer = start(
@@ -66,6 +94,7 @@ def measure(robots: list[str], seconds: float, rate: float, tmp: Path) -> dict:
         result["load_average_1min"] = os.getloadavg()[0]
         return result
     finally:
+        stop_driving.set()
         for proc in reversed(started):
             if proc.poll() is None:
                 os.kill(proc.pid, signal.SIGTERM)
@@ -79,12 +108,13 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0)
     parser.add_argument("--rate", type=float, default=20.0)
+    parser.add_argument("--moving", action="store_true", help="drive the arms while measuring")
     parser.add_argument("--out", default=None, help="JSON (docs/notes/viewer_measure_RATE.json)")
     args = parser.parse_args()
     results = {}
     for name, robots in CASES.items():
         with tempfile.TemporaryDirectory() as tmp:
-            results[name] = measure(robots, args.seconds, args.rate, Path(tmp))
+            results[name] = measure(robots, args.seconds, args.rate, Path(tmp), args.moving)
         r = results[name]
         print(
             f"{name}: {r['rate_hz']} Hz (asked {args.rate:g}), "
@@ -94,9 +124,13 @@ def main() -> int:
             f"launch to first robot {r['launch_to_first_robot_s']} s, "
             f"load {r['load_average_1min']:.1f}"
         )
-    out = Path(args.out or REPO / "docs" / "notes" / f"viewer_measure_{args.rate:g}hz.json")
+    suffix = "_moving" if args.moving else ""
+    default = REPO / "docs" / "notes" / f"viewer_measure_{args.rate:g}hz{suffix}.json"
+    out = Path(args.out or default)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"rate": args.rate, "cases": results}, indent=2))
+    out.write_text(
+        json.dumps({"rate": args.rate, "moving": args.moving, "cases": results}, indent=2)
+    )
     return 0
 
 

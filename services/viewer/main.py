@@ -126,10 +126,9 @@ def _check(args: argparse.Namespace) -> str | None:
 class Viewer:
     """The drawing loop with its Meshcat server; `run(stop)` until stopped."""
 
-    def __init__(self, args: argparse.Namespace, fetcher, source: str) -> None:
+    def __init__(self, args: argparse.Namespace, fetcher, demos, source: str) -> None:
         from shared.robots.catalogue import get_robot
         from shared.viewer.meshcat_server import MeshcatServer
-        from shared.viewer.model_source import load_demo_paths
         from shared.viewer.painter import Painter
         from shared.viewer.scene import MeshcatScene
         from shared.viewer.world import WorldState
@@ -140,7 +139,6 @@ class Viewer:
         try:
             self.scene = MeshcatScene(self.server.zmq_url)
             self.scene.setup()
-            demos = load_demo_paths(args.demos) if args.demos else None
             self.painter = Painter(
                 self.scene,
                 get_robot,
@@ -244,8 +242,14 @@ def run(args: argparse.Namespace) -> int:
         log.error("%s", problem)
         return 2
     from shared.bus.lifecycle import ServiceContext, install_stop_handlers, run_service
-    from shared.viewer.model_source import bus_fetcher, file_fetcher
+    from shared.viewer.meshcat_server import MeshcatServerError
+    from shared.viewer.model_source import bus_fetcher, file_fetcher, read_inputs
 
+    try:
+        demos = read_inputs(args.model_file, args.demos)
+    except ValueError as exc:  # a model file or demonstrations that do not read
+        log.error("%s", exc)
+        return 2
     result: dict[str, object] = {}
 
     def serve(viewer: Viewer, stop: threading.Event) -> None:
@@ -262,7 +266,11 @@ def run(args: argparse.Namespace) -> int:
 
         stop = install_stop_handlers()
         fetcher = file_fetcher(args.model_file) if args.model_file else None
-        viewer = Viewer(args, fetcher, source=f"log {Path(args.log).name}")
+        try:
+            viewer = Viewer(args, fetcher, demos, source=f"log {Path(args.log).name}")
+        except MeshcatServerError as exc:
+            log.error("%s", exc)
+            return 1
         player = threading.Thread(
             target=play_log,
             args=(args.log, viewer.world, stop),
@@ -283,7 +291,12 @@ def run(args: argparse.Namespace) -> int:
             from shared.viewer.feeds import subscribe_world
 
             fetcher = file_fetcher(args.model_file) if args.model_file else bus_fetcher(ctx.bus)
-            viewer = Viewer(args, fetcher, source="live bus")
+            try:
+                viewer = Viewer(args, fetcher, demos, source="live bus")
+            except MeshcatServerError as exc:
+                log.error("%s", exc)
+                result["error"] = str(exc)
+                return
             subscribers = subscribe_world(ctx.bus, viewer.world)
             ctx.ready()
             try:
@@ -293,6 +306,7 @@ def run(args: argparse.Namespace) -> int:
                     subscriber.undeclare()
 
         code = run_service("viewer", body, settings_from_args(args), ready_at_start=False)
+        code = 1 if "error" in result else code
     if args.json and result:
         Path(args.json).write_text(json.dumps(result, indent=2))
     # Everything is closed. The interpreter's teardown garbage-collects what meshcat

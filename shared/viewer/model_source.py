@@ -58,6 +58,16 @@ def load_demo_paths(path: Path | str) -> list[np.ndarray]:
     return [np.asarray(demo.x, dtype=float) for demo in load_demos(path)]
 
 
+def read_inputs(model_file: Path | str | None, demos: Path | str | None) -> list[np.ndarray] | None:
+    """Check that a `--model-file` reads and read the `--demos`: bad input fails at start.
+
+    Raises ValueError (ModelFileError, DemoError) with the file's problem in one line.
+    """
+    if model_file is not None:
+        load_model(model_file)
+    return load_demo_paths(demos) if demos is not None else None
+
+
 def _thin(path: np.ndarray, limit: int = MAX_POINTS_PER_LINE) -> np.ndarray:
     if len(path) <= limit:
         return path

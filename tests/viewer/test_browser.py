@@ -101,10 +101,14 @@ def test_robot_drawn_and_moving_in_chromium(
 
 
 def test_viewer_refuses_bad_flags(procs: Procs, env: dict[str, str], tmp_path: Path) -> None:
+    (tmp_path / "bad.json").write_text("not a model")
+    (tmp_path / "bad.csv").write_text("demo,t,x1\n")
     for args, message in (
         (["--rate", "50"], "--rate 50: must be between 10 and 30 Hz"),
         (["--log", str(tmp_path / "none.mcap")], "no such file"),
         (["--model-file", str(tmp_path / "none.json")], "no such file"),
+        (["--model-file", str(tmp_path / "bad.json")], "bad.json: not JSON"),
+        (["--demos", str(tmp_path / "bad.csv")], "bad.csv: no samples"),
     ):
         name = f"bad{len(procs.started)}"
         proc = procs.start(["-m", "cli", "viewer", *args], env, name)

@@ -26,8 +26,8 @@ log = logging.getLogger(__name__)
 
 DEFAULT_RGBA = (0.72, 0.74, 0.78, 1.0)
 # A mesh with more triangles is simplified to this many: the browser draws it in software
-# here (swiftshader), and the iCub's 270 k triangles stalled headless Chromium for minutes.
-MAX_FACES_PER_MESH = 2500
+# here (swiftshader): the moving iCub stalled headless Chromium with 270 k and with 82 k.
+MAX_FACES_PER_MESH = 1000
 MIN_BOX_SIDE = 0.04  # m: the fallback box of a link with no children is this big
 
 

@@ -204,13 +204,18 @@ class MeshcatScene:
             self._send(f"field/{key}/demos/{i}").set_object(
                 g.Line(_points(demo), g.LineBasicMaterial(color=DEMO_COLOR))
             )
+        # Hidden until `place_field` puts it at its target: not at the world's origin.
+        self._send(f"field/{key}").set_property("visible", False)
 
     def place_field(self, key: str, T: np.ndarray, tolerance: float = 1e-6) -> None:
         """Move the field to the target: one transform, the geometry stays where it is."""
         previous = self._field_transforms.get(key)
         if previous is not None and np.abs(previous - T).max() < tolerance:
             return
-        self._send(f"field/{key}").set_transform(T)
+        node = self._send(f"field/{key}")
+        node.set_transform(T)
+        if previous is None:
+            node.set_property("visible", True)
         self._field_transforms[key] = T
 
     def clear_field(self, key: str) -> None:

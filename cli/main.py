@@ -11,11 +11,11 @@ from __future__ import annotations
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, learning, robots, sim, teach, trainer
+from cli import bench, bus, controller, learning, robots, sim, teach, trainer, viewer
 from shared.cli.boundary import run_handler
 from shared.cli.parser import Parser
 
-COMMAND_MODULES = [learning, bench, bus, robots, sim, teach, trainer]
+COMMAND_MODULES = [learning, bench, bus, robots, sim, teach, controller, trainer, viewer]
 
 
 def build_parser() -> Parser:

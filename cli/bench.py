@@ -23,9 +23,7 @@ BENCH_MODULES: list[str] = [
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser(
-        "bench", help="run a benchmark (runtime, systems, lasa, dmp, bus, trainer)"
-    )
+    parser = subparsers.add_parser("bench", help=f"run a benchmark ({', '.join(BENCH_MODULES)})")
     bench_subparsers = parser.add_subparsers(dest="bench", required=True, metavar="BENCH")
     for name in BENCH_MODULES:
         importlib.import_module(f"bench.{name}").register(bench_subparsers)

@@ -7,7 +7,6 @@ One thread (this one) talks to Meshcat; bus callbacks or the log player only fil
 from __future__ import annotations
 
 import argparse
-import gc
 import json
 import logging
 import threading
@@ -309,10 +308,6 @@ def run(args: argparse.Namespace) -> int:
         code = 1 if "error" in result else code
     if args.json and result:
         Path(args.json).write_text(json.dumps(result, indent=2))
-    # Everything is closed. The interpreter's teardown garbage-collects what meshcat
-    # (IPython), pinocchio and trimesh loaded: seconds on a loaded machine, past the 1.8 s
-    # exit deadline. Frozen objects are left out of those collections.
-    gc.freeze()
     return code
 
 

@@ -7,6 +7,7 @@ watchdog that ends the process if closing itself gets stuck.
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import signal
@@ -156,5 +157,10 @@ def run_service(
     except Exception:
         log.exception("%s failed", service)
         return 1
+    finally:
+        # The session is closed. The interpreter's teardown garbage-collects everything that
+        # PyBullet, pinocchio, meshcat or trimesh loaded: seconds on a loaded machine, past
+        # the exit deadline. Frozen objects are left out of those collections.
+        gc.freeze()
     log.info("%s stopped", service)
     return 0

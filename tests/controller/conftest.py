@@ -1,0 +1,54 @@
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from shared.ds import StableDS
+from tests.bus.conftest import bus, endpoint, env, procs  # noqa: F401 - shared fixtures
+from tests.controller.arms import ArmTask
+
+ARMS = ("katana", "hoap3", "icub")
+
+
+@pytest.fixture(scope="session")
+def arm_models(tmp_path_factory) -> Iterator[dict[str, tuple[ArmTask, StableDS, Path]]]:
+    """One learned model per arm (fit once per session), with its file."""
+    out = {}
+    folder = tmp_path_factory.mktemp("models")
+    for name in ARMS:
+        task = ArmTask.of(name)
+        model = task.learn()
+        path = folder / f"{name}_reach.json"
+        model.save(path)
+        out[name] = (task, model, path)
+    yield out
+
+
+@pytest.fixture(scope="module", params=ARMS)
+def lockstep(request, tmp_path_factory, arm_models):
+    """Hub, simulator and controller in lock-step for one arm, shared by a module's tests."""
+    from shared.bus.session import Bus
+    from shared.bus.settings import BusSettings
+    from tests.bus.procs import Procs, bus_env, free_port
+    from tests.controller.stack import Stack
+
+    name = request.param
+    task, model, path = arm_models[name]
+    procs = Procs(tmp_path_factory.mktemp(f"lockstep-{name}"))
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    try:
+        with Bus.open(BusSettings(connect=[endpoint], hub_fallback=False)) as bus:
+            stack = Stack(procs, bus, bus_env(endpoint), name)
+            stack.start_hub()
+            stack.start_simulator("--lockstep")
+            stack.set_target(task.target)
+            stack.model_args = ["--model-file", str(path)]
+            stack.start_controller(stack.model_args, "--lockstep")
+            try:
+                yield stack, task, model
+            finally:
+                stack.close()
+    finally:
+        procs.cleanup()

@@ -1,0 +1,116 @@
+"""The controller with the real PyBullet simulator in lock-step, over real Zenoh, per arm.
+
+One hub, simulator and controller per arm serve the module's tests (in this order).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from tests.controller.arms import velocity_limits
+from tests.controller.stack import position
+
+REACH_ERROR = 0.005  # m
+
+
+def test_reaches_from_ten_starts_within_joint_limits(lockstep) -> None:
+    stack, task, _ = lockstep
+    limits = velocity_limits(task.spec)
+    for q0 in task.starts(10):
+        reach = stack.reach(q0)
+        assert reach.error < REACH_ERROR, f"start {q0}: final error {reach.error:.4f} m"
+        commands = reach.commands()
+        assert len(commands) > 5
+        assert np.all(np.abs(commands) <= limits + 1e-9)
+        assert np.all(np.abs(reach.measured_velocities()) <= limits * 1.001 + 1e-6)
+    # Some starts lie outside region C: the log shows the fallback handing over.
+    log = stack.procs.log(stack.controller_log)
+    assert "-> fallback: outside region C; attractor's linear system" in log
+
+
+def test_target_jump_mid_motion_converges_to_the_new_target(lockstep) -> None:
+    stack, task, _ = lockstep
+    q0 = task.starts(1, seed=7)[0]
+    first = stack.kinematics_target = task.target
+    new = task.kinematics.fk(task.q_target + 0.15)
+    try:
+        stack.wait_status(lambda s: s.state == "converged", time.time_ns())
+        seen = len(stack.trace.states)
+        stack.displace_to(q0)
+        stack._first_state_near(q0, seen)
+        halfway = 0.5 * np.linalg.norm(task.kinematics.fk(q0) - first)
+        stack.wait_pose_near(first, halfway)
+        jumped = time.time_ns()
+        stack.set_target(new)
+        status = stack.wait_status(lambda s: s.state == "converged", jumped)
+        assert np.linalg.norm(position(stack.trace.poses[-1]) - new) < REACH_ERROR
+        assert status.distance_to_target < REACH_ERROR
+    finally:
+        stack.set_target(first)
+    # And back to the first target, from rest.
+    back = time.time_ns()
+    stack.wait_status(lambda s: s.state == "converged", back + 50_000_000)
+    assert np.linalg.norm(position(stack.trace.poses[-1]) - first) < REACH_ERROR
+
+
+def test_push_recovers_and_still_reaches(lockstep, request) -> None:
+    stack, task, _ = lockstep
+    if max(j.effort for j in task.spec.joints) > 1e4:
+        request.applymarker(
+            pytest.mark.xfail(
+                strict=True,
+                reason=f"{task.spec.name}'s catalogue efforts (URDF, 5e4 N m) hold against any push",
+            )
+        )
+    stack.wait_status(lambda s: s.state == "converged", time.time_ns())
+    seen = len(stack.trace.poses)
+    pushed = time.time_ns()
+    stack.push(task.spec.ee_link, (0.0, 0.0, 40.0), 0.3)
+    stack.wait_status(lambda s: s.state == "converged", pushed + 100_000_000)
+    distances = [np.linalg.norm(position(p) - task.target) for p in stack.trace.poses[seen:]]
+    assert max(distances) > 0.01, "the push did not move the arm"
+    assert distances[-1] < REACH_ERROR
+
+
+def test_slowed_robot_is_slower_on_the_same_path(lockstep) -> None:
+    stack, task, _ = lockstep
+    q0 = task.starts(1, seed=3)[0]
+    normal = stack.reach(q0)
+    limits = velocity_limits(task.spec)
+    # Limits at a third of what the unslowed reach needs on a typical tick: they bind for
+    # most of the way.
+    scale = np.median(np.max(np.abs(normal.commands()) / limits, axis=1)) / 3
+    stack.start_controller(stack.model_args, "--lockstep", "--velocity-scale", f"{scale:.4f}")
+    try:
+        slowed = stack.reach(q0, timeout_s=60)
+    finally:
+        stack.start_controller(stack.model_args, "--lockstep")
+    assert np.all(np.abs(slowed.commands()) <= round(scale, 4) * limits + 1e-9)
+    most = 0.2 * np.linalg.norm(normal.start - task.target)  # the main motion, not the final creep
+    assert slowed.time_to(most) > 1.5 * normal.time_to(most)
+    gap = np.linalg.norm(slowed.path[:, None] - normal.path[None], axis=2).min(axis=1)
+    assert gap.max() < 0.01, f"slowed path strays {gap.max():.4f} m from the unslowed one"
+    assert slowed.error < REACH_ERROR
+
+
+def test_outside_region_with_stop_holds(lockstep) -> None:
+    # Last in the module: it leaves the `stop` controller running.
+    stack, task, model = lockstep
+    stack.start_controller(stack.model_args, "--lockstep", "--outside", "stop")
+    lower, upper = (np.array(model.report.regions[0][k]) for k in ("lower", "upper"))
+    local = lambda q: task.kinematics.fk(q) - task.target + model.attractors_[0]  # noqa: E731
+    far = next(
+        q for q in task.starts(40, seed=11) if not np.all((lower <= local(q)) & (local(q) <= upper))
+    )
+    stack.wait_status(lambda s: s.state == "converged", time.time_ns())
+    seen = len(stack.trace.states)
+    stack.displace_to(far)
+    stamp = stack._first_state_near(far, seen)
+    status = stack.wait_status(lambda s: s.state == "outside", time.time_ns())
+    assert status.outside_policy == "stop" and status.inside_region is False
+    assert "outside region C; stopped" in status.detail
+    answered = [c for c in stack.trace.commands if c.state_stamp_ns > stamp]
+    assert answered and all(not any(c.velocities) for c in answered)

@@ -36,11 +36,11 @@ def lockstep(request, tmp_path_factory, arm_models):
 
     name = request.param
     task, model, path = arm_models[name]
-    procs = Procs(tmp_path_factory.mktemp(f"lockstep-{name}"))
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    processes = Procs(tmp_path_factory.mktemp(f"lockstep-{name}"))
+    hub = f"tcp/127.0.0.1:{free_port()}"
     try:
-        with Bus.open(BusSettings(connect=[endpoint], hub_fallback=False)) as bus:
-            stack = Stack(procs, bus, bus_env(endpoint), name)
+        with Bus.open(BusSettings(connect=[hub], hub_fallback=False)) as session:
+            stack = Stack(processes, session, bus_env(hub), name)
             stack.start_hub()
             stack.start_simulator("--lockstep")
             stack.set_target(task.target)
@@ -51,4 +51,4 @@ def lockstep(request, tmp_path_factory, arm_models):
             finally:
                 stack.close()
     finally:
-        procs.cleanup()
+        processes.cleanup()

@@ -62,7 +62,7 @@ def test_push_recovers_and_still_reaches(lockstep, request) -> None:
         request.applymarker(
             pytest.mark.xfail(
                 strict=True,
-                reason=f"{task.spec.name}'s catalogue efforts (URDF, 5e4 N m) hold against any push",
+                reason=f"{task.spec.name}'s catalogue efforts (5e4 N m) hold against any push",
             )
         )
     stack.wait_status(lambda s: s.state == "converged", time.time_ns())

@@ -1,0 +1,64 @@
+"""Bad input at start-up: one clear line naming the problem, exit code 2, no traceback."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+
+from shared.ds import Demonstration, FitOptions, fit
+from tests.bus.procs import REPO, bus_env, free_port
+
+
+def test_bad_start_up_input_exits_2_with_one_line(tmp_path) -> None:
+    not_json = tmp_path / "broken.json"
+    not_json.write_text("{")
+    t = np.linspace(0, 1, 50)
+    planar = tmp_path / "planar.json"
+    fit(
+        [
+            Demonstration(t=t, x=np.c_[(1 - t) * a, (1 - t) * b])
+            for a, b in [(1, 0.2), (0.8, 0.4), (1.1, 0.1)]
+        ],
+        FitOptions(k_max=2, select_k=False, random_state=0),
+    ).save(planar)
+    cases = {
+        "unknown robot 'r2d2'; known robots:": [
+            "--robot",
+            "r2d2",
+            "--model-file",
+            str(not_json),
+        ],
+        "broken.json: not JSON": ["--robot", "katana", "--model-file", str(not_json)],
+        "has dimension 2; a Cartesian task needs 3": [
+            "--robot",
+            "katana",
+            "--model-file",
+            str(planar),
+        ],
+        "give one of --model-file PATH or --model NAME@ALIAS": ["--robot", "katana"],
+        "no model nosuch@prod on the bus": [
+            "--robot",
+            "katana",
+            "--model",
+            "nosuch@prod",
+            "--fetch-timeout",
+            "0.5",
+        ],
+    }
+    env = bus_env(f"tcp/127.0.0.1:{free_port()}")
+    for expected, args in cases.items():
+        run = subprocess.run(
+            [sys.executable, "-m", "cli", "controller", *args],
+            cwd=REPO,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        out = run.stdout + run.stderr
+        assert run.returncode == 2, f"{expected}: exit {run.returncode}\n{out}"
+        errors = [line for line in out.splitlines() if " ERROR " in line]
+        assert len(errors) == 1 and expected in errors[0], out
+        assert "Traceback" not in out

@@ -1,0 +1,120 @@
+"""The controller on its 50 Hz timer with the real-time simulator (KATANA), over real Zenoh:
+state loss, hot swap of a model served over the bus, and a bad model at run time.
+
+The test process plays the trainer: it serves model files on `models/{name}/{ref}` and
+announces versions with the distribution module the trainer uses.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+
+from shared.bus.session import Bus
+from shared.bus.settings import BusSettings
+from shared.distribution import ModelAnnouncer, serve_models
+from tests.bus.procs import Procs, bus_env, free_port
+from tests.controller.stack import Stack
+
+PERIOD_NS = 20_000_000
+
+
+@pytest.fixture(scope="module")
+def realtime(tmp_path_factory, arm_models):
+    task, model, _ = arm_models["katana"]
+    served: dict[tuple[str, str], bytes] = {("reach", "prod"): model.dumps().encode()}
+    served[("reach", "1")] = served[("reach", "prod")]
+    processes = Procs(tmp_path_factory.mktemp("realtime"))
+    hub = f"tcp/127.0.0.1:{free_port()}"
+    try:
+        with Bus.open(BusSettings(connect=[hub], hub_fallback=False)) as session:
+            stack = Stack(processes, session, bus_env(hub), "katana")
+            queryable = serve_models(session, lambda name, ref: served.get((name, ref)))
+            stack.start_hub()
+            stack.start_simulator()
+            stack.set_target(task.target)
+            stack.start_controller(["--model", "reach@prod"])
+            try:
+                yield stack, task, served, ModelAnnouncer(session)
+            finally:
+                stack.close()
+                queryable.undeclare()
+    finally:
+        processes.cleanup()
+
+
+def latest_status(stack: Stack):
+    return stack.wait_status(lambda s: True, time.time_ns())
+
+
+def test_hot_swap_mid_run_misses_no_tick(realtime) -> None:
+    stack, task, served, announcer = realtime
+    q0 = task.starts(1, seed=5)[0]
+    stack.wait_status(lambda s: s.state == "converged", time.time_ns(), timeout_s=30)
+    assert stack.trace.commands[-1].model == "reach@prod"
+    stack.displace_to(q0)
+    time.sleep(0.3)  # moving
+    before = latest_status(stack).ticks
+    served[("reach", "2")] = served[("reach", "prod")]
+    swapped_at = time.time_ns()
+    announcer.announce("reach", 2, "aliased", alias="prod")
+    stack.wait_status(lambda s: s.model == "reach@2", swapped_at, timeout_s=10)
+    time.sleep(0.3)
+    after = latest_status(stack).ticks
+    assert after.missed == before.missed, "a deadline was missed across the swap"
+    commands = [c for c in stack.trace.commands if c.header.stamp_ns > swapped_at - 10 * PERIOD_NS]
+    labels = [c.model for c in commands]
+    i = labels.index("reach@2")
+    assert set(labels[:i]) == {"reach@prod"} and set(labels[i:]) == {"reach@2"}
+    gaps = np.diff([c.header.stamp_ns for c in commands[max(i - 5, 0) : i + 5]])
+    assert gaps.max() < 1.9 * PERIOD_NS, f"ticks {gaps / 1e6} ms apart around the swap"
+    assert any(any(c.velocities) for c in commands[i:]), "the new model does not drive"
+    reached = stack.wait_status(lambda s: s.state == "converged", swapped_at, timeout_s=30)
+    assert reached.model == "reach@2"
+
+
+def test_a_bad_model_at_run_time_holds_and_says_why(realtime) -> None:
+    stack, task, served, announcer = realtime
+    served[("reach", "3")] = b"{not json"
+    sent = time.time_ns()
+    announcer.announce("reach", 3, "aliased", alias="prod")
+    status = stack.wait_status(lambda s: s.state == "error", sent, timeout_s=10)
+    assert "model reach@3" in status.detail and "not JSON" in status.detail
+    stack.displace_to(task.starts(1, seed=6)[0])
+    time.sleep(0.3)
+    later = [c for c in stack.trace.commands if c.header.stamp_ns > status.header.stamp_ns]
+    assert later and all(not any(c.velocities) for c in later), "the robot did not hold"
+    log = stack.procs.log(stack.controller_log)
+    assert log.count("model reach@3 cannot be used") == 1
+    # A good version again: it drives again.
+    sent = time.time_ns()
+    announcer.announce("reach", 2, "aliased", alias="prod")
+    stack.wait_status(lambda s: s.state == "converged" and s.model == "reach@2", sent, 30)
+
+
+def test_state_loss_gives_zero_within_three_ticks_and_resumes(realtime) -> None:
+    stack, task, _, _ = realtime
+    stack.wait_status(lambda s: s.state == "converged", time.time_ns(), timeout_s=30)
+    stack.displace_to(task.starts(1, seed=8)[0])
+    time.sleep(0.25)  # moving
+    os.kill(stack.simulator.pid, signal.SIGSTOP)
+    try:
+        stopped = time.time_ns()
+        time.sleep(0.5)
+        last = max(s.header.stamp_ns for s in stack.trace.states)
+        status = stack.wait_status(lambda s: s.state == "stale", stopped)
+        assert "no joint state for" in status.detail
+    finally:
+        os.kill(stack.simulator.pid, signal.SIGCONT)
+    answering_last = [c for c in stack.trace.commands if c.state_stamp_ns == last]
+    moving = [c for c in answering_last if any(c.velocities)]
+    assert 1 <= len(moving) <= 3, f"{len(moving)} ticks moved on the last state"
+    assert len(answering_last) > len(moving), "never commanded zero"
+    assert not any(answering_last[-1].velocities)
+    resumed = time.time_ns()
+    stack.wait_status(lambda s: s.state in ("running", "fallback", "converged"), resumed)
+    assert any(any(c.velocities) for c in stack.trace.commands if c.state_stamp_ns > last)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import queue
 import time
 from collections.abc import Sequence
@@ -27,6 +28,7 @@ if TYPE_CHECKING:
 log = logging.getLogger("services.simulator")
 
 MAX_RATE_HZ = 240
+LATE_NS = 100_000_000  # further behind than this (or 5 periods): resynchronise, no burst
 REPUBLISH_S = 0.1  # a paused or waiting lock-step tick is re-sent this often (late joiners)
 
 
@@ -40,9 +42,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--robot",
         action="append",
         default=None,
-        help="robot to simulate, repeatable or comma-separated (ATTRACTOR_ROBOT; kuka_iiwa)",
+        help="robot to simulate, repeatable or comma-separated (ATTRACTOR_ROBOT; the task's "
+        "robot with --task, else kuka_iiwa)",
     )
-    parser.add_argument("--task", default=env_default("--task"), help="add a task's objects")
+    parser.add_argument(
+        "--task",
+        default=env_default("--task"),
+        help="add a task's objects: katana_brick, hoap3_box, icub_pingpong (ATTRACTOR_TASK)",
+    )
     parser.add_argument(
         "--scene",
         default=env_default("--scene"),
@@ -83,7 +90,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--duration",
         type=float,
         default=env_default("--duration"),
-        help="stop after this many seconds (simulation time in lock-step; default: SIGTERM)",
+        help="stop after this many seconds of simulation time (in real time, about as many "
+        "wall seconds; default: until SIGTERM) (ATTRACTOR_DURATION)",
     )
     parser.add_argument("--gui", action="store_true", help="PyBullet's GUI (needs a display)")
     parser.add_argument("--json", default=None, help="write the run's counts as JSON on exit")
@@ -300,19 +308,18 @@ class Runner:
             self.apply(now)
             self.world.advance()
             self.send(self.payloads(time.time_ns()))
-            if now - deadline > 5 * period_ns:
+            if now - deadline > max(5 * period_ns, LATE_NS):
                 # Far behind (a stalled machine): start counting again from now rather
                 # than running a burst of ticks to catch up.
                 late_ticks += 1
                 start = now - self.world.tick * period_ns
                 self.ratelog.warning(
                     "late",
-                    "more than 5 periods behind real time; resynchronised (%d times)",
+                    "more than %.0f ms behind real time; resynchronised (%d times)",
+                    max(5 * period_ns, LATE_NS) / 1e6,
                     late_ticks,
                 )
-            if self._done() or (
-                self.duration_s is not None and now - (start) >= self.duration_s * 1e9
-            ):
+            if self._done():
                 return
 
     def run_lockstep(self) -> None:
@@ -335,7 +342,7 @@ class Runner:
 
     def _wait_for_answers(self, gate, payloads, stamp: int, timeout_ns: int) -> bool:
         """Until every commander answered tick `stamp`; False when asked to stop."""
-        sent = deadline = None
+        deadline = None
         sent = time.monotonic()
         while not gate.complete:
             if self.ctx.stop.is_set():
@@ -374,19 +381,24 @@ def run(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import run_service
     from shared.robots.catalogue import UnknownRobotError, get_robot
     from shared.robots.urdf_limits import URDFError
-    from shared.sim.scene import SceneError, scene_objects
+    from shared.sim.scene import SceneError, scene_objects, task_robot
     from shared.sim.schedule import StepSchedule
     from shared.sim.world import World
 
     setup_logging(args.log_level)
-    names = robot_list(args.robot) or robot_list([env_default("--robot", "kuka_iiwa")])
     try:
+        names = robot_list(args.robot) or robot_list([env_default("--robot", "")])
+        if not names:  # a task alone brings its own robot
+            names = [task_robot(args.task) if args.task else "kuka_iiwa"]
         if not 0 < args.rate <= MAX_RATE_HZ:
             raise ValueError(f"--rate must be in 1..{MAX_RATE_HZ} Hz, got {args.rate}")
+        if args.gui and not os.environ.get("DISPLAY"):
+            raise ValueError("--gui needs a display (DISPLAY is not set); run without --gui")
         if args.lockstep_timeout <= 0 or args.command_timeout <= 0:
             raise ValueError("--lockstep-timeout and --command-timeout must be positive")
         specs = [get_robot(n) for n in names]
-        objects = scene_objects(args.task, Path(args.scene) if args.scene else None)
+        scene = Path(args.scene) if args.scene else None
+        objects = scene_objects(args.task, scene, specs, args.spacing)
         world = World(specs, StepSchedule(rate_hz=args.rate), objects, args.spacing, gui=args.gui)
     except (UnknownRobotError, URDFError, SceneError, ValueError) as exc:
         log.error("%s", exc)

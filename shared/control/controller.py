@@ -2,7 +2,9 @@
 
 Each tick: the end effector's position is expressed in the target's frame, the model gives
 x_dot there (speed factor, then a Cartesian speed clamp), the velocity goes back to the
-world frame and `ik_step` turns it into joint velocities within the robot's limits.
+world frame and `ik_step` turns it into joint velocities within the robot's limits. The
+arm converges to the model's attractor in the target's frame (`DSPolicy.goal`): the
+target itself for a model whose demonstrations ended on it.
 
 Before that, the safety rules decide whether to drive at all (first match wins):
 no state yet -> idle (nothing to answer); state older than `stale_periods` periods ->
@@ -89,7 +91,7 @@ class ControlOutput:
     mode: Mode
     detail: str = ""
     model: str = ""
-    distance: float | None = None  # m, end effector to target
+    distance: float | None = None  # m, end effector to the goal (the attractor, target frame)
     inside: bool | None = None  # inside region C
     confident: bool | None = None  # above the confidence threshold
     answer: bool = True  # False when there is no state to answer yet
@@ -206,7 +208,7 @@ class Controller:
             return self._hold(obs, Mode.IDLE, "waiting for a target pose", now_ns)
         x, J = self.kinematics.fk_jacobian(obs.q)
         x_local = obs.target.to_local(x)
-        distance = float(np.linalg.norm(x_local))
+        distance = float(np.linalg.norm(x_local - policy.goal))
         limit = o.resume_distance if self._converged else o.tolerance
         self._converged = distance <= limit
         if self._converged:

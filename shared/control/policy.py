@@ -1,8 +1,10 @@
 """A learned model made ready for the loop: read-out, region C, confidence, fallback.
 
-The model's input is the end-effector position in the target's frame, shifted so that the
-target sits on the model's first attractor (0 for a model trained in the target frame, but
-any stored attractor works). At each point the policy says whether the model may be used:
+The model's input is the end-effector position in the target's frame, as in training
+(demonstrations recorded in the target's frame, `attractor demos-from-log`). The goal is
+the model's first attractor in that frame: the origin when the demonstrations ended on
+the target, a fixed offset from it when they ended beside it (the release point above a
+container, say). At each point the policy says whether the model may be used:
 inside its verified region C and above its confidence threshold (Eq. 18). Elsewhere it
 either stops or, with `fallback`, drives with the attractor component's own linear system
 x_dot = A* (x - x*), which is globally asymptotically stable when the symmetric part of
@@ -64,7 +66,7 @@ class DSPolicy:
         self.label = label
         self.outside = OutsidePolicy(outside)
         self.reentry_margin = reentry_margin
-        self.origin = np.asarray(model.attractors_[0], dtype=float)
+        self.goal = np.asarray(model.attractors_[0], dtype=float)  # in the target's frame
         self.threshold = (
             model.options.confidence_threshold
             if confidence_threshold is None
@@ -92,7 +94,7 @@ class DSPolicy:
         by `REENTRY_NATS`: without this margin, a model whose flow leaves C near a face
         and the fallback that brings it back would take turns at that face for ever.
         """
-        X = np.asarray(X_local, dtype=float) + self.origin
+        X = np.asarray(X_local, dtype=float)
         strict = np.zeros(len(X), dtype=bool) if strict is None else np.asarray(strict)
         if self.region is None:
             inside = np.ones(len(X), dtype=bool)
@@ -107,7 +109,7 @@ class DSPolicy:
             V[usable] = self.model.velocity(X[usable])
         fallback = ~usable & (self.outside is OutsidePolicy.FALLBACK)
         if fallback.any():
-            V[fallback] = (X[fallback] - self.origin) @ self.A_fallback.T
+            V[fallback] = (X[fallback] - self.goal) @ self.A_fallback.T
         return PolicyOutput(V, inside, confident, fallback)
 
 

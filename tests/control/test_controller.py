@@ -15,6 +15,7 @@ from shared.control import (
     TargetFrame,
     step_batch,
 )
+from tests.control.conftest import OFFSET_ATTRACTOR
 from tests.control.reaching import DEMO_START, posture_at, run_plant
 
 TARGET = TargetFrame.at(np.array([0.55, 0.1, 0.35]))
@@ -56,6 +57,21 @@ def test_rotated_target_rotates_the_motion(iiwa, iiwa_kinematics, reach_model) -
     local = turned.to_local(run.path)
     gap = np.linalg.norm(local[:, None] - rollout[None], axis=2).min(axis=1)
     assert gap.max() < 0.01
+
+
+def test_a_goal_beside_the_target_is_reached_beside_it(iiwa, iiwa_kinematics, offset_model) -> None:
+    # Demonstrations that ended at an offset from the target (a release point above a
+    # container, say): the arm stops at that offset, in the target's (turned) frame.
+    turned = TargetFrame.from_pose(
+        TARGET.position, Rotation.from_euler("z", -40, degrees=True).as_quat()
+    )
+    controller = controller_for(iiwa, iiwa_kinematics, offset_model)
+    q0 = posture_at(iiwa_kinematics, turned.to_world(OFFSET_ATTRACTOR + DEMO_START))
+    run = run_plant(controller, q0, turned, ticks=1000)
+    assert run.outputs[-1].mode == Mode.CONVERGED
+    goal = turned.to_world(OFFSET_ATTRACTOR)
+    assert np.linalg.norm(run.path[-1] - goal) < 0.005
+    assert run.outputs[-1].distance == pytest.approx(np.linalg.norm(run.path[-1] - goal), abs=1e-9)
 
 
 def test_converged_holds_then_follows_a_moved_target(iiwa, iiwa_kinematics, reach_model) -> None:

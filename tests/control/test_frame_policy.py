@@ -47,18 +47,22 @@ def test_model_velocity_in_the_target_frame_drives_to_the_origin(reach_model) ->
     assert np.all(np.einsum("ij,ij->i", out.velocity, -starts) > 0)  # toward the target
 
 
-def test_a_stored_attractor_off_the_origin_is_put_on_the_target(offset_model) -> None:
+def test_an_attractor_off_the_origin_is_the_goal_in_the_target_frame(offset_model) -> None:
     np.testing.assert_allclose(offset_model.attractors_[0], OFFSET_ATTRACTOR)
     policy = DSPolicy(offset_model, "offset@1")
-    out = policy.evaluate(np.array([[0.0, 0.0, 0.0], DEMO_START]))
-    # The target is read as the stored attractor, the model's equilibrium.
-    np.testing.assert_allclose(out.velocity[0], offset_model.velocity(OFFSET_ATTRACTOR))
+    np.testing.assert_allclose(policy.goal, OFFSET_ATTRACTOR)
+    start = OFFSET_ATTRACTOR + DEMO_START
+    out = policy.evaluate(np.array([OFFSET_ATTRACTOR, start]))
+    # The model is read as trained: its input is the target-frame position itself.
+    np.testing.assert_allclose(
+        out.velocity, offset_model.velocity(np.array([OFFSET_ATTRACTOR, start]))
+    )
     assert np.linalg.norm(out.velocity[0]) < 5e-3  # m/s: only the other components' leak
-    assert out.velocity[1] @ -DEMO_START > 0
+    assert out.velocity[1] @ (OFFSET_ATTRACTOR - start) > 0
 
 
 def test_outside_region_c_stop_holds_and_fallback_heads_for_the_target(reach_model) -> None:
-    far = np.array([[0.0, -0.6, 0.5]])  # beyond the verified box
+    far = np.array([[0.0, -0.6, 0.5]])  # beyond the verified box; the goal is the origin
     stop = DSPolicy(reach_model, "reach@1", outside="stop").evaluate(far)
     assert not stop.inside[0] and not stop.fallback[0]
     np.testing.assert_array_equal(stop.velocity, 0.0)
@@ -99,7 +103,7 @@ def test_back_inside_only_well_within_region_c(reach_model) -> None:
     # coming back from outside (else model and fallback could take turns at the face).
     x = 0.5 * (lower + upper)
     x[1] = upper[1] - 0.02 * (upper[1] - lower[1])
-    X = (x - policy.origin)[None]
+    X = x[None]
     assert policy.evaluate(X).usable[0]
     strict = policy.evaluate(X, strict=np.array([True]))
     assert not strict.inside[0] and strict.fallback[0]

@@ -2,7 +2,9 @@
 target's frame, and start postures spread around the target in joint space.
 
 The target and the demonstrations' start come from joint postures (so both are reachable);
-the demonstrations are minimum-jerk reaches arched upward, scaled to the arm.
+the demonstrations are minimum-jerk reaches arched upward, scaled to the arm. (The paper's
+tasks in shared.robots.tasks are not used here yet: with them, see docs/notes/controller.md,
+some reaches in the simulator stall short of the goal.)
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shared.control import TargetFrame
 from shared.ds import FitOptions, StableDS, fit
 from shared.robots import Kinematics, RobotSpec, get_robot
 from tests.control.reaching import reaching_demos
@@ -43,6 +46,19 @@ class ArmTask:
         q_start = np.clip(home + to_start, lower + 0.1, upper - 0.1)
         target = kinematics.fk(q_target)
         return cls(spec, kinematics, q_target, target, kinematics.fk(q_start) - target)
+
+    @property
+    def goal(self) -> np.ndarray:
+        """Where the arm should end: the demonstrations end on the target itself."""
+        return self.target
+
+    @property
+    def frame(self) -> TargetFrame:
+        return TargetFrame.at(self.target)
+
+    @property
+    def q_goal(self) -> np.ndarray:
+        return self.q_target
 
     @property
     def scale(self) -> float:

@@ -57,6 +57,7 @@ class Stack:
         self.controller = None
         self.simulator = None
         self._n_controllers = 0
+        self.goal_offset = np.zeros(3)  # the goal from the target (world axes)
         self._closed = threading.Event()
         self._target_thread: threading.Thread | None = None
 
@@ -112,6 +113,11 @@ class Stack:
         if self._target_thread is None:
             self._target_thread = threading.Thread(target=self._keep_target, daemon=True)
             self._target_thread.start()
+
+    @property
+    def goal(self) -> np.ndarray:
+        """Where the arm should end: the model's attractor beside the target."""
+        return self.target + self.goal_offset
 
     def _publish_target(self) -> None:
         x, y, z = (float(v) for v in self.target)
@@ -248,14 +254,14 @@ class Reach:
         return np.array([p.header.stamp_ns for p in self.stack.trace.poses[self.first : self.last]])
 
     def time_to(self, tolerance: float) -> float:
-        """Simulation seconds from the start until within `tolerance` of the target."""
-        near = np.linalg.norm(self.path - self.stack.target, axis=1) < tolerance
+        """Simulation seconds from the start until within `tolerance` of the goal."""
+        near = np.linalg.norm(self.path - self.stack.goal, axis=1) < tolerance
         assert near.any(), f"never within {tolerance} m"
         return float(self.stamps[np.argmax(near)] - self.stamps[0]) / 1e9
 
     @property
     def error(self) -> float:
-        return float(np.linalg.norm(self.path[-1] - self.stack.target))
+        return float(np.linalg.norm(self.path[-1] - self.stack.goal))
 
     def commands(self) -> np.ndarray:
         lo, hi = self.stamps[0], self.stamps[-1]

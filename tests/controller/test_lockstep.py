@@ -34,26 +34,27 @@ def test_reaches_from_ten_starts_within_joint_limits(lockstep) -> None:
 def test_target_jump_mid_motion_converges_to_the_new_target(lockstep) -> None:
     stack, task, _ = lockstep
     q0 = task.starts(1, seed=7)[0]
-    first = stack.kinematics_target = task.target
-    new = task.kinematics.fk(task.q_target + 0.15)
+    first = task.target
     try:
         stack.wait_status(lambda s: s.state == "converged", time.time_ns())
         seen = len(stack.trace.states)
         stack.displace_to(q0)
         stack._first_state_near(q0, seen)
-        halfway = 0.5 * np.linalg.norm(task.kinematics.fk(q0) - first)
-        stack.wait_pose_near(first, halfway)
+        halfway = 0.5 * np.linalg.norm(task.kinematics.fk(q0) - stack.goal)
+        stack.wait_pose_near(stack.goal, halfway)
         jumped = time.time_ns()
-        stack.set_target(new)
+        # A reachable new target: where a posture near the goal's puts the goal.
+        moved = task.kinematics.fk(task.q_goal + 0.15) - task.goal
+        stack.set_target(first + moved)
         status = stack.wait_status(lambda s: s.state == "converged", jumped)
-        assert np.linalg.norm(position(stack.trace.poses[-1]) - new) < REACH_ERROR
+        assert np.linalg.norm(position(stack.trace.poses[-1]) - stack.goal) < REACH_ERROR
         assert status.distance_to_target < REACH_ERROR
     finally:
         stack.set_target(first)
     # And back to the first target, from rest.
     back = time.time_ns()
     stack.wait_status(lambda s: s.state == "converged", back + 50_000_000)
-    assert np.linalg.norm(position(stack.trace.poses[-1]) - first) < REACH_ERROR
+    assert np.linalg.norm(position(stack.trace.poses[-1]) - task.goal) < REACH_ERROR
 
 
 def test_push_recovers_and_still_reaches(lockstep, request) -> None:
@@ -70,7 +71,7 @@ def test_push_recovers_and_still_reaches(lockstep, request) -> None:
     pushed = time.time_ns()
     stack.push(task.spec.ee_link, (0.0, 0.0, 40.0), 0.3)
     stack.wait_status(lambda s: s.state == "converged", pushed + 100_000_000)
-    distances = [np.linalg.norm(position(p) - task.target) for p in stack.trace.poses[seen:]]
+    distances = [np.linalg.norm(position(p) - task.goal) for p in stack.trace.poses[seen:]]
     assert max(distances) > 0.01, "the push did not move the arm"
     assert distances[-1] < REACH_ERROR
 
@@ -89,7 +90,7 @@ def test_slowed_robot_is_slower_on_the_same_path(lockstep) -> None:
     finally:
         stack.start_controller(stack.model_args, "--lockstep")
     assert np.all(np.abs(slowed.commands()) <= round(scale, 4) * limits + 1e-9)
-    most = 0.2 * np.linalg.norm(normal.start - task.target)  # the main motion, not the final creep
+    most = 0.2 * np.linalg.norm(normal.start - task.goal)  # the main motion, not the final creep
     assert slowed.time_to(most) > 1.5 * normal.time_to(most)
     gap = np.linalg.norm(slowed.path[:, None] - normal.path[None], axis=2).min(axis=1)
     assert gap.max() < 0.01, f"slowed path strays {gap.max():.4f} m from the unslowed one"
@@ -101,11 +102,12 @@ def test_outside_region_with_stop_holds(lockstep) -> None:
     stack, task, model = lockstep
     stack.start_controller(stack.model_args, "--lockstep", "--outside", "stop")
     lower, upper = (np.array(model.report.regions[0][k]) for k in ("lower", "upper"))
-    local = lambda q: task.kinematics.fk(q) - task.target + model.attractors_[0]  # noqa: E731
+    local = lambda q: task.frame.to_local(task.kinematics.fk(q))  # noqa: E731
     far = next(
         q for q in task.starts(40, seed=11) if not np.all((lower <= local(q)) & (local(q) <= upper))
     )
-    stack.wait_status(lambda s: s.state == "converged", time.time_ns())
+    # At rest first (converged, or already held outside), for the displacement's offsets.
+    stack.wait_status(lambda s: s.state in ("converged", "outside"), time.time_ns())
     seen = len(stack.trace.states)
     stack.displace_to(far)
     stamp = stack._first_state_near(far, seen)

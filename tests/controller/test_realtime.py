@@ -36,6 +36,8 @@ def realtime(tmp_path_factory, arm_models):
             queryable = serve_models(session, lambda name, ref: served.get((name, ref)))
             stack.start_hub()
             stack.start_simulator()
+            stack.displace_to(task.q_goal)  # the demonstrations' branch, as after teaching
+            stack.goal_offset = task.goal - task.target
             stack.set_target(task.target)
             stack.start_controller(["--model", "reach@prod"])
             try:

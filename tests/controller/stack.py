@@ -200,11 +200,20 @@ class Stack:
         self.wait_status(lambda s: s.state == "converged", time.time_ns(), timeout_s)
         seen = len(self.trace.states)
         self.displace_to(q0)
-        sent = time.time_ns()
         stamp = self._first_state_near(q0, seen)
         first = self._pose_index(stamp)
-        status = self.wait_status(lambda s: s.state == "converged", sent, timeout_s)
+        answered = self._answered(stamp)  # later statuses come from ticks after the jump
+        status = self.wait_status(lambda s: s.state == "converged", answered, timeout_s)
         return Reach(self, first, len(self.trace.poses), position(self.trace.poses[first]), status)
+
+    def _answered(self, stamp: int, timeout_s: float = 10.0) -> int:
+        """Wall time (ns) once a command answering state `stamp` (or later) has arrived."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if any(c.state_stamp_ns >= stamp for c in self.trace.commands[-50:]):
+                return time.time_ns()
+            time.sleep(0.002)
+        raise AssertionError(f"no command answered the state stamped {stamp}")
 
     def _pose_index(self, stamp: int, timeout_s: float = 5.0) -> int:
         """Index of the first ee pose stamped `stamp` or later (it may still be on its way)."""

@@ -16,16 +16,19 @@ from tests.controller.stack import position
 REACH_ERROR = 0.005  # m
 
 
-def test_reaches_from_ten_starts_within_joint_limits(lockstep) -> None:
+def test_reaches_from_ten_starts_within_joint_limits(lockstep, record_property) -> None:
     stack, task, _ = lockstep
     limits = velocity_limits(task.spec)
+    errors = []
     for q0 in task.starts(10):
         reach = stack.reach(q0)
+        errors.append(round(reach.error * 1e3, 2))
         assert reach.error < REACH_ERROR, f"start {q0}: final error {reach.error:.4f} m"
         commands = reach.commands()
         assert len(commands) > 5
         assert np.all(np.abs(commands) <= limits + 1e-9)
         assert np.all(np.abs(reach.measured_velocities()) <= limits * 1.001 + 1e-6)
+    record_property("final_errors_mm", errors)
     # Some starts lie outside region C: the log shows the fallback handing over.
     log = stack.procs.log(stack.controller_log)
     assert "-> fallback: outside region C; attractor's linear system" in log

@@ -1,0 +1,58 @@
+"""Per-call cost of the controller's pieces on each paper arm (no bus): FK + Jacobian,
+`ik_step`, the model read-out, one whole `Controller.step`, and `step_batch` over 100
+robots sharing a model. `python -m bench.controller_step`; best of 5 repeats.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import timeit
+
+import numpy as np
+
+from shared.control import Controller, ControllerOptions, DSPolicy, Observation, step_batch
+from shared.robots.ik import JointLimits, ik_step
+from tests.controller.arms import ArmTask
+
+
+def per_call(fn, number: int = 2000, repeat: int = 5) -> float:
+    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number
+
+
+def measure(arm: str) -> dict[str, float]:
+    task = ArmTask.of(arm)
+    model = task.learn()
+    spec, kinematics = task.spec, task.kinematics
+    q = task.starts(1)[0]
+    x, J = kinematics.fk_jacobian(q)
+    limits = JointLimits.of(spec)
+    home = np.array(spec.home)
+    v = np.array([0.05, -0.02, 0.03])
+    policy = DSPolicy(model, "bench")
+    controller = Controller(spec, ControllerOptions(), kinematics)
+    controller.set_policy(policy)
+    obs = Observation(q=q, state_stamp_ns=1, target=task.frame)
+    many = [Controller(spec, ControllerOptions(), kinematics) for _ in range(100)]
+    for c in many:
+        c.set_policy(policy)
+    local = task.frame.to_local(x)[None]
+    return {
+        "dof": spec.dof,
+        "K": model.n_components,
+        "fk_jacobian_us": per_call(lambda: kinematics.fk_jacobian(q)) * 1e6,
+        "ik_step_us": per_call(lambda: ik_step(J, v, q, home, limits, 0.02)) * 1e6,
+        "policy_one_point_us": per_call(lambda: policy.evaluate(local)) * 1e6,
+        "controller_step_us": per_call(lambda: controller.step(obs)) * 1e6,
+        "step_batch_100_robots_ms": per_call(lambda: step_batch(many, [obs] * 100), 20) * 1e3,
+    }
+
+
+def main() -> int:
+    json.dump({arm: measure(arm) for arm in ("katana", "hoap3", "icub")}, sys.stdout, indent=1)
+    print()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

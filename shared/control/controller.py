@@ -12,7 +12,9 @@ stale, zero; NaN or malformed state or target -> invalid, zero (counted); no mod
 idle or error, zero; no target -> idle, zero; within `tolerance` of the target ->
 converged, zero until the distance exceeds `resume_distance` again (the target moved or
 the arm was pushed); out of region C or below the confidence threshold -> the policy's
-`outside` rule (stop: zero; fallback: the attractor's linear system).
+`outside` rule (stop: zero; fallback: the attractor's linear system); the model nearly
+stopping away from its goal (a spurious attractor) -> the same rule, until within
+`stall_release` of the goal.
 
 No bus here: inputs are arrays (`Observation`), outputs are arrays (`ControlOutput`).
 `step_batch` evaluates every robot that shares a model in one GMR call.
@@ -28,7 +30,7 @@ from enum import StrEnum
 import numpy as np
 
 from shared.control.frame import TargetFrame
-from shared.control.policy import DSPolicy, PolicyOutput, limit_speed
+from shared.control.policy import DSPolicy, OutsidePolicy, PolicyOutput, limit_speed
 from shared.robots.catalogue import RobotSpec
 from shared.robots.ik import IKOptions, JointLimits, ik_step
 from shared.robots.kinematics import Kinematics
@@ -56,6 +58,7 @@ class ControllerOptions:
     tolerance: float = 0.002  # m: converged within this distance of the target
     resume_distance: float = 0.004  # m: a converged arm moves again beyond this
     stale_periods: float = 3.0
+    stall_release: float = 0.03  # m: after a model stall, the fallback drives this close
     velocity_scale: float = 1.0  # on the robot's joint velocity limits (< 1: a slowed robot)
     ik: IKOptions = field(default_factory=IKOptions)
 
@@ -131,6 +134,7 @@ class Controller:
         self.last: ControlOutput | None = None
         self.events: list[str] = []  # mode changes since the caller last drained them
         self._converged = False
+        self._stalled = False  # the model stalled: fallback (or hold) until stall_release
         self._last_invalid: tuple[int, int, int] | None = None
 
     # -- model --------------------------------------------------------------------------
@@ -222,17 +226,26 @@ class Controller:
         inside, confident = bool(out.inside[row]), bool(out.confident[row])
         facts = {"distance": p.distance, "inside": inside, "confident": confident}
         why = _why_outside(inside, confident)
-        if not (inside and confident) and not out.fallback[row]:
+        velocity, fallback = out.velocity[row], bool(out.fallback[row])
+        if out.stalled[row] and not self._stalled:
+            self._stalled = True
+            self.events.append(f"model stalls {p.distance * 1e3:.0f} mm from the goal")
+        if self._stalled and p.distance <= o.stall_release:
+            self._stalled = False
+        if self._stalled and not fallback:  # the model would hold the arm where it stalls
+            why = "the model stalls here (a spurious attractor)"
+            if p.policy.outside is OutsidePolicy.STOP:
+                return self._hold(p.observation, Mode.OUTSIDE, f"{why}; stopped", now_ns, **facts)
+            velocity, fallback = p.policy.fallback_velocity(p.x_local[None])[0], True
+        if not (inside and confident) and not fallback:
             return self._hold(p.observation, Mode.OUTSIDE, f"{why}; stopped", now_ns, **facts)
-        v_local = limit_speed(out.velocity[row], o.speed_factor, o.max_speed)
+        v_local = limit_speed(velocity, o.speed_factor, o.max_speed)
         v_world = p.observation.target.velocity_to_world(v_local)
         q_dot = ik_step(p.J, v_world, p.observation.q, self.home, self.limits, o.period_s, o.ik)
         if not np.all(np.isfinite(q_dot)):
             return self._hold(p.observation, Mode.ERROR, "non-finite joint velocity", now_ns)
         mode, detail = (
-            (Mode.FALLBACK, f"{why}; attractor's linear system")
-            if out.fallback[row]
-            else (Mode.RUNNING, "")
+            (Mode.FALLBACK, f"{why}; attractor's linear system") if fallback else (Mode.RUNNING, "")
         )
         return self._emit(
             ControlOutput(

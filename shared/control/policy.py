@@ -41,6 +41,7 @@ class PolicyOutput:
     inside: np.ndarray  # (n,) bool: inside region C (True when the model has none)
     confident: np.ndarray  # (n,) bool: confidence map above its threshold
     fallback: np.ndarray  # (n,) bool: driven by the linear system
+    stalled: np.ndarray  # (n,) bool: the model nearly stops away from its goal
 
     @property
     def usable(self) -> np.ndarray:
@@ -57,6 +58,8 @@ class DSPolicy:
         outside: OutsidePolicy | str = OutsidePolicy.FALLBACK,
         confidence_threshold: float | None = None,
         reentry_margin: float = 0.1,
+        stall_speed: float = 0.002,
+        stall_radius: float = 0.01,
     ) -> None:
         if model.dim != CARTESIAN_DIM:
             raise UnsuitableModelError(
@@ -66,6 +69,11 @@ class DSPolicy:
         self.label = label
         self.outside = OutsidePolicy(outside)
         self.reentry_margin = reentry_margin
+        # Slower than stall_speed (m/s) farther than stall_radius (m) from the goal: a
+        # spurious attractor, which the region check can miss when no verified start
+        # flows into it.
+        self.stall_speed = stall_speed
+        self.stall_radius = stall_radius
         self.goal = np.asarray(model.attractors_[0], dtype=float)  # in the target's frame
         self.threshold = (
             model.options.confidence_threshold
@@ -107,10 +115,16 @@ class DSPolicy:
         V = np.zeros_like(X)
         if usable.any():
             V[usable] = self.model.velocity(X[usable])
+        far = np.linalg.norm(X - self.goal, axis=1) > self.stall_radius
+        stalled = usable & far & (np.linalg.norm(V, axis=1) < self.stall_speed)
         fallback = ~usable & (self.outside is OutsidePolicy.FALLBACK)
         if fallback.any():
-            V[fallback] = (X[fallback] - self.goal) @ self.A_fallback.T
-        return PolicyOutput(V, inside, confident, fallback)
+            V[fallback] = self.fallback_velocity(X[fallback])
+        return PolicyOutput(V, inside, confident, fallback, stalled)
+
+    def fallback_velocity(self, X_local: np.ndarray) -> np.ndarray:
+        """The attractor component's linear system, x_dot = A* (x - x*), at (n, 3) points."""
+        return (np.asarray(X_local, dtype=float) - self.goal) @ self.A_fallback.T
 
 
 def limit_speed(V: np.ndarray, speed_factor: float, max_speed: float) -> np.ndarray:

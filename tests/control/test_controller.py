@@ -209,3 +209,26 @@ def test_batch_equals_one_by_one(iiwa, iiwa_kinematics, reach_model) -> None:
     for single, observation, out in zip(singles, observations, batch, strict=True):
         np.testing.assert_allclose(out.velocities, single.step(observation).velocities)
         assert out.state_stamp_ns == observation.state_stamp_ns
+
+
+@pytest.mark.parametrize("outside", ["fallback", "stop"])
+def test_a_model_that_stalls_away_from_its_goal_hands_over(
+    iiwa, iiwa_kinematics, reach_model, outside
+) -> None:
+    # A stall speed above anything the model gives: every point farther than the stall
+    # radius counts as a spurious attractor.
+    controller = Controller(iiwa, ControllerOptions(), iiwa_kinematics)
+    controller.set_policy(DSPolicy(reach_model, "reach@1", outside=outside, stall_speed=10.0))
+    q0 = posture_at(iiwa_kinematics, TARGET.to_world(DEMO_START))
+    run = run_plant(controller, q0, TARGET, ticks=1000)
+    first = run.outputs[0]
+    assert "the model stalls here (a spurious attractor)" in first.detail
+    assert "model stalls 2" in controller.events[0]  # about 240 mm from the goal
+    if outside == "stop":
+        assert first.mode == Mode.OUTSIDE and not run.velocities.any()
+        return
+    modes = [o.mode for o in run.outputs]
+    assert first.mode == Mode.FALLBACK and modes[-1] == Mode.CONVERGED
+    # The fallback drives until within stall_release, then the model finishes.
+    handover = modes.index(Mode.RUNNING)
+    assert run.outputs[handover].distance <= 0.03 < run.outputs[handover - 1].distance

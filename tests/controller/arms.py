@@ -1,10 +1,6 @@
-"""The three arms' reaching tasks for the service tests: a target, demonstrations in the
-target's frame, and start postures spread around the target in joint space.
-
-The target and the demonstrations' start come from joint postures (so both are reachable);
-the demonstrations are minimum-jerk reaches arched upward, scaled to the arm. (The paper's
-tasks in shared.robots.tasks are not used here yet: with them, see docs/notes/controller.md,
-some reaches in the simulator stall short of the goal.)
+"""The paper's three tasks (shared.robots.tasks) for the service tests: the task
+generator's demonstrations expressed in the target's frame, a model learned from them,
+and start postures along the demonstrations (the arm's branch the task was shown on).
 """
 
 from __future__ import annotations
@@ -14,79 +10,84 @@ from dataclasses import dataclass
 import numpy as np
 
 from shared.control import TargetFrame
-from shared.ds import FitOptions, StableDS, fit
+from shared.ds import Demonstration, FitOptions, StableDS, fit
 from shared.robots import Kinematics, RobotSpec, get_robot
-from tests.control.reaching import reaching_demos
+from shared.robots.reach import joint_path
+from shared.robots.tasks import Task, get_task
 
-# Offsets from home (rad): the target posture and the demonstrations' start posture.
-POSTURES = {
-    "katana": ([0.3, -0.3, 0.5, 0.3, 0.0], [-0.35, 0.0, 0.0, 0.0, 0.0]),
-    "hoap3": ([0.3, -0.3, 0.0, -0.3], [-0.2, 0.2, 0.0, 0.3]),
-    "icub": ([0.2, 0.2, 0.2, -0.2, 0.0, 0.0, 0.0], [-0.3, -0.2, 0.1, 0.3, 0.0, 0.0, 0.0]),
-}
-START_SPREAD = 0.6  # rad, starts drawn uniformly within this of the target posture
+TASK_OF_ARM = {"katana": "katana_brick", "hoap3": "hoap3_box", "icub": "icub_pingpong"}
+START_NOISE = 0.15  # rad, added to each start posture taken from a demonstration
 
 
 @dataclass
 class ArmTask:
+    task: Task
     spec: RobotSpec
     kinematics: Kinematics
-    q_target: np.ndarray
-    target: np.ndarray  # world
-    demo_start: np.ndarray  # target frame
+    frame: TargetFrame  # the target's pose, what the tracker publishes
+    world_demos: list[Demonstration]
+    paths: list[np.ndarray]  # each demonstration's joint path
 
     @classmethod
-    def of(cls, name: str) -> ArmTask:
-        spec = get_robot(name)
+    def of(cls, arm: str) -> ArmTask:
+        task = get_task(TASK_OF_ARM[arm])
+        spec = get_robot(task.robot)
         kinematics = Kinematics(spec)
-        lower, upper = limits(spec)
-        home = np.array(spec.home)
-        to_target, to_start = (np.array(p) for p in POSTURES[name])
-        q_target = np.clip(home + to_target, lower + 0.1, upper - 0.1)
-        q_start = np.clip(home + to_start, lower + 0.1, upper - 0.1)
-        target = kinematics.fk(q_target)
-        return cls(spec, kinematics, q_target, target, kinematics.fk(q_start) - target)
+        frame = TargetFrame.from_pose(
+            np.array(task.target_position), np.array(task.target_orientation)
+        )
+        demos = task.demonstrations()
+        paths = [joint_path(kinematics, d.x) for d in demos]
+        return cls(task, spec, kinematics, frame, demos, paths)
+
+    @property
+    def target(self) -> np.ndarray:
+        return self.frame.position
 
     @property
     def goal(self) -> np.ndarray:
-        """Where the arm should end: the demonstrations end on the target itself."""
-        return self.target
-
-    @property
-    def frame(self) -> TargetFrame:
-        return TargetFrame.at(self.target)
+        """Where the demonstrations end (beside the target): the model's attractor."""
+        return self.task.goal
 
     @property
     def q_goal(self) -> np.ndarray:
-        return self.q_target
-
-    @property
-    def scale(self) -> float:
-        return float(np.linalg.norm(self.demo_start))
+        return self.paths[0][-1]
 
     def learn(self) -> StableDS:
-        demos = reaching_demos(
-            start=self.demo_start, spread=0.12 * self.scale, arch=0.3 * self.scale
-        )
-        model = fit(demos, FitOptions(k_max=4, random_state=0))
+        demos = [Demonstration(t=d.t, x=self.frame.to_local(d.x)) for d in self.world_demos]
+        model = fit(demos, FitOptions(k_max=6, random_state=0))
         assert model.report.passed, model.report.summary()
         return model
 
     def starts(self, n: int, seed: int = 0) -> list[np.ndarray]:
-        """`n` postures whose end effector is 0.5-1.5 task scales from the target."""
+        """`n` postures: the demonstrations' joint paths at their start and a third of the
+        way along, each perturbed by up to START_NOISE, in a seeded random order."""
         rng = np.random.default_rng(seed)
         lower, upper = limits(self.spec)
-        found = []
-        while len(found) < n:
-            q = np.clip(
-                self.q_target + rng.uniform(-START_SPREAD, START_SPREAD, self.spec.dof),
+        along = [q for Q in self.paths for q in (Q[0], Q[len(Q) // 3])]
+        picks = rng.permutation(len(along) * (n // len(along) + 1))[:n]
+        return [
+            np.clip(
+                along[k % len(along)] + rng.uniform(-START_NOISE, START_NOISE, self.spec.dof),
                 lower + 0.06,
                 upper - 0.06,
             )
-            distance = np.linalg.norm(self.kinematics.fk(q) - self.target)
-            if 0.5 * self.scale < distance < 1.5 * self.scale:
-                found.append(q)
-        return found
+            for k in picks
+        ]
+
+    def far_posture(self, lower_c: np.ndarray, upper_c: np.ndarray, seed: int = 0) -> np.ndarray:
+        """A posture near the goal's whose end effector lies outside the box [lower_c,
+        upper_c] (region C, target frame)."""
+        rng = np.random.default_rng(seed)
+        lower, upper = limits(self.spec)
+        for _ in range(10_000):
+            q = np.clip(
+                self.q_goal + rng.uniform(-1.0, 1.0, self.spec.dof), lower + 0.06, upper - 0.06
+            )
+            x = self.frame.to_local(self.kinematics.fk(q))
+            if not np.all((lower_c <= x) & (x <= upper_c)):
+                return q
+        raise AssertionError("no posture outside region C")
 
 
 def limits(spec: RobotSpec) -> tuple[np.ndarray, np.ndarray]:

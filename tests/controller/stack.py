@@ -137,6 +137,17 @@ class Stack:
         if self._target_thread is not None:
             self._target_thread.join(1.0)
 
+    def wait_rest(self, speed: float = 1e-3, timeout_s: float = 10.0) -> None:
+        """Until the last joint state's velocities are all below `speed` (rad/s)."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.trace.states and (
+                not self.trace.states[-1].velocity
+                or max(abs(v) for v in self.trace.states[-1].velocity) < speed
+            ):
+                return
+            time.sleep(0.005)
+
     def latest_q(self, timeout_s: float = 10.0) -> np.ndarray:
         deadline = time.monotonic() + timeout_s
         while not self.trace.states:
@@ -146,6 +157,7 @@ class Stack:
 
     def displace_to(self, q: np.ndarray) -> None:
         """Displace the joints to q (the simulator takes offsets: from the arm at rest)."""
+        self.wait_rest()
         names = self.trace.states[-1].names if self.trace.states else None
         offsets = np.asarray(q) - self.latest_q()
         self.perturb_pub.put(

@@ -137,7 +137,7 @@ class Stack:
         if self._target_thread is not None:
             self._target_thread.join(1.0)
 
-    def wait_rest(self, speed: float = 1e-3, timeout_s: float = 10.0) -> None:
+    def wait_rest(self, speed: float = 0.01, timeout_s: float = 3.0) -> None:
         """Until the last joint state's velocities are all below `speed` (rad/s)."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:

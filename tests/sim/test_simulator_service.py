@@ -113,7 +113,7 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
         "kuka_iiwa,panda",
         "--lockstep",
         "--lockstep-timeout",
-        "0.3",
+        "1.0",
         "--json",
         str(tmp_path / "run.json"),
     )
@@ -141,8 +141,29 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
     assert np.abs(panda.velocity).max() < 1e-2, panda.velocity
     log = procs.log("simulator")
     assert "command rejected (non-finite velocity for lbr_iiwa_joint_1)" in log
-    assert "no answer to t=0.200 s from panda" in log
+    dropped = [line for line in log.splitlines() if "no answer to t=" in line]
+    assert dropped and "panda" in dropped[0] and "t=0.200 s" in dropped[0], dropped
     stop(sim)
     counts = json.loads((tmp_path / "run.json").read_text())["commands"]
     assert counts["kuka_iiwa"] == {"accepted": 20, "rejected": 2}
     assert counts["panda"] == {"accepted": 10, "rejected": 0}
+
+
+def test_the_papers_arms_run_side_by_side_as_one_service(procs, env, bus, hub):
+    arms = ["katana", "hoap3", "icub"]
+    states = {a: bus.inbox(bus.keys.joint_state(a)) for a in arms}
+    poses = {a: bus.inbox(bus.keys.ee_pose(a)) for a in arms}
+    sim = start_simulator(procs, env, bus, "--robot", "katana", "--robot", "hoap3,icub")
+    seen = []
+    for arm in arms:
+        spec = get_robot(arm)
+        state, pose = states[arm].get(timeout=5), poses[arm].get(timeout=5)
+        assert state is not None and pose is not None, procs.log("simulator")
+        assert state.names == list(spec.joint_names)
+        np.testing.assert_allclose(state.position, spec.home, atol=0.01)
+        assert pose.header.frame_id == "world"
+        seen.append(pose.pose.position.y - spec.base_position[1])
+    # placed 1.5 m apart along y, in the order given
+    assert np.all(np.diff(seen) > 1.0), seen
+    took = stop(sim)
+    assert sim.returncode == 0 and took < 2.0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import numpy as np
@@ -32,14 +33,16 @@ def test_shifts_publish_at_50_hz_and_jump_on_time(procs, env, bus, hub):
     tracker = procs.start(["-m", "services.tracker", *SHIFTS, "--target", "cup"], env, "tracker")
     assert wait_for_services(bus, ["tracker"], timeout_s=30), procs.log("tracker")
     got = collect(poses, 60)
-    stamps = np.array([p.header.stamp_ns for p in got]) / 1e9
-    assert 0.017 < np.median(np.diff(stamps)) < 0.023, np.diff(stamps)
+    stamps = np.array([p.header.stamp_ns for p in got])
     assert got[0].header.frame_id == "world"
-    # Scenario time starts at the first tick (seq 0; the first few may have been missed
-    # while the subscription was matched); the stamps follow the wall clock.
-    t0 = stamps[0] - 0.02 * got[0].header.seq
-    assert abs(first_stamp_at(got, 1.0) / 1e9 - t0 - 0.4) < 0.03
-    assert abs(first_stamp_at(got, 2.0) / 1e9 - t0 - 0.8) < 0.03
+    # Each pose is stamped with the time it describes: the start's wall clock plus t, on a
+    # 20 ms grid (the first few may have been missed while the subscription was matched).
+    assert abs(stamps[-1] / 1e9 - time.time()) < 1.0
+    ticks = (stamps - stamps[0]) / 20_000_000
+    assert np.allclose(ticks, np.round(ticks), atol=1e-4) and np.all(np.diff(ticks) >= 1)
+    t0 = stamps[0] - 20_000_000 * got[0].header.seq
+    assert abs(first_stamp_at(got, 1.0) - t0 - 400_000_000) <= 1
+    assert abs(first_stamp_at(got, 2.0) - t0 - 800_000_000) <= 1
     took = stop(tracker)
     assert tracker.returncode == 0 and took < 2.0
 
@@ -68,6 +71,11 @@ def test_the_camera_finds_the_simulated_ball(procs, env, bus, hub, tmp_path: Pat
         " colour: [1.0, 0.5, 0.0, 1.0]}\n"
     )
     poses = bus.inbox(bus.keys.target_pose("target"))
+    arrivals: list[int] = []  # when each pose arrived, against the frame's stamp
+    subscriber = bus.subscribe(  # noqa: F841 - kept alive for the test
+        bus.keys.target_pose("target"),
+        lambda m: arrivals.append(time.time_ns() - m.header.stamp_ns),
+    )
     truth = bus.inbox(bus.keys.object_pose("ball"))
     procs.start(["-m", "services.simulator", "--scene", str(scene)], env, "sim")
     procs.start(
@@ -82,6 +90,9 @@ def test_the_camera_finds_the_simulated_ball(procs, env, bus, hub, tmp_path: Pat
         p = pose.pose.position
         error = np.linalg.norm([p.x - ball.x, p.y - ball.y, p.z - ball.z])
         assert error < 0.01, (error, procs.log("tracker"))
+    # published no sooner than 0.1 s after the frame was taken, stamped with the frame's
+    # time (later by up to a frame's time: rendering takes 25-90 ms here)
+    assert min(arrivals) / 1e9 >= 0.1, arrivals
 
 
 def test_a_scenario_file_with_a_missing_field_is_one_line(tmp_path: Path):

@@ -55,7 +55,7 @@ class ArmTask:
 
     def learn(self) -> StableDS:
         demos = [Demonstration(t=d.t, x=self.frame.to_local(d.x)) for d in self.world_demos]
-        model = fit(demos, FitOptions(k_max=6, random_state=0))
+        model = fit(demos, FitOptions(k_max=15, random_state=0))
         assert model.report.passed, model.report.summary()
         return model
 

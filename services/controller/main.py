@@ -147,6 +147,8 @@ def robot_entries(args: argparse.Namespace) -> list[dict[str, str]]:
     resolved = []
     for entry in entries:
         full = {key: entry.get(key, getattr(args, key)) for key in PER_ROBOT}
+        if "model" in entry or "model_file" in entry:  # its own model replaces the default
+            full["model"], full["model_file"] = entry.get("model"), entry.get("model_file")
         full["robot"] = entry["robot"]
         resolved.append(full)
     names = [e["robot"] for e in resolved]

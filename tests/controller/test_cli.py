@@ -62,3 +62,20 @@ def test_bad_start_up_input_exits_2_with_one_line(tmp_path) -> None:
         errors = [line for line in out.splitlines() if " ERROR " in line]
         assert len(errors) == 1 and expected in errors[0], out
         assert "Traceback" not in out
+
+
+def test_flags_after_a_robot_are_its_own_and_before_any_robot_everyones() -> None:
+    import argparse
+
+    from services.controller.main import add_arguments, robot_entries
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    args = parser.parse_args(
+        ["--model-file", "shared.json", "--target", "ball"]
+        + ["--robot", "katana", "--robot", "hoap3", "--model", "box@prod", "--target", "box"]
+    )
+    assert robot_entries(args) == [
+        {"robot": "katana", "model": None, "model_file": "shared.json", "target": "ball"},
+        {"robot": "hoap3", "model": "box@prod", "model_file": None, "target": "box"},
+    ]

@@ -1,0 +1,98 @@
+"""The paper's three tasks (shared.robots.tasks) for the service tests: the task
+generator's demonstrations expressed in the target's frame, a model learned from them,
+and start postures along the demonstrations (the arm's branch the task was shown on).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from shared.control import TargetFrame
+from shared.ds import Demonstration, FitOptions, StableDS, fit
+from shared.robots import Kinematics, RobotSpec, get_robot
+from shared.robots.reach import joint_path
+from shared.robots.tasks import Task, get_task
+
+TASK_OF_ARM = {"katana": "katana_brick", "hoap3": "hoap3_box", "icub": "icub_pingpong"}
+START_NOISE = 0.15  # rad, added to each start posture taken from a demonstration
+
+
+@dataclass
+class ArmTask:
+    task: Task
+    spec: RobotSpec
+    kinematics: Kinematics
+    frame: TargetFrame  # the target's pose, what the tracker publishes
+    world_demos: list[Demonstration]
+    paths: list[np.ndarray]  # each demonstration's joint path
+
+    @classmethod
+    def of(cls, arm: str) -> ArmTask:
+        task = get_task(TASK_OF_ARM[arm])
+        spec = get_robot(task.robot)
+        kinematics = Kinematics(spec)
+        frame = TargetFrame.from_pose(
+            np.array(task.target_position), np.array(task.target_orientation)
+        )
+        demos = task.demonstrations()
+        paths = [joint_path(kinematics, d.x) for d in demos]
+        return cls(task, spec, kinematics, frame, demos, paths)
+
+    @property
+    def target(self) -> np.ndarray:
+        return self.frame.position
+
+    @property
+    def goal(self) -> np.ndarray:
+        """Where the demonstrations end (beside the target): the model's attractor."""
+        return self.task.goal
+
+    @property
+    def q_goal(self) -> np.ndarray:
+        return self.paths[0][-1]
+
+    def learn(self) -> StableDS:
+        demos = [Demonstration(t=d.t, x=self.frame.to_local(d.x)) for d in self.world_demos]
+        model = fit(demos, FitOptions(k_max=15, random_state=0))
+        assert model.report.passed, model.report.summary()
+        return model
+
+    def starts(self, n: int, seed: int = 0) -> list[np.ndarray]:
+        """`n` postures: the demonstrations' joint paths at their start and a third of the
+        way along, each perturbed by up to START_NOISE, in a seeded random order."""
+        rng = np.random.default_rng(seed)
+        lower, upper = limits(self.spec)
+        along = [q for Q in self.paths for q in (Q[0], Q[len(Q) // 3])]
+        picks = rng.permutation(len(along) * (n // len(along) + 1))[:n]
+        return [
+            np.clip(
+                along[k % len(along)] + rng.uniform(-START_NOISE, START_NOISE, self.spec.dof),
+                lower + 0.06,
+                upper - 0.06,
+            )
+            for k in picks
+        ]
+
+    def far_posture(self, lower_c: np.ndarray, upper_c: np.ndarray, seed: int = 0) -> np.ndarray:
+        """A posture near the goal's whose end effector lies outside the box [lower_c,
+        upper_c] (region C, target frame)."""
+        rng = np.random.default_rng(seed)
+        lower, upper = limits(self.spec)
+        for _ in range(10_000):
+            q = np.clip(
+                self.q_goal + rng.uniform(-1.0, 1.0, self.spec.dof), lower + 0.06, upper - 0.06
+            )
+            x = self.frame.to_local(self.kinematics.fk(q))
+            if not np.all((lower_c <= x) & (x <= upper_c)):
+                return q
+        raise AssertionError("no posture outside region C")
+
+
+def limits(spec: RobotSpec) -> tuple[np.ndarray, np.ndarray]:
+    return np.array([j.lower for j in spec.joints]), np.array([j.upper for j in spec.joints])
+
+
+def velocity_limits(spec: RobotSpec) -> np.ndarray:
+    return np.array([j.velocity for j in spec.joints])

@@ -64,6 +64,7 @@ def run_teach(args: argparse.Namespace) -> int:
     import numpy as np
 
     from shared.bus.options import settings_from_args, setup_logging
+    from shared.cli.paths import check_files
     from shared.robots import Kinematics, get_robot
     from shared.robots.demo_paths import PathNoise
     from shared.robots.reach import joint_path, joint_speeds
@@ -72,6 +73,8 @@ def run_teach(args: argparse.Namespace) -> int:
     from shared.teach.session import TeachTarget
 
     setup_logging(args.log_level)
+    # Files first, before any work: an output never destroys an input or another output.
+    check_files({"--paths": args.paths}, {"--out": args.out, "--json": args.json})
     dt = 1.0 / args.rate
     try:
         if args.task:
@@ -126,6 +129,7 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
 
     from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.recorder import Recorder
+    from shared.cli.paths import plain_mode
     from shared.teach.session import TeachError, teach
 
     out = Path(args.out)
@@ -170,6 +174,7 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
         if "error" in result:
             print(f"error: {result['error']}", file=sys.stderr)
         return code or 1
+    os.chmod(partial, plain_mode())  # mkstemp makes 0600; a plain write would not
     Path(partial).replace(out)
     for demo in taught:
         print(
@@ -189,8 +194,11 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
 
 
 def run_demos_from_log(args: argparse.Namespace) -> int:
+    from shared.cli.paths import check_files
     from shared.ds.demos import save_demos
     from shared.teach.extract import RecordingError, demos_from_log
+
+    check_files({"LOG": args.log}, {"--out": args.out})
 
     try:
         demos = demos_from_log(args.log, args.robot, args.target_frame)

@@ -1,7 +1,7 @@
 """Measures the viewer: update rate, CPU share, and launch-to-first-drawn-robot time, with
 one and with three simulated robots on a real bus, held still or (`--moving`) driven by
 sinusoidal joint-velocity commands from this script. Writes
-docs/notes/viewer_measure_RATEhz[_moving].json.
+docs/measurements/viewer_measure_RATEhz[_moving].json.
 
     PYTHONPATH=. .venv/bin/python docs/viewer_measure.py [--seconds 20] [--rate 20] [--moving]
 """
@@ -109,7 +109,9 @@ def main() -> int:
     parser.add_argument("--seconds", type=float, default=20.0)
     parser.add_argument("--rate", type=float, default=20.0)
     parser.add_argument("--moving", action="store_true", help="drive the arms while measuring")
-    parser.add_argument("--out", default=None, help="JSON (docs/notes/viewer_measure_RATE.json)")
+    parser.add_argument(
+        "--out", default=None, help="JSON (docs/measurements/viewer_measure_RATE.json)"
+    )
     args = parser.parse_args()
     results = {}
     for name, robots in CASES.items():

@@ -27,7 +27,7 @@ SCREENSHOT_LATEST_S = 30.0  # with no robot by then, the shot shows the scene as
 
 @dataclass
 class ViewerStats:
-    """Measured over the whole run: what docs/notes/viewer.md reports."""
+    """Measured over the whole run: what docs/viewer.md reports."""
 
     url: str = ""
     frames: int = 0

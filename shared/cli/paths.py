@@ -148,7 +148,7 @@ def write_atomically(path: PathLike, write: Callable[[Path], Any]) -> None:
     os.close(handle)
     temporary = Path(name)
     try:
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes 0600; a plain write would not
+        os.chmod(temporary, plain_mode())  # mkstemp makes 0600; a plain write would not
         write(temporary)
         os.replace(temporary, path)
     finally:
@@ -182,6 +182,11 @@ def _finite(data: Any) -> Any:
     if isinstance(data, list | tuple):
         return [_finite(value) for value in data]
     return data
+
+
+def plain_mode() -> int:
+    """The mode a plain `open(path, "w")` gives a new file: 0666 less the umask."""
+    return 0o666 & ~_umask()
 
 
 def _umask() -> int:

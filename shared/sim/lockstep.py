@@ -1,6 +1,6 @@
 """Who the simulator waits for in lock-step, and when it stops waiting.
 
-The protocol (docs/notes/sim.md):
+The protocol (docs/simulator.md):
 - at tick k the simulator publishes `sim/clock`, then every robot's `joint_state` and
   `ee_pose` (and the objects' poses), all stamped `stamp_ns = t_k`, the simulation time
   (ns from the start, exact integers);

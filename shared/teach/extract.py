@@ -1,6 +1,6 @@
 """Demonstrations from a recording: the end effector's positions in the target's frame
 (the paper's Fig. 23: a task is encoded in the frame moving with the target), cut at the
-teaching markers (`teach/{robot}/demo`, docs/notes/robots.md).
+teaching markers (`teach/{robot}/demo`, docs/robots.md).
 
 Each demonstration holds the `ee_pose` samples stamped from its start marker to its end
 marker, both included; a stamp seen twice (lock-step re-sends a waiting tick) counts

@@ -5,7 +5,7 @@ states; each state is answered with a joint velocity command that answers its st
 in lock-step the simulation advances exactly one period per answer and a run is
 deterministic. Between demonstrations the arm moves to the next path's first posture
 (minimum jerk in joint space) and settles; each demonstration is bracketed by
-`DemoMarker`s stamped with the states at which it starts and ends (docs/notes/robots.md).
+`DemoMarker`s stamped with the states at which it starts and ends (docs/robots.md).
 The target's pose is published with every answer, so the recording holds the frame the
 demonstrations are extracted in.
 """

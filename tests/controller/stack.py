@@ -216,7 +216,18 @@ class Stack:
         first = self._pose_index(stamp)
         answered = self._answered(stamp)  # later statuses come from ticks after the jump
         status = self.wait_status(lambda s: s.state == "converged", answered, timeout_s)
+        # Poses, commands and statuses arrive on different keys: under load the pose trace
+        # can lag the status. Wait for commands sent after the status, then for their poses.
+        self._commands_after(len(self.trace.commands) + 5)
+        self._pose_index(self.trace.commands[-1].state_stamp_ns)
         return Reach(self, first, len(self.trace.poses), position(self.trace.poses[first]), status)
+
+    def _commands_after(self, count: int, timeout_s: float = 10.0) -> None:
+        deadline = time.monotonic() + timeout_s
+        while len(self.trace.commands) < count:
+            if time.monotonic() > deadline:
+                raise AssertionError(f"fewer than {count} commands after {timeout_s} s")
+            time.sleep(0.002)
 
     def _answered(self, stamp: int, timeout_s: float = 10.0) -> int:
         """Wall time (ns) once a command answering state `stamp` (or later) has arrived."""

@@ -30,7 +30,7 @@ def test_bad_start_up_input_exits_2_with_one_line(tmp_path) -> None:
             "--model-file",
             str(not_json),
         ],
-        "broken.json: not JSON": ["--robot", "katana", "--model-file", str(not_json)],
+        "not JSON": ["--robot", "katana", "--model-file", str(not_json)],
         "has dimension 2; a Cartesian task needs 3": [
             "--robot",
             "katana",

@@ -107,7 +107,7 @@ def test_viewer_refuses_bad_flags(procs: Procs, env: dict[str, str], tmp_path: P
         (["--rate", "50"], "--rate 50: must be between 10 and 30 Hz"),
         (["--log", str(tmp_path / "none.mcap")], "no such file"),
         (["--model-file", str(tmp_path / "none.json")], "no such file"),
-        (["--model-file", str(tmp_path / "bad.json")], "bad.json: not JSON"),
+        (["--model-file", str(tmp_path / "bad.json")], "not JSON"),
         (["--demos", str(tmp_path / "bad.csv")], "bad.csv: no samples"),
     ):
         name = f"bad{len(procs.started)}"

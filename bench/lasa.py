@@ -41,6 +41,7 @@ DESIGN_MEASURED = {
 }
 QUICK_SHAPES = ("Angle", "Multi_Models_1")
 GMR_K = 8
+MAX_RMSE_RATIO = 1.5  # issue 16: no shape's test RMSE above this times plain GMR's at our K
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -110,6 +111,25 @@ def fit_gmr(train, seed: int, target: np.ndarray):
     return dyn.velocity, target, seconds, {"k": GMR_K, "gmr_predict_max_diff": float(check)}
 
 
+def fit_sklearn(train, seed: int, target: np.ndarray, k: int):
+    """Plain GMR at our K: scikit-learn's GaussianMixture on (x, x_dot), no stability; the
+    baseline issue 16 measures our accuracy against (same K, so only the constraints differ)."""
+    from sklearn.mixture import GaussianMixture
+    from threadpoolctl import threadpool_limits
+
+    from shared.ds.gmr import GMRDynamics
+
+    X = np.concatenate([d.x for d in train])
+    V = np.concatenate([d.velocities for d in train])
+    t0 = time.perf_counter()
+    with threadpool_limits(1):  # OpenMP under contention distorts its timing badly
+        gmm = GaussianMixture(n_components=k, covariance_type="full", random_state=seed)
+        gmm.fit(np.hstack([X, V]))
+    seconds = time.perf_counter() - t0
+    dyn = GMRDynamics(gmm.weights_, gmm.means_, gmm.covariances_)
+    return dyn.velocity, target, seconds, {"k": k}
+
+
 # ---------------------------------------------------------------------------- one shape
 def run_shape(name: str, repetitions: int, options, with_gmr: bool) -> ShapeResult:
     """Both methods on one shape, `repetitions` seeds each; ours with `options` (FitOptions)
@@ -119,14 +139,23 @@ def run_shape(name: str, repetitions: int, options, with_gmr: bool) -> ShapeResu
     train, test = lasa.load_split(name)
     split = lasa.split_indices(name)
     target = np.mean([d.x[-1] for d in train], axis=0)
-    methods = {"ours": [], "gmr": []}
+    methods = {"ours": [], "gmr": [], "sklearn": []}
     drawn = {}
+
+    def our_k() -> int:
+        runs = methods["ours"]
+        if not runs or "k" not in runs[-1]:
+            raise RuntimeError("our fit failed, so there is no K to compare at")
+        return int(runs[-1]["k"])
+
     for rep in range(repetitions):
         seed = rep
         seeded = options.with_overrides({"random_state": seed})
         fitters = [("ours", lambda o=seeded: fit_ours(train, o))]
         if with_gmr:
             fitters.append(("gmr", lambda s=seed: fit_gmr(train, s, target)))
+            # At the K our fit of this seed chose (known once it ran, hence the lookup).
+            fitters.append(("sklearn", lambda s=seed: fit_sklearn(train, s, target, our_k())))
         for method, fitter in fitters:
             try:
                 velocity, attractor, seconds, info = fitter()
@@ -165,6 +194,7 @@ def print_table(shapes: list[dict], aggregates: dict) -> None:
         f"{'shape':18s} | {'ours: RMSE':>10s} {'e_dot':>6s} {'DTWD':>6s} {'conv':>6s}"
         f" {'fit s':>6s} {'K':>4s}"
         f" | {'GMR: RMSE':>9s} {'e_dot':>6s} {'DTWD':>6s} {'conv':>6s}"
+        f" | {'at our K: RMSE':>14s} {'ours/it':>7s}"
     )
     print("LASA benchmark, test set (means over repetitions; conv = converged/total)")
     print(head)
@@ -186,6 +216,10 @@ def print_table(shapes: list[dict], aggregates: dict) -> None:
                 f" | {t['rmse']:9.2f} {t['e_dot']:6.3f} {t['dtwd']:6.0f} "
                 f"{str(t['converged']) + '/' + str(t['n']):>6s}"
             )
+        ratio = rmse_ratio(s["summary"])
+        if ratio is not None:
+            skl = s["summary"]["sklearn"]["test"]["rmse"]
+            line += f" | {skl:14.2f} {ratio:7.2f}"
         print(line)
     print()
     print(
@@ -203,12 +237,27 @@ def print_table(shapes: list[dict], aggregates: dict) -> None:
                 f"{a['sea']:8.0f} {str(a['converged']) + '/' + str(a['n']):>12s} "
                 f"{agg['seconds_mean']:6.2f}"
             )
+    ratios = [r for r in (rmse_ratio(s["summary"]) for s in shapes) if r is not None]
+    if ratios:
+        over = sum(r > MAX_RMSE_RATIO for r in ratios)
+        print(
+            f"test RMSE ours / plain GMR at our K: worst {max(ratios):.2f},"
+            f" {over} of {len(ratios)} shape(s) above {MAX_RMSE_RATIO}x"
+        )
     for part in ("test", "train"):
         r = SEDS_REFERENCE[part]
         print(
             f"{'SEDS reference, 26 (' + part + ')':34s} {r['rmse']:7.2f} {r['e_dot']:7.3f} "
             f"{r['dtwd']:7.0f} {'-':>7s} {'-':>8s} {'-':>12s} {'-':>6s}"
         )
+
+
+def rmse_ratio(summary: dict) -> float | None:
+    """Our test RMSE over plain GMR's at our K on one shape (None without both)."""
+    ours, skl = summary.get("ours", {}), summary.get("sklearn", {})
+    if "test" not in ours or "test" not in skl:
+        return None
+    return ours["test"]["rmse"] / skl["test"]["rmse"]
 
 
 def grid_figure(shapes: list[ShapeResult], path: Path) -> None:
@@ -295,7 +344,8 @@ def run(args: argparse.Namespace) -> int:
     summaries = [s.summary for s in shapes]
     single = [s for s in summaries if s["shape"] in lasa.SINGLE_SHAPES]
     aggregates = {}
-    for method, label in (("ours", "ours"), ("gmr", "plain GMR")):
+    labels = (("ours", "ours"), ("gmr", "plain GMR"), ("sklearn", "plain GMR at our K"))
+    for method, label in labels:
         for subset, rows in (("single", single), ("all", summaries)):
             of_method = [r["summary"][method] for r in rows if method in r["summary"]]
             aggregates[f"{label}, {subset}"] = lasa.aggregate(of_method)
@@ -317,6 +367,7 @@ def run(args: argparse.Namespace) -> int:
             "stop_tol_mm": lasa.STOP_TOL,
             "escape_box": f"{lasa.ESCAPE_FACTOR} x the largest data distance from the target",
             "gmr_k": GMR_K,
+            "sklearn_k": "the K our fit chose, per seed",
         },
         "aggregate": aggregates,
         "seds_reference": SEDS_REFERENCE,

@@ -220,16 +220,20 @@ class _Search:
     needs_far_field: bool = False  # once C failed without the far field, later fits use it
 
     def run(self, k_range: range, k_target: int | None) -> None:
+        restarts = self.checks.options.restarts
         for k in k_range:
-            # Past the first accepted fit a failure costs nothing: one try per K is enough.
-            for restart in range(self.checks.options.restarts if self.accepted is None else 1):
+            at_target = k_target is None or k >= k_target
+            # Past the first accepted fit a failure on the way costs nothing: one try per K
+            # is enough there. The K held-out data supports gets every restart: measured on
+            # LASA, a single try failed there on 6 of 16 fits, which then kept a coarser K.
+            for restart in range(restarts if self.accepted is None or at_target else 1):
                 last = self._fit(k, restart)
                 if last.attempt.passed or last.attempt.off_path:
                     break  # more synthetic data does not bring a fit onto the paths
             if last.attempt.passed:
                 self.accepted = last
             # Stop at the K held-out data supports even if it failed: beyond it lies overfitting.
-            if self.accepted is not None and (k_target is None or k >= k_target):
+            if self.accepted is not None and at_target:
                 break
 
     def _fit(self, k: int, restart: int) -> Candidate:

@@ -73,3 +73,24 @@ def test_an_explicit_target_becomes_the_attractor():
     model = fit(curve_demos(np.zeros(2)), targets=target)
     assert np.allclose(model.attractors[0], target)
     assert np.allclose(model.means_[model.attractor_components_[0]], [*target, 0, 0])
+
+
+def _settled_at_held_out_k(report, restarts: int) -> bool:
+    """The loop ends at the held-out K, or every restart there failed (or left the paths)."""
+    at_target = [a for a in report.attempts if a.k == report.k_target]
+    tries = {a.restart for a in at_target}
+    gave_up = len(tries) == restarts or any(a.off_path for a in at_target)
+    return report.k == report.k_target or (gave_up and not any(a.passed for a in at_target))
+
+
+def test_the_held_out_k_gets_every_restart_before_a_coarser_k_is_kept(sshape):
+    """LASA LShape, seed 0: the first try at the held-out K fails its region check, and a
+    later restart there passes (at 5001427 the loop kept K = 3 after that first try)."""
+    from shared.eval import lasa
+
+    train, _ = lasa.load_split("LShape")
+    report = fit(train, FitOptions(random_state=0)).report
+    assert report.passed and report.k_target is not None
+    assert _settled_at_held_out_k(report, FitOptions().restarts), report.summary()
+    assert report.k == report.k_target
+    assert _settled_at_held_out_k(sshape[1].report, FitOptions().restarts)

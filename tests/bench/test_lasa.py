@@ -18,6 +18,10 @@ def test_bench_lasa_runs_one_shape_end_to_end(tmp_path):
     assert ours["n"] == 3 and 0 <= ours["converged"] <= 3
     assert ours["rmse"] > 0 and ours["dtwd"] > 0
     assert result["aggregate"]["plain GMR, single"]["test"]["n"] == 3
+    # Plain GMR at our K: scikit-learn at the K our fit of the same seed chose.
+    assert result["aggregate"]["plain GMR at our K, single"]["test"]["n"] == 3
+    runs = result["shapes"][0]["runs"]
+    assert [r["k"] for r in runs["sklearn"]] == [r["k"] for r in runs["ours"]]
 
 
 def test_a_bad_k_max_stops_before_any_fit(capsys):

@@ -109,6 +109,7 @@ class _Checks:
     extent: float = field(init=False)  # the data's largest extent
     extent_per_dim: np.ndarray = field(init=False)
     typical_speed: float = field(init=False)  # median demonstrated speed
+    top_speed: float = field(init=False)  # largest demonstrated speed
     dt_max: float = field(init=False)  # region integration step: 1/50 of a demonstration
 
     def __post_init__(self) -> None:
@@ -117,6 +118,7 @@ class _Checks:
         self.extent_per_dim = np.ptp(X, axis=0)
         self.extent = float(self.extent_per_dim.max())
         self.typical_speed = float(np.median(np.linalg.norm(V, axis=1)))
+        self.top_speed = float(np.linalg.norm(V, axis=1).max())
         self.dt_max = float(np.median([d.t[-1] - d.t[0] for d in self.demos])) / 50.0
 
     def training_data(
@@ -147,6 +149,16 @@ class _Checks:
         attempt.passed = attempt.failure is None
         return attempt
 
+    def _speed_near_data(self, dynamics: GMRDynamics) -> float:
+        """The largest speed of the flow a little off the demonstrations (5 % of the extent):
+        where a thin, steep component extrapolates (LASA Angle, seeds 5 and 7: 10x the
+        fastest demonstration, 4-5 mm off the training paths)."""
+        X, _ = stack(self.demos)
+        # Its own fixed draw: the check does not shift the seeds of the fits that follow.
+        rng = np.random.default_rng(17)
+        near = X + rng.normal(scale=0.05 * self.extent, size=X.shape)
+        return float(np.linalg.norm(dynamics.velocity(near), axis=1).max())
+
     def _region_options(self, attempt: Attempt) -> RegionOptions:
         region = self.options.region
         if self.options.background == "when-needed" and not attempt.background:
@@ -160,6 +172,13 @@ class _Checks:
         unstable = [i for i, s in enumerate(attempt.stability) if not s["locally_stable"]]
         if unstable:
             return f"attractor {unstable[0]} is not locally stable"
+        speed = self._speed_near_data(dynamics)
+        limit = self.options.speed_limit
+        if limit is not None and speed > limit * self.top_speed:
+            return (
+                f"a steep component: speed {speed:.4g} near the data, {speed / self.top_speed:.1f}x"
+                f" the fastest demonstrated (limit {limit:g}x)"
+            )
         if not self.options.check_region:
             return None
         for i in range(len(self.attractors)):

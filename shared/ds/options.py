@@ -85,6 +85,12 @@ class FitOptions(_Options):
     tracking_tolerance: float | None = Field(
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"
     )
+    speed_limit: float | None = Field(
+        3.0,
+        gt=0,
+        description="reject a fit faster than this times the fastest demonstration near the"
+        " data (None: no check)",
+    )
     select_k: bool = Field(
         True, description="go on past the first accepted K to the one held-out data supports"
     )

@@ -94,3 +94,19 @@ def test_the_held_out_k_gets_every_restart_before_a_coarser_k_is_kept(sshape):
     assert _settled_at_held_out_k(report, FitOptions().restarts), report.summary()
     assert report.k == report.k_target
     assert _settled_at_held_out_k(sshape[1].report, FitOptions().restarts)
+
+
+def test_a_fit_that_extrapolates_far_faster_than_the_demonstrations_is_rejected():
+    """LASA Angle, seed 5: without the check the loop kept a K = 10 fit whose flow reached
+    630 mm/s 4-5 mm off the training paths (fastest demonstration 66 mm/s)."""
+    from shared.eval import lasa
+
+    train, _ = lasa.load_split("Angle")
+    model = fit(train, FitOptions(random_state=5))
+    report = model.report
+    assert report.passed
+    assert any("steep component" in (a.failure or "") for a in report.attempts)
+    X = np.concatenate([d.x for d in train])
+    top = np.linalg.norm(np.concatenate([d.velocities for d in train]), axis=1).max()
+    near = X + np.random.default_rng(1).normal(scale=0.05 * np.ptp(X, axis=0).max(), size=X.shape)
+    assert np.linalg.norm(model.velocity(near), axis=1).max() < 3.5 * top

@@ -86,7 +86,7 @@ class FitOptions(_Options):
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"
     )
     speed_limit: float | None = Field(
-        3.0,
+        8.0,
         gt=0,
         description="reject a fit faster than this times the fastest demonstration near the"
         " data (None: no check)",

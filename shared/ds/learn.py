@@ -110,6 +110,7 @@ class _Checks:
     extent: float = field(init=False)  # the data's largest extent
     extent_per_dim: np.ndarray = field(init=False)
     typical_speed: float = field(init=False)  # median demonstrated speed
+    top_speed: float = field(init=False)  # largest demonstrated speed
     dt_max: float = field(init=False)  # region integration step: 1/50 of a demonstration
 
     def __post_init__(self) -> None:
@@ -118,6 +119,7 @@ class _Checks:
         self.extent_per_dim = np.ptp(X, axis=0)
         self.extent = float(self.extent_per_dim.max())
         self.typical_speed = float(np.median(np.linalg.norm(V, axis=1)))
+        self.top_speed = float(np.linalg.norm(V, axis=1).max())
         self.dt_max = float(np.median([d.t[-1] - d.t[0] for d in self.demos])) / 50.0
 
     def training_data(
@@ -148,6 +150,16 @@ class _Checks:
         attempt.passed = attempt.failure is None
         return attempt
 
+    def _speed_near_data(self, dynamics: GMRDynamics) -> float:
+        """The largest speed of the flow a little off the demonstrations (5 % of the extent):
+        where a thin, steep component extrapolates (LASA Angle, seeds 5 and 7: 10x the
+        fastest demonstration, 4-5 mm off the training paths)."""
+        X, _ = stack(self.demos)
+        # Its own fixed draw: the check does not shift the seeds of the fits that follow.
+        rng = np.random.default_rng(17)
+        near = X + rng.normal(scale=0.05 * self.extent, size=X.shape)
+        return float(np.linalg.norm(dynamics.velocity(near), axis=1).max())
+
     def _region_options(self, attempt: Attempt) -> RegionOptions:
         region = self.options.region
         if self.options.background == "when-needed" and not attempt.background:
@@ -161,6 +173,13 @@ class _Checks:
         unstable = [i for i, s in enumerate(attempt.stability) if not s["locally_stable"]]
         if unstable:
             return f"attractor {unstable[0]} is not locally stable"
+        speed = self._speed_near_data(dynamics)
+        limit = self.options.speed_limit
+        if limit is not None and speed > limit * self.top_speed:
+            return (
+                f"a steep component: speed {speed:.4g} near the data, {speed / self.top_speed:.1f}x"
+                f" the fastest demonstrated (limit {limit:g}x)"
+            )
         if not self.options.check_region:
             return None
         for i in range(len(self.attractors)):
@@ -222,16 +241,20 @@ class _Search:
     needs_far_field: bool = False  # once C failed without the far field, later fits use it
 
     def run(self, k_range: range, k_target: int | None) -> None:
+        restarts = self.checks.options.restarts
         for k in k_range:
-            # Past the first accepted fit a failure costs nothing: one try per K is enough.
-            for restart in range(self.checks.options.restarts if self.accepted is None else 1):
+            at_target = k_target is None or k >= k_target
+            # Past the first accepted fit a failure on the way costs nothing: one try per K
+            # is enough there. The K held-out data supports gets every restart: measured on
+            # LASA, a single try failed there on 6 of 16 fits, which then kept a coarser K.
+            for restart in range(restarts if self.accepted is None or at_target else 1):
                 last = self._fit(k, restart)
                 if last.attempt.passed or last.attempt.off_path:
                     break  # more synthetic data does not bring a fit onto the paths
             if last.attempt.passed:
                 self.accepted = last
             # Stop at the K held-out data supports even if it failed: beyond it lies overfitting.
-            if self.accepted is not None and (k_target is None or k >= k_target):
+            if self.accepted is not None and at_target:
                 break
 
     def _fit(self, k: int, restart: int) -> Candidate:

@@ -73,3 +73,40 @@ def test_an_explicit_target_becomes_the_attractor():
     model = fit(curve_demos(np.zeros(2)), targets=target)
     assert np.allclose(model.attractors[0], target)
     assert np.allclose(model.means_[model.attractor_components_[0]], [*target, 0, 0])
+
+
+def _settled_at_held_out_k(report, restarts: int) -> bool:
+    """The loop ends at the held-out K, or every restart there failed (or left the paths)."""
+    at_target = [a for a in report.attempts if a.k == report.k_target]
+    tries = {a.restart for a in at_target}
+    gave_up = len(tries) == restarts or any(a.off_path for a in at_target)
+    return report.k == report.k_target or (gave_up and not any(a.passed for a in at_target))
+
+
+def test_the_held_out_k_gets_every_restart_before_a_coarser_k_is_kept(sshape):
+    """LASA LShape, seed 0: the first try at the held-out K fails its region check, and a
+    later restart there passes (at 5001427 the loop kept K = 3 after that first try)."""
+    from shared.eval import lasa
+
+    train, _ = lasa.load_split("LShape")
+    report = fit(train, FitOptions(random_state=0)).report
+    assert report.passed and report.k_target is not None
+    assert _settled_at_held_out_k(report, FitOptions().restarts), report.summary()
+    assert report.k == report.k_target
+    assert _settled_at_held_out_k(sshape[1].report, FitOptions().restarts)
+
+
+def test_a_fit_that_extrapolates_far_faster_than_the_demonstrations_is_rejected():
+    """LASA Angle, seed 5: without the check the loop kept a K = 10 fit whose flow reached
+    630 mm/s 4-5 mm off the training paths (fastest demonstration 66 mm/s)."""
+    from shared.eval import lasa
+
+    train, _ = lasa.load_split("Angle")
+    model = fit(train, FitOptions(random_state=5))
+    report = model.report
+    assert report.passed
+    assert any("steep component" in (a.failure or "") for a in report.attempts)
+    X = np.concatenate([d.x for d in train])
+    top = np.linalg.norm(np.concatenate([d.velocities for d in train]), axis=1).max()
+    near = X + np.random.default_rng(1).normal(scale=0.05 * np.ptp(X, axis=0).max(), size=X.shape)
+    assert np.linalg.norm(model.velocity(near), axis=1).max() < 9 * top

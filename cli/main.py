@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, learning
+from cli import bench, bus, launch, learning
 
-COMMAND_MODULES = [learning, bench, bus]
+COMMAND_MODULES = [learning, bench, bus, launch]
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -24,6 +24,12 @@ def build_parser() -> argparse.ArgumentParser:
     for module in COMMAND_MODULES:
         module.register(subparsers)
     return parser
+
+
+def command_names() -> set[str]:
+    """Every subcommand of this build (the launcher starts only services that exist)."""
+    action = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return set(action.choices)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

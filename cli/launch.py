@@ -1,0 +1,108 @@
+"""`attractor up`: the whole stack in one terminal (logic in shared/launch)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_stack_arguments(parser: argparse.ArgumentParser, *, scenario: str) -> None:
+    """The stack's choices, shared by `up` and `demo`; each also `ATTRACTOR_<FLAG>`."""
+    from shared.bus.options import add_bus_arguments, env_default
+
+    parser.add_argument(
+        "--robot",
+        default=env_default("--robot", "katana"),
+        help="robot to simulate and control (ATTRACTOR_ROBOT; katana)",
+    )
+    parser.add_argument("--task", default=env_default("--task"), help="task (ATTRACTOR_TASK)")
+    parser.add_argument(
+        "--scenario",
+        default=env_default("--scenario", scenario),
+        help=f"tracker scenario (ATTRACTOR_SCENARIO; {scenario})",
+    )
+    parser.add_argument(
+        "--target",
+        default=env_default("--target", "target"),
+        help="target name (ATTRACTOR_TARGET; target)",
+    )
+    parser.add_argument(
+        "--record",
+        type=Path,
+        default=env_default("--record"),
+        metavar="PATH",
+        help="MCAP file the recorder writes (ATTRACTOR_RECORD; default recordings/...)",
+    )
+    parser.add_argument(
+        "--lockstep",
+        action="store_true",
+        default=env_default("--lockstep", "") not in ("", "0", "false"),
+        help="simulator and controller in lock-step (ATTRACTOR_LOCKSTEP)",
+    )
+    parser.add_argument(
+        "--trainer-host",
+        default=env_default("--trainer-host", "127.0.0.1"),
+        help="trainer's HTTP host (ATTRACTOR_TRAINER_HOST; 127.0.0.1)",
+    )
+    parser.add_argument(
+        "--trainer-port",
+        type=int,
+        default=env_default("--trainer-port", "8000"),
+        help="trainer's HTTP port (ATTRACTOR_TRAINER_PORT; 8000)",
+    )
+    parser.add_argument(
+        "--data-dir",
+        type=Path,
+        default=env_default("--data-dir", "data/trainer"),
+        help="trainer's data directory (ATTRACTOR_DATA_DIR; data/trainer)",
+    )
+    parser.add_argument(
+        "--grace",
+        type=float,
+        default=env_default("--grace", "5.0"),
+        help="seconds between SIGTERM and SIGKILL when stopping (ATTRACTOR_GRACE; 5)",
+    )
+    add_bus_arguments(parser)
+
+
+def stack_options(args: argparse.Namespace, **overrides: object):  # -> StackOptions
+    from shared.bus.options import settings_from_args
+    from shared.launch.services import StackOptions
+    from shared.launch.stack import hub_endpoint
+
+    values = dict(
+        robot=args.robot,
+        task=args.task,
+        scenario=args.scenario,
+        target=args.target,
+        record=args.record,
+        hub=hub_endpoint(settings_from_args(args)),
+        trainer_host=args.trainer_host,
+        trainer_port=args.trainer_port,
+        data_dir=args.data_dir,
+        lockstep=args.lockstep,
+    )
+    values.update(overrides)
+    return StackOptions(**values)
+
+
+def _up_handler(args: argparse.Namespace) -> int:
+    from cli.main import command_names
+    from shared.bus.options import settings_from_args, setup_logging
+    from shared.launch.up import run_up
+
+    setup_logging(args.log_level)
+    try:
+        options = stack_options(args, viewer=not args.no_viewer)
+    except ValueError as exc:
+        raise SystemExit(f"attractor up: {exc}") from None
+    return run_up(options, settings_from_args(args), command_names(), grace_s=args.grace)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    up = subparsers.add_parser(
+        "up", help="run the whole stack (hub, trainer, simulator, ...) until Ctrl-C"
+    )
+    add_stack_arguments(up, scenario="shifts")
+    up.add_argument("--no-viewer", action="store_true", help="do not start the viewer")
+    up.set_defaults(handler=_up_handler)

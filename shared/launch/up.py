@@ -1,0 +1,72 @@
+"""`attractor up`: the whole stack until Ctrl-C, with its logs in one terminal."""
+
+from __future__ import annotations
+
+import logging
+import sys
+from typing import IO
+
+from shared.bus.settings import BusSettings
+from shared.launch.services import StackOptions, stack_services
+from shared.launch.stack import (
+    Stack,
+    available,
+    child_env,
+    install_launcher_signals,
+    open_launcher_bus,
+)
+from shared.launch.supervisor import ServiceStartError, Supervisor
+
+log = logging.getLogger("launch")
+
+
+def run_up(
+    options: StackOptions,
+    settings: BusSettings,
+    commands: set[str],
+    *,
+    grace_s: float = 5.0,
+    out: IO[str] | None = None,
+) -> int:
+    """Start every available service, stream logs until SIGINT/SIGTERM, stop them all.
+
+    Returns 0 after a clean stop, 1 when a service failed to start or died on the way.
+    """
+    out = out or sys.stdout
+    stop, hurry = install_launcher_signals()
+    specs = available(stack_services(options), commands)
+    supervisor = Supervisor(child_env(settings), out, grace_s=grace_s)
+    code = 0
+    with open_launcher_bus(settings) as bus:
+        stack = Stack(supervisor, bus, stop)
+        try:
+            stack.bring_up(specs)
+            _print_banner(out, stack, options)
+            while not stop.wait(0.5):
+                if supervisor.newly_dead():
+                    code = 1
+                if supervisor.running and all(r.exited() for r in supervisor.running):
+                    log.error("every service has exited; stopping")
+                    break
+        except ServiceStartError as exc:
+            log.error("%s", exc)
+            code = 1
+        finally:
+            report = supervisor.stop_all(hurry)
+    if report.left_behind:
+        code = 1
+    log.info("stack stopped%s", f" (SIGKILL: {', '.join(report.killed)})" if report.killed else "")
+    return code
+
+
+def _print_banner(out: IO[str], stack: Stack, options: StackOptions) -> None:
+    lines = ["", "attractor is up. Ctrl-C stops every service."]
+    viewer = stack.url_of("viewer")
+    if viewer or "viewer" in stack.reused:
+        lines.append(f"  viewer:  {viewer or '(already running; see its own log)'}")
+    if stack.find("trainer") or "trainer" in stack.reused:
+        lines.append(f"  trainer: {options.trainer_url}  (API docs at /docs)")
+    if options.record:
+        lines.append(f"  recording to {options.record}")
+    out.write("\n".join(lines) + "\n\n")
+    out.flush()

@@ -1,0 +1,3 @@
+from __future__ import annotations
+
+from tests.bus.conftest import procs  # noqa: F401 - the fixture: processes ended by pid

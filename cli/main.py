@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, launch, learning
+from cli import bench, bus, controller, launch, learning, robots, sim
 
-COMMAND_MODULES = [learning, bench, bus, launch]
+COMMAND_MODULES = [learning, bench, bus, robots, sim, controller, launch]
 
 
 def build_parser() -> argparse.ArgumentParser:

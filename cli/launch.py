@@ -99,7 +99,48 @@ def _up_handler(args: argparse.Namespace) -> int:
     return run_up(options, settings_from_args(args), command_names(), grace_s=args.grace)
 
 
+def _alive_handler(args: argparse.Namespace) -> int:
+    import socket
+
+    from shared.bus.lifecycle import alive_services
+    from shared.bus.options import settings_from_args, setup_logging
+    from shared.launch.stack import open_launcher_bus
+
+    setup_logging(args.log_level)
+    with open_launcher_bus(settings_from_args(args)) as bus:
+        found = alive_services(bus, timeout_s=args.timeout)
+    if args.here:  # instances are named HOST-PID: keep this host's (this container's)
+        host = socket.gethostname() + "-"
+        found = {s: [i for i in ins if i.startswith(host)] for s, ins in found.items()}
+        found = {s: ins for s, ins in found.items() if ins}
+    for service in sorted(found):
+        print(f"{service}: {', '.join(sorted(found[service]))}")
+    missing = sorted(set(args.services) - set(found))
+    if missing:
+        print(f"not alive: {', '.join(missing)}")
+        return 1
+    return 0
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from shared.bus.options import add_bus_arguments, env_default
+
+    alive = subparsers.add_parser(
+        "alive", help="list live services (liveliness tokens); exit 1 if a named one is not"
+    )
+    alive.add_argument("services", nargs="*", metavar="SERVICE", help="services that must be alive")
+    alive.add_argument(
+        "--here", action="store_true", help="only instances on this host (a health check)"
+    )
+    alive.add_argument(
+        "--timeout",
+        type=float,
+        default=env_default("--timeout", "2.0"),
+        help="seconds to collect tokens (ATTRACTOR_TIMEOUT; 2)",
+    )
+    add_bus_arguments(alive)
+    alive.set_defaults(handler=_alive_handler)
+
     up = subparsers.add_parser(
         "up", help="run the whole stack (hub, trainer, simulator, ...) until Ctrl-C"
     )

@@ -221,6 +221,7 @@ def run(args: argparse.Namespace) -> int:
     from services.controller.loop import Runner
     from services.controller.models import LOAD_ERRORS, ModelLoader, load_bus_policy
     from shared.bus.lifecycle import ServiceContext, run_service
+    from shared.distribution import ModelNotFoundError
 
     outcome: dict[str, object] = {"code": 0}
 
@@ -232,6 +233,14 @@ def run(args: argparse.Namespace) -> int:
                 continue
             try:
                 policy = load_bus_policy(ctx.bus, source, source.ref, settings, args.fetch_timeout)
+            except ModelNotFoundError as exc:
+                if source.ref.isdigit():  # a version that does not exist will not appear
+                    log.error("%s", exc)
+                    outcome["code"] = 2
+                    return
+                # An alias not set yet (a fresh stack): the ModelEvent that sets it loads it.
+                log.warning("%s; waiting for %s to be published", exc, source.label)
+                continue
             except LOAD_ERRORS as exc:
                 log.error("%s", exc)
                 outcome["code"] = 2

@@ -13,7 +13,7 @@ $(STAMP): requirements.lock pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/attractor demo
+	$(VENV)/bin/attractor demo --headless
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff format --check .

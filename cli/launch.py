@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 
-def add_stack_arguments(parser: argparse.ArgumentParser, *, scenario: str) -> None:
+def add_stack_arguments(parser: argparse.ArgumentParser, *, scenario: str | None) -> None:
     """The stack's choices, shared by `up` and `demo`; each also `ATTRACTOR_<FLAG>`."""
     from shared.bus.options import add_bus_arguments, env_default
 
@@ -16,11 +16,12 @@ def add_stack_arguments(parser: argparse.ArgumentParser, *, scenario: str) -> No
         help="robot to simulate and control (ATTRACTOR_ROBOT; katana)",
     )
     parser.add_argument("--task", default=env_default("--task"), help="task (ATTRACTOR_TASK)")
-    parser.add_argument(
-        "--scenario",
-        default=env_default("--scenario", scenario),
-        help=f"tracker scenario (ATTRACTOR_SCENARIO; {scenario})",
-    )
+    if scenario is not None:  # the demo's tracker has its own
+        parser.add_argument(
+            "--scenario",
+            default=env_default("--scenario", scenario),
+            help=f"tracker scenario (ATTRACTOR_SCENARIO; {scenario})",
+        )
     parser.add_argument(
         "--target",
         default=env_default("--target", "target"),
@@ -73,7 +74,7 @@ def stack_options(args: argparse.Namespace, **overrides: object):  # -> StackOpt
     values = dict(
         robot=args.robot,
         task=args.task,
-        scenario=args.scenario,
+        scenario=getattr(args, "scenario", "shifts"),
         target=args.target,
         record=args.record,
         hub=hub_endpoint(settings_from_args(args)),
@@ -97,6 +98,37 @@ def _up_handler(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise SystemExit(f"attractor up: {exc}") from None
     return run_up(options, settings_from_args(args), command_names(), grace_s=args.grace)
+
+
+def _demo_handler(args: argparse.Namespace) -> int:
+    import json
+    import logging
+    import time
+
+    from cli.main import command_names
+    from shared.bus.options import settings_from_args, setup_logging
+    from shared.launch.demo import DemoError, DemoOptions, format_summary, run_demo
+
+    setup_logging(args.log_level)
+    record = args.record or Path(time.strftime(f"recordings/demo-{args.robot}-%Y%m%d-%H%M%S.mcap"))
+    record.parent.mkdir(parents=True, exist_ok=True)
+    try:
+        stack = stack_options(args, viewer=not args.headless, record=record)
+        shift = tuple(float(v) for v in args.shift.split(","))
+        if len(shift) != 3:
+            raise ValueError(f"--shift needs DX,DY,DZ, got {args.shift!r}")
+    except ValueError as exc:
+        raise SystemExit(f"attractor demo: {exc}") from None
+    options = DemoOptions(stack, shift=shift, shift_after_s=args.shift_after, grace_s=args.grace)
+    try:
+        summary = run_demo(options, settings_from_args(args), command_names())
+    except DemoError as exc:
+        logging.getLogger("launch.demo").error("demo failed: %s", exc)
+        return 1
+    print("\n" + format_summary(summary), flush=True)
+    if args.json:
+        Path(args.json).write_text(json.dumps(summary.model_dump(), indent=2))
+    return 0 if summary.reached else 1
 
 
 def _alive_handler(args: argparse.Namespace) -> int:
@@ -147,3 +179,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     add_stack_arguments(up, scenario="shifts")
     up.add_argument("--no-viewer", action="store_true", help="do not start the viewer")
     up.set_defaults(handler=_up_handler)
+
+    demo = subparsers.add_parser(
+        "demo",
+        help="end to end: teach in simulation, train, alias production, reach a shifted target "
+        "(the learning core's demo on the bundled examples is `attractor examples`)",
+    )
+    add_stack_arguments(demo, scenario=None)
+    demo.add_argument("--headless", action="store_true", help="no viewer")
+    demo.add_argument(
+        "--shift",
+        default=env_default("--shift", "0,0,0.03"),
+        metavar="DX,DY,DZ",
+        help="how far the target moves once the motion has started, m (ATTRACTOR_SHIFT; 0,0,0.03)",
+    )
+    demo.add_argument(
+        "--shift-after",
+        type=float,
+        default=env_default("--shift-after", "1.0"),
+        help="seconds after the target appears that it moves (ATTRACTOR_SHIFT_AFTER; 1)",
+    )
+    demo.add_argument("--json", metavar="SUMMARY", help="write the summary as JSON")
+    demo.set_defaults(handler=_demo_handler)

@@ -1,4 +1,4 @@
-"""`attractor fit | rollout | plot | demo`: the learning core from the command line."""
+"""`attractor fit | rollout | plot | examples`: the learning core from the command line."""
 
 from __future__ import annotations
 
@@ -57,7 +57,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     plot.add_argument("--json", metavar="PATH", help="write a summary as JSON")
     plot.set_defaults(handler=run_plot)
 
-    demo = subparsers.add_parser("demo", help="fit, verify and plot the bundled examples")
+    # `attractor demo` is the whole stack's demo (cli/launch.py); this was `demo` before.
+    demo = subparsers.add_parser("examples", help="fit, verify and plot the bundled examples")
     demo.add_argument("--out-dir", default="out/demo", help="where models and plots go")
     demo.add_argument("--json", metavar="PATH", help="write the summary as JSON")
     demo.set_defaults(handler=run_demo)

@@ -10,16 +10,29 @@ from shared.bus.defaults import DEFAULT_HUB
 
 @dataclass(frozen=True)
 class ServiceSpec:
-    """One service: `attractor <command> <args...>`, alive as `alive_as` on the bus."""
+    """One service: `attractor <command> <args...>`, alive as `alive_as` on the bus.
+
+    Services of one `stage` start together; a stage starts once the one before is alive.
+    `reuse`: an instance already alive on the bus will do (else this one starts anyway).
+    """
 
     command: str
     args: tuple[str, ...] = ()
-    ready_timeout_s: float = 30.0
+    stage: int = 2
+    ready_timeout_s: float = 60.0
     alive_as: str = ""
+    reuse: bool = True
 
     @property
     def name(self) -> str:
         return self.alive_as or self.command
+
+
+def default_task(robot: str) -> str | None:
+    """The paper's task of this robot, if it has one (katana_brick, hoap3_box, ...)."""
+    from shared.robots.tasks import TASKS
+
+    return next((name for name, task in sorted(TASKS.items()) if task.robot == robot), None)
 
 
 @dataclass(frozen=True)
@@ -28,7 +41,7 @@ class StackOptions:
 
     robot: str = "katana"
     task: str | None = None
-    scenario: str = "static"
+    scenario: str = "shifts"
     target: str = "target"
     record: Path | None = None
     hub: str = DEFAULT_HUB
@@ -36,26 +49,45 @@ class StackOptions:
     trainer_port: int = 8000
     data_dir: Path = Path("data/trainer")
     lockstep: bool = False
-    model: str = ""
     viewer: bool = True
 
     @property
+    def task_name(self) -> str | None:
+        return self.task or default_task(self.robot)
+
+    @property
     def model_name(self) -> str:
-        return self.model or f"{self.robot}-{self.task or 'default'}"
+        """The model the controller follows (`NAME@production`): the task's name."""
+        return self.task_name or self.robot
 
     @property
     def trainer_url(self) -> str:
         return f"http://{self.trainer_host}:{self.trainer_port}"
 
 
+def hub_spec(options: StackOptions) -> ServiceSpec:
+    return ServiceSpec("bus", ("--listen", options.hub), stage=0, ready_timeout_s=20.0)
+
+
+def recorder_spec(options: StackOptions, *, reuse: bool = True) -> ServiceSpec:
+    # First after the hub, so that it misses nothing the others publish.
+    record = ("--out", str(options.record)) if options.record else ()
+    return ServiceSpec("recorder", record, stage=1, reuse=reuse)
+
+
+def tracker_spec(options: StackOptions, *scenario: str) -> ServiceSpec:
+    scenario = scenario or ("--scenario", options.scenario)
+    return ServiceSpec("tracker", (*scenario, "--target", options.target))
+
+
 def stack_services(options: StackOptions) -> list[ServiceSpec]:
-    """Every service of the stack, hub first; the order is the start order."""
+    """Every service of the stack, hub first, in stages."""
     o = options
-    task = ("--task", o.task) if o.task else ()
+    task = ("--task", o.task_name) if o.task_name else ()
     lockstep = ("--lockstep",) if o.lockstep else ()
-    record = ("--out", str(o.record)) if o.record else ()
     specs = [
-        ServiceSpec("bus", ("--listen", o.hub), ready_timeout_s=20.0),
+        hub_spec(o),
+        recorder_spec(o),
         ServiceSpec(
             "trainer",
             (
@@ -67,9 +99,8 @@ def stack_services(options: StackOptions) -> list[ServiceSpec]:
                 str(o.data_dir),
             ),
         ),
-        ServiceSpec("recorder", record),
-        ServiceSpec("simulator", ("--robot", o.robot, *task, *lockstep), ready_timeout_s=60.0),
-        ServiceSpec("tracker", ("--scenario", o.scenario, "--target", o.target)),
+        ServiceSpec("simulator", ("--robot", o.robot, *task, *lockstep)),
+        tracker_spec(o),
         ServiceSpec(
             "controller",
             ("--robot", o.robot, "--model", f"{o.model_name}@production", "--target", o.target)
@@ -77,5 +108,5 @@ def stack_services(options: StackOptions) -> list[ServiceSpec]:
         ),
     ]
     if o.viewer:
-        specs.append(ServiceSpec("viewer", ready_timeout_s=60.0))
+        specs.append(ServiceSpec("viewer"))
     return specs

@@ -86,18 +86,29 @@ class Stack:
     def is_alive(self, name: str) -> bool:
         return name in alive_services(self.bus, timeout_s=0.3)
 
+    def started_is_alive(self, running: Running) -> bool:
+        """Whether this very process has its token (instances are named HOST-PID)."""
+        instances = alive_services(self.bus, timeout_s=0.3).get(running.name, [])
+        return any(i.endswith(f"-{running.proc.pid}") for i in instances)
+
     def bring_up(self, specs: Iterable[ServiceSpec]) -> None:
-        """Start each spec not already alive on the bus, each alive before the next starts.
+        """Start each spec not already alive on the bus, stage by stage.
 
         Raises ServiceStartError when one exits or does not come alive in time.
         """
+        stages: dict[int, list[ServiceSpec]] = {}
         for spec in specs:
-            if self.is_alive(spec.name):
-                log.info("%s is already running on this bus: using it", spec.name)
-                self.reused.append(spec.name)
-                continue
-            running = self.supervisor.start(spec)
-            self.supervisor.wait_ready(running, self.is_alive, self.stop)
+            stages.setdefault(spec.stage, []).append(spec)
+        for stage in sorted(stages):
+            started = []
+            for spec in stages[stage]:
+                if spec.reuse and self.is_alive(spec.name):
+                    log.info("%s is already running on this bus: using it", spec.name)
+                    self.reused.append(spec.name)
+                    continue
+                started.append(self.supervisor.start(spec))
+            for running in started:
+                self.supervisor.wait_ready(running, self.started_is_alive, self.stop)
 
     def find(self, name: str) -> Running | None:
         return next((r for r in self.supervisor.running if r.name == name), None)

@@ -124,12 +124,12 @@ class Supervisor:
     def wait_ready(
         self,
         running: Running,
-        is_alive: Callable[[str], bool],
+        is_alive: Callable[[Running], bool],
         stop: threading.Event,
     ) -> None:
-        """Return once `is_alive(name)` holds; raise ServiceStartError if it exits or times out."""
+        """Return once `is_alive(running)` holds; ServiceStartError if it exits or times out."""
         deadline = time.monotonic() + running.spec.ready_timeout_s
-        while not is_alive(running.name):
+        while not is_alive(running):
             if running.exited():
                 running.reported = True
                 raise ServiceStartError(

@@ -20,6 +20,7 @@ from pydantic import BaseModel
 
 from shared.bus.mcap_log import read_log
 from shared.bus.settings import BusSettings
+from shared.launch.placement import PlacementError, place_arm
 from shared.launch.services import (
     ServiceSpec,
     StackOptions,
@@ -122,6 +123,9 @@ def run_demo(
                 out.write(f"\nviewer: {viewer_url}\n\n")
             demos = teach(o.robot, task, env, stop, o.target)
             model = _train(o.trainer_url, task, demos, options.train_timeout_s)
+            start = _goal(task) + np.asarray(_task(task).starts[0])
+            place_arm(bus, o.robot, start, stop)
+            log.info("arm placed at the first demonstration's start %s", np.round(start, 3))
             stack.bring_up(after)
             with TrainerClient(o.trainer_url) as trainer:
                 trainer.set_alias(model.name, "production", model.version)
@@ -129,7 +133,7 @@ def run_demo(
             _wait_for_model(watch, model, options, stop)
             stack.bring_up([tracker_spec(o, *_shift_scenario(task, options))])
             reached = _wait_for_reach(watch, model, options, stop)
-        except (ServiceStartError, TrainerError) as exc:
+        except (ServiceStartError, TrainerError, PlacementError) as exc:
             raise DemoError(str(exc)) from None
         finally:
             for subscriber in subscribers:
@@ -139,10 +143,14 @@ def run_demo(
     return _summary(watch, model, reached, recording, viewer_url, o, time.monotonic() - t0)
 
 
-def _goal(task: str) -> np.ndarray:
+def _task(name: str):
     from shared.robots.tasks import get_task
 
-    return np.asarray(get_task(task).goal, dtype=float)
+    return get_task(name)
+
+
+def _goal(task: str) -> np.ndarray:
+    return np.asarray(_task(task).goal, dtype=float)
 
 
 def _train(url: str, task: str, demos, timeout_s: float) -> ModelSummary:

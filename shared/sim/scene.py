@@ -16,8 +16,10 @@ class SceneError(ValueError):
 
 
 def known_tasks() -> dict[str, tuple[SceneObject, ...]]:
-    """Task name -> its scene objects (the robots' task definitions, once they exist)."""
-    return {}
+    """Task name -> its scene objects (the robots' task definitions)."""
+    from shared.robots.tasks import TASKS
+
+    return {name: task.objects for name, task in TASKS.items()}
 
 
 def task_objects(task: str) -> tuple[SceneObject, ...]:

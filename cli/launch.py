@@ -114,8 +114,8 @@ def _demo_handler(args: argparse.Namespace) -> int:
     record.parent.mkdir(parents=True, exist_ok=True)
     try:
         stack = stack_options(args, viewer=not args.headless, record=record)
-        shift = tuple(float(v) for v in args.shift.split(","))
-        if len(shift) != 3:
+        shift = tuple(float(v) for v in args.shift.split(",")) if args.shift else None
+        if shift is not None and len(shift) != 3:
             raise ValueError(f"--shift needs DX,DY,DZ, got {args.shift!r}")
     except ValueError as exc:
         raise SystemExit(f"attractor demo: {exc}") from None
@@ -189,9 +189,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     demo.add_argument("--headless", action="store_true", help="no viewer")
     demo.add_argument(
         "--shift",
-        default=env_default("--shift", "0,0,0.03"),
+        default=env_default("--shift"),
         metavar="DX,DY,DZ",
-        help="how far the target moves once the motion has started, m (ATTRACTOR_SHIFT; 0,0,0.03)",
+        help="how the target moves once the motion has started, m (ATTRACTOR_SHIFT; default "
+        "3 cm away from the side the demonstrations come from)",
     )
     demo.add_argument(
         "--shift-after",

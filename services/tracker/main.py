@@ -151,9 +151,11 @@ def wall_ticks(ctx: ServiceContext, period_s: float) -> Iterator[tuple[float, in
         yield k * period_s, time.time_ns()
         k += 1
         delay = start + k * period_s - time.monotonic()
-        if delay < -5 * period_s:  # far behind: count again from now, no burst
-            start, k = time.monotonic(), 0
-        elif ctx.stop.wait(max(delay, 0.0)):
+        if delay < -5 * period_s:  # far behind: skip the missed ticks, no burst; the
+            # scenario's time goes on (restarting it would move the target back)
+            k = int((time.monotonic() - start) / period_s) + 1
+            delay = start + k * period_s - time.monotonic()
+        if ctx.stop.wait(max(delay, 0.0)):
             return
 
 

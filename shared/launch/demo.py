@@ -78,7 +78,8 @@ class DemoSummary(BaseModel):
 @dataclass(frozen=True)
 class DemoOptions:
     stack: StackOptions
-    shift: tuple[float, float, float] = (0.0, 0.0, 0.03)  # m, world frame
+    shift: tuple[float, float, float] | None = None  # m, world frame; None: see shift_of
+    shift_m: float = 0.03
     shift_after_s: float = 1.0  # of the tracker's time, from its start
     reach_timeout_s: float = 30.0
     train_timeout_s: float = 120.0
@@ -165,10 +166,20 @@ def _train(url: str, task: str, demos, timeout_s: float) -> ModelSummary:
     return ModelSummary(name=task, version=info["version"], K=info["k"])
 
 
+def shift_of(task: str, options: DemoOptions) -> np.ndarray:
+    """How the target moves: `options.shift`, or by default `shift_m` away from the side
+    the demonstrations come from, so that the hand, now short of the target, is on ground
+    they covered (a shift towards the hand would put it past the goal, where no data is)."""
+    if options.shift is not None:
+        return np.asarray(options.shift, dtype=float)
+    approach = np.mean(_task(task).starts, axis=0)
+    return -options.shift_m * approach / np.linalg.norm(approach)
+
+
 def _shift_scenario(task: str, options: DemoOptions) -> tuple[str, ...]:
-    """The task's goal, then the goal moved by `shift`, `shift_after_s` later."""
+    """The task's goal, then the goal moved by the shift, `shift_after_s` later."""
     goal = _goal(task)
-    positions = (goal, goal + np.asarray(options.shift))
+    positions = (goal, goal + shift_of(task, options))
     return (
         "--scenario",
         "shifts",

@@ -10,9 +10,9 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, controller, launch, learning, robots, sim, trainer, viewer
+from cli import bench, bus, controller, launch, learning, robots, sim, teach, trainer, viewer
 
-COMMAND_MODULES = [learning, bench, bus, robots, sim, controller, trainer, viewer, launch]
+COMMAND_MODULES = [learning, bench, bus, robots, sim, teach, controller, trainer, viewer, launch]
 
 
 def build_parser() -> argparse.ArgumentParser:

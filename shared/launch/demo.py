@@ -132,6 +132,7 @@ def run_demo(
                 trainer.set_alias(model.name, "production", model.version)
             log.info("%s@%d is production", model.name, model.version)
             _wait_for_model(watch, model, options, stop)
+            watch.forget_targets()
             stack.bring_up([tracker_spec(o, *_shift_scenario(task, options))])
             reached = _wait_for_reach(watch, model, options, stop)
         except (ServiceStartError, TrainerError, PlacementError) as exc:

@@ -54,6 +54,12 @@ class RunWatch:
                 self.shift_times.append(time.monotonic())
             self.changed.notify_all()
 
+    def forget_targets(self) -> None:
+        """Count the target's moves from here on (teaching publishes a target of its own)."""
+        with self.changed:
+            self.target_positions.clear()
+            self.shift_times.clear()
+
     @property
     def target_shifts(self) -> int:
         return len(self.shift_times)

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from shared.eval.pingpong import _min_jerk as min_jerk
 from shared.eval.pingpong import _smooth_noise as smooth_noise
+from shared.eval.pingpong import min_jerk
 
 
 @dataclass(frozen=True)

@@ -110,6 +110,7 @@ def _demo_handler(args: argparse.Namespace) -> int:
     from shared.launch.demo import DemoError, DemoOptions, format_summary, run_demo
 
     setup_logging(args.log_level)
+    logging.getLogger("httpx").setLevel(logging.WARNING)  # one line per job poll otherwise
     record = args.record or Path(time.strftime(f"recordings/demo-{args.robot}-%Y%m%d-%H%M%S.mcap"))
     record.parent.mkdir(parents=True, exist_ok=True)
     try:

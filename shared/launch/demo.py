@@ -82,6 +82,11 @@ class DemoOptions:
     shift_m: float = 0.03
     shift_after_s: float = 1.0  # of the tracker's time, from its start
     reach_timeout_s: float = 30.0
+    # Reached: the controller says converged (its own 2 mm), or the hand is this close to
+    # the shifted target; a velocity-controlled arm under gravity can settle just outside
+    # the controller's tolerance.
+    reach_tolerance_m: float = 0.005
+    settle_s: float = 1.0  # watched after reaching, for the final error
     train_timeout_s: float = 120.0
     grace_s: float = 5.0
 
@@ -124,9 +129,9 @@ def run_demo(
                 out.write(f"\nviewer: {viewer_url}\n\n")
             demos = teach(o.robot, task, env, stop, o.target)
             model = _train(o.trainer_url, task, demos, options.train_timeout_s)
-            start = _goal(task) + np.asarray(_task(task).starts[0])
-            place_arm(bus, o.robot, start, stop)
-            log.info("arm placed at the first demonstration's start %s", np.round(start, 3))
+            path = _in_world(demos[0].x, _task(task))
+            place_arm(bus, o.robot, path, stop)
+            log.info("arm placed at the first demonstration's start %s", np.round(path[0], 3))
             stack.bring_up(after)
             with TrainerClient(o.trainer_url) as trainer:
                 trainer.set_alias(model.name, "production", model.version)
@@ -142,13 +147,24 @@ def run_demo(
                 subscriber.undeclare()
             supervisor.stop_all(hurry)
     recording = _recording(supervisor, o)
-    return _summary(watch, model, reached, recording, viewer_url, o, time.monotonic() - t0)
+    seconds = time.monotonic() - t0
+    return _summary(
+        watch, model, reached, recording, viewer_url, o, seconds, options.reach_tolerance_m
+    )
 
 
 def _task(name: str):
     from shared.robots.tasks import get_task
 
     return get_task(name)
+
+
+def _in_world(x_local: np.ndarray, task) -> np.ndarray:
+    """Points of the task's target frame (where teaching put the target) in the world."""
+    from scipy.spatial.transform import Rotation
+
+    rotation = Rotation.from_quat(task.target_orientation)
+    return rotation.apply(x_local) + np.asarray(task.target_position)
 
 
 def _goal(task: str) -> np.ndarray:
@@ -200,20 +216,34 @@ def _wait_for_model(watch: RunWatch, model: ModelSummary, options: DemoOptions, 
     log.info("the controller has loaded %s", label)
 
 
+def _at_target(watch: RunWatch, label: str, tolerance_m: float):
+    """The first status after the last shift that says the target is reached, or None."""
+    if not watch.shift_times:
+        return None
+    return next(
+        (
+            s
+            for s in watch.statuses
+            if s.at > watch.shift_times[-1]
+            and s.status.model == label
+            and (
+                s.status.state == "converged"
+                or (s.status.distance_to_target or np.inf) <= tolerance_m
+            )
+        ),
+        None,
+    )
+
+
 def _wait_for_reach(watch: RunWatch, model: ModelSummary, options: DemoOptions, stop) -> bool:
     label = f"{model.name}@{model.version}"
-
-    def reached() -> bool:
-        if not watch.shift_times:
-            return False
-        return any(
-            s.at > watch.shift_times[-1]
-            and s.status.model == label
-            and s.status.state == "converged"
-            for s in watch.statuses
-        )
-
-    return watch.wait(reached, options.reach_timeout_s, stop)
+    tolerance = options.reach_tolerance_m
+    reached = watch.wait(
+        lambda: _at_target(watch, label, tolerance) is not None, options.reach_timeout_s, stop
+    )
+    if reached:
+        stop.wait(options.settle_s)  # the final error once the arm has settled
+    return reached
 
 
 def _recording(supervisor: Supervisor, o: StackOptions) -> RecordingSummary | None:
@@ -224,19 +254,15 @@ def _recording(supervisor: Supervisor, o: StackOptions) -> RecordingSummary | No
     return RecordingSummary(path=str(o.record), messages_per_topic=dict(report.per_topic))
 
 
-def _summary(watch, model, reached, recording, viewer_url, o, seconds) -> DemoSummary:
+def _summary(
+    watch, model, reached, recording, viewer_url, o, seconds, reach_tolerance_m
+) -> DemoSummary:
     label = f"{model.name}@{model.version}"
     ours = [s for s in watch.statuses if s.status.model == label]
     last = ours[-1].status if ours else None
     start = next((s.at for s in ours if s.status.state != "idle"), None)
-    end = next(
-        (
-            s.at
-            for s in ours
-            if reached and s.status.state == "converged" and s.at > watch.shift_times[-1]
-        ),
-        None,
-    )
+    at_target = _at_target(watch, label, reach_tolerance_m) if reached else None
+    end = at_target.at if at_target is not None else None
     ticks = last.ticks if last is not None else None
     return DemoSummary(
         robot=o.robot,

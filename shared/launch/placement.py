@@ -17,18 +17,17 @@ from shared.control.conversions import joint_positions
 from shared.robots import Kinematics, get_robot
 from shared.robots.reach import joint_path
 
-PLACEMENT_SAMPLES = 25
-
 
 class PlacementError(RuntimeError):
     """No joint state to start from, or nobody listening for the displacement."""
 
 
 def place_arm(
-    bus: Bus, robot: str, position: np.ndarray, stop: threading.Event, timeout_s: float = 10.0
+    bus: Bus, robot: str, path: np.ndarray, stop: threading.Event, timeout_s: float = 10.0
 ) -> np.ndarray:
-    """Displace the simulated arm's joints so that its end effector is at `position`
-    (world frame); returns the joint posture sent."""
+    """Displace the simulated arm's joints to the start of `path` (n, 3), world frame, in
+    the posture teaching gave it there (the IK of the whole path from home, as `attractor
+    teach` solves it); returns the joint posture sent."""
     spec = get_robot(robot)
     names = spec.joint_names
     state = bus.latest(bus.keys.joint_state(robot))
@@ -44,12 +43,7 @@ def place_arm(
                 f"no joint state of {robot}, or no simulator, within {timeout_s} s"
             )
         time.sleep(0.05)
-    # Along the straight line from where the hand is: the posture stays on the arm's
-    # current branch (an IK from scratch may wrap a joint round to its limit).
-    kinematics = Kinematics(spec)
-    here = kinematics.fk_jacobian(q_now)[0]
-    line = np.linspace(here, np.asarray(position, dtype=float), PLACEMENT_SAMPLES)
-    q_start = joint_path(kinematics, line, q0=q_now)[-1]
+    q_start = joint_path(Kinematics(spec), np.asarray(path, dtype=float))[0]
     publisher.put(
         Perturbation(
             header=publisher.header(),

@@ -60,6 +60,7 @@ services:
     environment:
       <<: *bus
       ATTRACTOR_ROBOT: katana
+      ATTRACTOR_TASK: katana_brick
     healthcheck:
       <<: *alive
       test: ["CMD", "attractor", "alive", "--here", "simulator", "--log-level", "ERROR"]
@@ -81,7 +82,7 @@ services:
     environment:
       <<: *bus
       ATTRACTOR_ROBOT: katana
-      ATTRACTOR_MODEL: katana-default@production
+      ATTRACTOR_MODEL: katana_brick@production  # the task name: `attractor demo` trains it
       ATTRACTOR_TARGET: target
     depends_on:
       trainer:

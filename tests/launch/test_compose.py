@@ -32,6 +32,9 @@ def test_compose_runs_the_launchers_services_and_a_zenoh_router():
     assert set(SERVICES) == launched
     assert COMPOSE["services"]["zenoh"]["image"].startswith("eclipse/zenoh:")
     assert {"trainer-data", "recordings"} <= set(COMPOSE["volumes"])
+    # The controller follows the model `attractor demo` trains, as under `attractor up`.
+    model = SERVICES["controller"]["environment"]["ATTRACTOR_MODEL"]
+    assert model == f"{StackOptions().model_name}@production"
 
 
 @pytest.mark.parametrize("name", sorted(SERVICES))

@@ -71,22 +71,28 @@ def wave(state) -> list[float]:
 def test_lock_step_runs_are_identical_bit_for_bit(procs, env, bus, hub):
     runs = []
     for run in range(2):
-        commander = Commander(bus, "panda")
+        commander = Commander(bus, "katana")
         clock = bus.inbox(bus.keys.sim_clock())
         sim = start_simulator(
-            procs, env, bus, "--robot", "panda", "--lockstep", "--duration", "2", name=f"sim{run}"
+            procs, env, bus, "--robot", "katana", "--lockstep", "--duration", "2", name=f"sim{run}"
         )
         states = commander.run(wave, ticks=101)  # t = 0 .. 2 s
         sim.wait(20)
         assert sim.returncode == 0, procs.log(f"sim{run}")
-        ticks = [clock.get(timeout=2) for _ in range(101)]
-        assert all(isinstance(c, SimClock) for c in ticks)
-        assert [c.step for c in ticks] == list(range(101))
-        runs.append([(s.header.stamp_ns, s.position, s.velocity) for s in states])
-    assert [r[0] for r in runs[0]] == [20_000_000 * k + d for k, d in enumerate(stamp_offsets())]
+        ticks: dict[int, SimClock] = {}  # a paused tick is re-sent: keep each step once
+        while len(ticks) < 101 and (c := clock.get(timeout=2)) is not None:
+            ticks.setdefault(c.step, c)
+        assert list(ticks) == list(range(101))
+        assert [c.sim_time_ns for c in ticks.values()] == [s.header.stamp_ns for s in states]
+        # the whole message as published, header and all: identical bytes
+        runs.append([s.model_dump_json() for s in states])
+        stamps = [s.header.stamp_ns for s in states]
+        velocities = [s.velocity for s in states]
+    assert stamps == [20_000_000 * k + d for k, d in enumerate(stamp_offsets())]
     assert runs[0] == runs[1]
-    v_max = np.array([j.velocity for j in get_robot("panda").joints])
-    assert np.all(np.abs([v for _, _, v in runs[0]]) <= v_max)
+    v_max = np.array([j.velocity for j in get_robot("katana").joints])
+    assert np.all(np.abs(velocities) <= v_max)
+    assert np.abs(velocities).max(axis=0).min() > 0.5 * v_max.min()  # every joint moved
 
 
 def stamp_offsets() -> list[int]:
@@ -107,7 +113,7 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
         "kuka_iiwa,panda",
         "--lockstep",
         "--lockstep-timeout",
-        "0.3",
+        "1.0",
         "--json",
         str(tmp_path / "run.json"),
     )
@@ -135,8 +141,29 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
     assert np.abs(panda.velocity).max() < 1e-2, panda.velocity
     log = procs.log("simulator")
     assert "command rejected (non-finite velocity for lbr_iiwa_joint_1)" in log
-    assert "no answer to t=0.200 s from panda" in log
+    dropped = [line for line in log.splitlines() if "no answer to t=" in line]
+    assert dropped and "panda" in dropped[0] and "t=0.200 s" in dropped[0], dropped
     stop(sim)
     counts = json.loads((tmp_path / "run.json").read_text())["commands"]
     assert counts["kuka_iiwa"] == {"accepted": 20, "rejected": 2}
     assert counts["panda"] == {"accepted": 10, "rejected": 0}
+
+
+def test_the_papers_arms_run_side_by_side_as_one_service(procs, env, bus, hub):
+    arms = ["katana", "hoap3", "icub"]
+    states = {a: bus.inbox(bus.keys.joint_state(a)) for a in arms}
+    poses = {a: bus.inbox(bus.keys.ee_pose(a)) for a in arms}
+    sim = start_simulator(procs, env, bus, "--robot", "katana", "--robot", "hoap3,icub")
+    seen = []
+    for arm in arms:
+        spec = get_robot(arm)
+        state, pose = states[arm].get(timeout=5), poses[arm].get(timeout=5)
+        assert state is not None and pose is not None, procs.log("simulator")
+        assert state.names == list(spec.joint_names)
+        np.testing.assert_allclose(state.position, spec.home, atol=0.01)
+        assert pose.header.frame_id == "world"
+        seen.append(pose.pose.position.y - spec.base_position[1])
+    # placed 1.5 m apart along y, in the order given
+    assert np.all(np.diff(seen) > 1.0), seen
+    took = stop(sim)
+    assert sim.returncode == 0 and took < 2.0

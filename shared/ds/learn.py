@@ -36,8 +36,8 @@ from shared.ds.synthetic import rotate_around_target
 from shared.ds.tracking import path_deviation
 
 Progress = Callable[[str], None]
-Mixture = tuple[np.ndarray, np.ndarray, np.ndarray]  # weights, means, covariances
 AttemptHook = Callable[[Attempt], None]  # told of each attempt and its verdict, as it is made
+Mixture = tuple[np.ndarray, np.ndarray, np.ndarray]  # weights, means, covariances
 
 
 @dataclass
@@ -214,12 +214,12 @@ class _Search:
 
     checks: _Checks
     say: Progress
+    on_attempt: AttemptHook | None = None
     attempts: list[Attempt] = field(default_factory=list)
     best: Candidate | None = None  # the one that got furthest, if none passes
     accepted: Candidate | None = None  # the last that passed every check
     fallback: Candidate | None = None  # stable, region verified, off the paths: the closest
     needs_far_field: bool = False  # once C failed without the far field, later fits use it
-    on_attempt: AttemptHook | None = None
 
     def run(self, k_range: range, k_target: int | None) -> None:
         for k in k_range:
@@ -299,7 +299,7 @@ def train(
     if not k_range:
         raise DemoError(f"{m} attractors need K above {m}, but k_max is {options.k_max}")
     k_target, held_out = _held_out_k(checks, k_range, say)
-    search = _Search(checks, say, on_attempt=on_attempt)
+    search = _Search(checks, say, on_attempt)
     search.run(k_range, k_target)
 
     chosen = search.accepted or search.fallback or search.best

@@ -7,6 +7,7 @@ One thread (this one) talks to Meshcat; bus callbacks or the log player only fil
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import logging
 import threading
@@ -22,6 +23,7 @@ log = logging.getLogger("services.viewer")
 RATE_RANGE = (10.0, 30.0)
 STATS_PERIOD_S = 10.0
 SCREENSHOT_SETTLE_S = 1.5  # after the first robot is drawn, let a few frames go out
+SCREENSHOT_LATEST_S = 30.0  # with no robot by then, the shot shows the scene as it is
 
 
 @dataclass
@@ -33,7 +35,9 @@ class ViewerStats:
     seconds: float = 0.0
     rate_hz: float = 0.0
     cpu_share: float = 0.0  # process CPU time / wall time (1.0 = one core)
-    first_robot_drawn_s: float | None = None  # since the process started the viewer
+    first_robot_drawn_s: float | None = None  # since the scene was set up
+    first_robot_drawn_unix: float | None = None
+    server_cpu_share: float | None = None  # the Meshcat server process's, same measure
     link_updates: int = 0
     meshcat_commands: int = 0
     robots: int = 0
@@ -85,6 +89,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--screenshot-size", default="960x640", help="WIDTHxHEIGHT of --screenshot (960x640)"
     )
+    parser.add_argument(
+        "--screenshot-delay",
+        type=float,
+        default=SCREENSHOT_SETTLE_S,
+        help=f"seconds after the first robot is drawn to take it ({SCREENSHOT_SETTLE_S:g})",
+    )
     parser.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
     parser.add_argument("--json", default=None, help="write the run's measurements as JSON")
     add_bus_arguments(parser)
@@ -100,6 +110,8 @@ def _check(args: argparse.Namespace) -> str | None:
             return f"{flag} {value}: no such file"
     if args.demos and not Path(args.demos).is_file():
         return f"--demos {args.demos}: no such file"
+    if args.screenshot_delay < 0:
+        return "--screenshot-delay must not be negative"
     if args.trail_seconds <= 0:
         return "--trail-seconds must be positive"
     try:
@@ -138,12 +150,13 @@ class Viewer:
                 source=source,
             )
         except BaseException:
-            self.server.stop()
+            self.server.stop()  # the scene's socket, if any, goes with the process
             raise
         self.stats = ViewerStats(url=self.server.web_url)
 
     def close(self) -> None:
         self.painter.close()
+        self.scene.close()
         self.server.stop()
 
     def run(self, stop: threading.Event) -> None:
@@ -178,9 +191,12 @@ class Viewer:
             raise RuntimeError(shot_error[0])
 
     def _settled(self, elapsed: float) -> bool:
-        """A robot has been drawn and a few frames have gone out since."""
+        """A robot was drawn `--screenshot-delay` ago, or none came in SCREENSHOT_LATEST_S."""
         drawn = self.painter.counts.first_robot_drawn_s
-        return drawn is not None and elapsed >= drawn + SCREENSHOT_SETTLE_S
+        if drawn is None and elapsed >= SCREENSHOT_LATEST_S:
+            log.warning("no robot after %.0f s: taking the screenshot anyway", elapsed)
+            return True
+        return drawn is not None and elapsed >= drawn + self.args.screenshot_delay
 
     def _screenshot(self, take, stop: threading.Event, errors: list[str]) -> None:
         width, height = (int(v) for v in self.args.screenshot_size.lower().split("x"))
@@ -198,6 +214,10 @@ class Viewer:
         self.stats.rate_hz = round(counts.frames / seconds, 2) if seconds > 0 else 0.0
         self.stats.cpu_share = round(cpu / seconds, 4) if seconds > 0 else 0.0
         self.stats.first_robot_drawn_s = counts.first_robot_drawn_s
+        self.stats.first_robot_drawn_unix = counts.first_robot_drawn_unix
+        server_cpu = self.server.cpu_seconds()
+        if server_cpu is not None and seconds > 0:
+            self.stats.server_cpu_share = round(server_cpu / seconds, 4)
         self.stats.link_updates = counts.link_updates
         self.stats.meshcat_commands = self.scene.commands
         self.stats.robots = sum(1 for _ in self.world.snapshot().robots)
@@ -275,6 +295,10 @@ def run(args: argparse.Namespace) -> int:
         code = run_service("viewer", body, settings_from_args(args), ready_at_start=False)
     if args.json and result:
         Path(args.json).write_text(json.dumps(result, indent=2))
+    # Everything is closed. The interpreter's teardown garbage-collects what meshcat
+    # (IPython), pinocchio and trimesh loaded: seconds on a loaded machine, past the 1.8 s
+    # exit deadline. Frozen objects are left out of those collections.
+    gc.freeze()
     return code
 
 

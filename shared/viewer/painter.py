@@ -39,6 +39,7 @@ class FrameCounts:
     frames: int = 0
     link_updates: int = 0
     first_robot_drawn_s: float | None = None  # since the painter was made
+    first_robot_drawn_unix: float | None = None  # wall clock, to compare with a launch time
 
 
 @dataclass
@@ -82,6 +83,16 @@ class Painter:
     def close(self) -> None:
         self._worker.shutdown(wait=False, cancel_futures=True)
 
+    @property
+    def fields(self) -> dict[str, str]:
+        """Field key -> label of the model drawn there."""
+        return {key: drawing.label for key, drawing in self._fields.items()}
+
+    @property
+    def robots(self) -> list[str]:
+        """Robots built in the scene so far."""
+        return sorted(self._robots)
+
     # -- one frame ------------------------------------------------------------------------
 
     def draw(self, snapshot: Snapshot) -> None:
@@ -113,6 +124,7 @@ class Painter:
         self.counts.link_updates += self.scene.pose_robot(name, poses)
         if self.counts.first_robot_drawn_s is None:
             self.counts.first_robot_drawn_s = time.monotonic() - self._t0
+            self.counts.first_robot_drawn_unix = time.time()
             log.info("first robot drawn %.2f s after start", self.counts.first_robot_drawn_s)
 
     def _robot_model(self, name: str) -> RobotModel | None:

@@ -13,10 +13,13 @@ import io
 import meshcat
 import meshcat.geometry as g
 import numpy as np
+import zmq
+from meshcat.visualizer import ViewerWindow
 
 from shared.viewer.robot_model import RobotModel
 
 ROOT = "attractor"
+POSE_TOLERANCE = 1e-4  # a link that moved less than this (m, rad) is not sent again
 # Default view: the camera at CAMERA_POSITION in the world, looking at CAMERA_TARGET.
 CAMERA_TARGET = (0.1, 0.05, 0.4)
 CAMERA_POSITION = (1.55, 1.05, 0.95)
@@ -75,19 +78,36 @@ def _status_pose(camera, target) -> np.ndarray:
     return T
 
 
+class _Window(ViewerWindow):
+    """Meshcat's window with a ZMQ context of its own (its class shares one), so that
+    closing one scene does not end another's."""
+
+    def __init__(self, zmq_url: str) -> None:
+        self.context = zmq.Context()
+        super().__init__(zmq_url, start_server=False, server_args=[])
+
+
 class MeshcatScene:
     """The viewer's scene on a Meshcat server (`zmq_url`)."""
 
     def __init__(self, zmq_url: str) -> None:
         # Meshcat prints its URL on construction; services log instead of printing.
         with contextlib.redirect_stdout(io.StringIO()):
-            self.vis = meshcat.Visualizer(zmq_url=zmq_url)
+            self.vis = meshcat.Visualizer(window=_Window(zmq_url))
         self.root = self.vis[ROOT]
         self._poses: dict[str, dict[str, np.ndarray]] = {}
         self._targets: set[str] = set()
         self._field_transforms: dict[str, np.ndarray] = {}
         self.commands = 0  # Meshcat commands sent, for the measurements
         self._status_pose = _status_pose(CAMERA_POSITION, CAMERA_TARGET)
+
+    def close(self) -> None:
+        """Close the ZMQ sockets: left open, pyzmq's context blocks the interpreter's exit.
+
+        Meshcat's window opens a socket, asks for the URL and opens another, leaving the
+        first one behind; destroying our own context closes both.
+        """
+        self.vis.window.context.destroy(linger=0)
 
     def _send(self, path: str):
         self.commands += 1
@@ -119,8 +139,14 @@ class MeshcatScene:
             node.set_transform(part.origin)
         self._poses[name] = {}
 
-    def pose_robot(self, name: str, poses: dict[str, np.ndarray], tolerance: float = 1e-5) -> int:
-        """Send the link transforms that moved since the last call; returns how many."""
+    def pose_robot(
+        self, name: str, poses: dict[str, np.ndarray], tolerance: float = POSE_TOLERANCE
+    ) -> int:
+        """Send the link transforms that moved since the last call; returns how many.
+
+        A held arm jitters by micrometres in the simulator; below `tolerance` (m, and
+        rad in the rotation's entries) nothing visible changes, so nothing is sent.
+        """
         last = self._poses.setdefault(name, {})
         sent = 0
         for link, T in poses.items():

@@ -19,8 +19,10 @@ from PIL import Image
 
 from shared.bus.messages import Perturbation
 from shared.bus.session import Bus
+from shared.robots.catalogue import get_robot
 from shared.viewer.browser import find_chromium, screenshot
 from tests.bus.procs import Procs, stop
+from tests.viewer.conftest import record_joint_states
 
 SIZE = (960, 640)
 # Where the arm stands in the default view (fractions of width and height); the status
@@ -109,3 +111,19 @@ def test_viewer_refuses_bad_flags(procs: Procs, env: dict[str, str], tmp_path: P
         assert proc.wait(30) == 2
         log = procs.log(name)
         assert message in log and "Traceback" not in log
+
+
+def test_viewer_plays_a_recording(procs: Procs, env: dict[str, str], tmp_path: Path) -> None:
+    """`--log REC.mcap`: the robot of a recording is drawn and shot, no bus needed."""
+    spec = get_robot("kuka_iiwa")
+    positions = [[spec.home[0] + i * 0.01, *spec.home[1:]] for i in range(100)]  # 2 s, 50 Hz
+    path = record_joint_states(
+        tmp_path / "run.mcap", "kuka_iiwa", list(spec.joint_names), positions, 20_000_000
+    )
+    shot = tmp_path / "replay.png"
+    args = ["--log", str(path), "--screenshot", str(shot), "--screenshot-delay", "0.5"]
+    proc = procs.start(["-m", "cli", "viewer", *args], env, "replay")
+    assert proc.wait(90) == 0, procs.log("replay")
+    log = procs.log("replay")
+    assert "first robot drawn" in log and "Traceback" not in log
+    assert Image.open(shot).size == SIZE

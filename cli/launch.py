@@ -97,7 +97,8 @@ def _up_handler(args: argparse.Namespace) -> int:
         options = stack_options(args, viewer=not args.no_viewer)
     except ValueError as exc:
         raise SystemExit(f"attractor up: {exc}") from None
-    return run_up(options, settings_from_args(args), command_names(), grace_s=args.grace)
+    without = {name.strip() for name in args.without.split(",") if name.strip()}
+    return run_up(options, settings_from_args(args), command_names() - without, grace_s=args.grace)
 
 
 def _demo_handler(args: argparse.Namespace) -> int:
@@ -179,6 +180,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_stack_arguments(up, scenario="shifts")
     up.add_argument("--no-viewer", action="store_true", help="do not start the viewer")
+    up.add_argument(
+        "--without",
+        default=env_default("--without", ""),
+        metavar="SERVICE,...",
+        help="services not to start, e.g. controller,tracker to leave the arm to "
+        "`attractor demo` (ATTRACTOR_WITHOUT)",
+    )
     up.set_defaults(handler=_up_handler)
 
     demo = subparsers.add_parser(

@@ -127,6 +127,12 @@ def run_demo(
             viewer_url = stack.url_of("viewer") if o.viewer else None
             if viewer_url:
                 out.write(f"\nviewer: {viewer_url}\n\n")
+            if stack.is_alive("controller"):
+                raise DemoError(
+                    "a controller is already running on this bus: it would drive the arm "
+                    "while it is taught; run `attractor up --without controller,tracker`, "
+                    "or the demo on a bus of its own (--zenoh-connect tcp/127.0.0.1:PORT)"
+                )
             demos = teach(o.robot, task, env, stop, o.target)
             model = _train(o.trainer_url, task, demos, options.train_timeout_s)
             path = _in_world(demos[0].x, _task(task))

@@ -70,7 +70,7 @@ def available(specs: Iterable[ServiceSpec], commands: set[str]) -> list[ServiceS
     specs = list(specs)
     missing = [s.command for s in specs if s.command not in commands]
     if missing:
-        log.warning("not in this build, not started: %s", ", ".join(missing))
+        log.warning("not started (not in this build, or left out): %s", ", ".join(missing))
     return [s for s in specs if s.command in commands]
 
 

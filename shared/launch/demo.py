@@ -134,11 +134,15 @@ def run_demo(
                     "or the demo on a bus of its own (--zenoh-connect tcp/127.0.0.1:PORT)"
                 )
             demos = teach(o.robot, task, env, stop, o.target)
-            model = _train(o.trainer_url, task, demos, options.train_timeout_s)
             path = _in_world(demos[0].x, _task(task))
             place_arm(bus, o.robot, path, stop)
             log.info("arm placed at the first demonstration's start %s", np.round(path[0], 3))
-            stack.bring_up(after)
+            # In real time the controller starts up while the model trains; in lock-step
+            # it would run the simulation flat out meanwhile (answering with zeros), so
+            # it starts after.
+            controller = [] if o.lockstep else stack.launch(after)
+            model = _train(o.trainer_url, task, demos, options.train_timeout_s)
+            stack.wait_ready(controller or stack.launch(after))
             with TrainerClient(o.trainer_url) as trainer:
                 trainer.set_alias(model.name, "production", model.version)
             log.info("%s@%d is production", model.name, model.version)

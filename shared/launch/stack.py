@@ -100,15 +100,23 @@ class Stack:
         for spec in specs:
             stages.setdefault(spec.stage, []).append(spec)
         for stage in sorted(stages):
-            started = []
-            for spec in stages[stage]:
-                if spec.reuse and self.is_alive(spec.name):
-                    log.info("%s is already running on this bus: using it", spec.name)
-                    self.reused.append(spec.name)
-                    continue
-                started.append(self.supervisor.start(spec))
-            for running in started:
-                self.supervisor.wait_ready(running, self.started_is_alive, self.stop)
+            self.wait_ready(self.launch(stages[stage]))
+
+    def launch(self, specs: Iterable[ServiceSpec]) -> list[Running]:
+        """Start the specs not already alive, without waiting for them."""
+        started = []
+        for spec in specs:
+            if spec.reuse and self.is_alive(spec.name):
+                log.info("%s is already running on this bus: using it", spec.name)
+                self.reused.append(spec.name)
+                continue
+            started.append(self.supervisor.start(spec))
+        return started
+
+    def wait_ready(self, started: Iterable[Running]) -> None:
+        """Each of `started` alive, or ServiceStartError."""
+        for running in started:
+            self.supervisor.wait_ready(running, self.started_is_alive, self.stop)
 
     def find(self, name: str) -> Running | None:
         return next((r for r in self.supervisor.running if r.name == name), None)

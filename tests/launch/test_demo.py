@@ -29,6 +29,7 @@ def _run(robot: str, procs: Procs, tmp: Path) -> tuple[dict, str]:
         log = procs.log(f"demo-{robot}")
         assert summary_path.exists(), log
         _RUNS[robot] = (json.loads(summary_path.read_text()), log)
+        print(summary_path.read_text())  # the figures, with pytest -s
     return _RUNS[robot]
 
 

@@ -83,6 +83,7 @@ services:
       <<: *bus
       ATTRACTOR_ROBOT: katana
       ATTRACTOR_MODEL: katana_brick@production  # the task name: `attractor demo` trains it
+      ATTRACTOR_WAIT_FOR_MODEL: "1"  # until it is trained, hold the arm
       ATTRACTOR_TARGET: target
     depends_on:
       trainer:

@@ -72,6 +72,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="answer each joint state at once (the simulator's lock-step mode)",
     )
     parser.add_argument(
+        "--wait-for-model",
+        action="store_true",
+        default=env_default("--wait-for-model", "0").lower() in ("1", "true", "yes"),
+        help="with --model NAME@ALIAS: if the alias is not set yet, hold and load the model "
+        "when its ModelEvent comes, instead of exiting 2 (ATTRACTOR_WAIT_FOR_MODEL; "
+        "a fresh stack: attractor up)",
+    )
+    parser.add_argument(
         "--outside",
         choices=["stop", "fallback"],
         default=env_default("--outside", "fallback"),
@@ -234,7 +242,7 @@ def run(args: argparse.Namespace) -> int:
             try:
                 policy = load_bus_policy(ctx.bus, source, source.ref, settings, args.fetch_timeout)
             except ModelNotFoundError as exc:
-                if source.ref.isdigit():  # a version that does not exist will not appear
+                if not args.wait_for_model or source.ref.isdigit():
                     log.error("%s", exc)
                     outcome["code"] = 2
                     return

@@ -104,7 +104,7 @@ def stack_services(options: StackOptions) -> list[ServiceSpec]:
         ServiceSpec(
             "controller",
             ("--robot", o.robot, "--model", f"{o.model_name}@production", "--target", o.target)
-            + lockstep,
+            + ("--wait-for-model", *lockstep),
         ),
     ]
     if o.viewer:

@@ -93,10 +93,7 @@ def _up_handler(args: argparse.Namespace) -> int:
     from shared.launch.up import run_up
 
     setup_logging(args.log_level)
-    try:
-        options = stack_options(args, viewer=not args.no_viewer)
-    except ValueError as exc:
-        raise SystemExit(f"attractor up: {exc}") from None
+    options = stack_options(args, viewer=not args.no_viewer)  # ValueError: exit 2, one line
     without = {name.strip() for name in args.without.split(",") if name.strip()}
     return run_up(options, settings_from_args(args), command_names() - without, grace_s=args.grace)
 
@@ -114,13 +111,10 @@ def _demo_handler(args: argparse.Namespace) -> int:
     logging.getLogger("httpx").setLevel(logging.WARNING)  # one line per job poll otherwise
     record = args.record or Path(time.strftime(f"recordings/demo-{args.robot}-%Y%m%d-%H%M%S.mcap"))
     record.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        stack = stack_options(args, viewer=not args.headless, record=record)
-        shift = tuple(float(v) for v in args.shift.split(",")) if args.shift else None
-        if shift is not None and len(shift) != 3:
-            raise ValueError(f"--shift needs DX,DY,DZ, got {args.shift!r}")
-    except ValueError as exc:
-        raise SystemExit(f"attractor demo: {exc}") from None
+    stack = stack_options(args, viewer=not args.headless, record=record)  # ValueError: exit 2
+    shift = tuple(float(v) for v in args.shift.split(",")) if args.shift else None
+    if shift is not None and len(shift) != 3:
+        raise ValueError(f"--shift needs DX,DY,DZ, got {args.shift!r}")
     options = DemoOptions(stack, shift=shift, shift_after_s=args.shift_after, grace_s=args.grace)
     try:
         summary = run_demo(options, settings_from_args(args), command_names())

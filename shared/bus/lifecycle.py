@@ -7,6 +7,7 @@ watchdog that ends the process if closing itself gets stuck.
 
 from __future__ import annotations
 
+import gc
 import logging
 import os
 import signal
@@ -144,8 +145,9 @@ def run_service(
     try:
         bus = Bus.open(settings, hub=hub)
     except zenoh.ZError as exc:  # a taken port, a bad endpoint or config: one clear line
-        log.error("%s could not open its Zenoh session: %s", service, str(exc).split(" at /")[0])
-        return 1
+        reason = " ".join(str(exc).split(" at /")[0].split())  # one line (JSON5 errors span many)
+        log.error("%s could not open its Zenoh session: %s", service, reason)
+        return 2  # the environment (README: exit 2), not a failure while running
     try:
         with bus:
             ctx = ServiceContext(bus, stop, service, instance)
@@ -155,5 +157,10 @@ def run_service(
     except Exception:
         log.exception("%s failed", service)
         return 1
+    finally:
+        # The session is closed. The interpreter's teardown garbage-collects everything that
+        # PyBullet, pinocchio, meshcat or trimesh loaded: seconds on a loaded machine, past
+        # the exit deadline. Frozen objects are left out of those collections.
+        gc.freeze()
     log.info("%s stopped", service)
     return 0

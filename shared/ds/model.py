@@ -17,16 +17,13 @@ import numpy as np
 from shared.ds.demos import DemoError, Demonstration, data_hash
 from shared.ds.gmr import GMRDynamics
 from shared.ds.learn import AttemptHook, Progress, train
+from shared.ds.model_file import ModelFileError, check_model_data
 from shared.ds.options import FitOptions, OptionsError
 from shared.ds.report import TrainingReport
 from shared.ds.rk4 import integrate_rk4
 
 FORMAT = "attractor.stable-ds"
 FORMAT_VERSION = 1
-
-
-class ModelFileError(ValueError):
-    """A model file that cannot be read; the message names the problem."""
 
 
 class StableDS:
@@ -145,11 +142,8 @@ class StableDS:
 
     @classmethod
     def from_dict(cls, data: dict) -> StableDS:
-        if data.get("format") != FORMAT:
-            raise ModelFileError(f"not an Attractor model (format {data.get('format')!r})")
-        if data.get("format_version") != FORMAT_VERSION:
-            version = data.get("format_version")
-            raise ModelFileError(f"model format version {version}; this reads {FORMAT_VERSION}")
+        """The model a file's data describe; ModelFileError naming the first bad field."""
+        check_model_data(data, FORMAT, FORMAT_VERSION)
         try:
             options = FitOptions.from_dict(data["options"])
         except OptionsError as error:
@@ -161,7 +155,10 @@ class StableDS:
         model.attractors_ = np.array(data["attractors"], dtype=float).reshape(-1, data["dim"])
         model.attractor_components_ = [int(k) for k in data["attractor_components"]]
         model.background_components_ = [int(k) for k in data["background_components"]]
-        model.report_ = TrainingReport.from_dict(data["report"])
+        try:
+            model.report_ = TrainingReport.from_dict(data["report"])
+        except (TypeError, ValueError) as error:
+            raise ModelFileError(f"report: malformed ({error})") from None
         model.data_hash_ = data["data_hash"]
         model._build()
         return model
@@ -183,20 +180,33 @@ def fit(
 
 
 def load_model(path: str | Path) -> StableDS:
+    """The model in a file; ModelFileError naming the file and the problem."""
     path = Path(path)
+    if path.is_dir():
+        raise ModelFileError(f"{path}: is a folder, not a model file")
+    if path.exists() and not path.is_file():
+        raise ModelFileError(f"{path}: not a regular file (a pipe or a device)")
     try:
-        text = path.read_bytes()
+        raw = path.read_bytes()
     except FileNotFoundError:
         raise ModelFileError(f"{path}: no such file") from None
-    return loads_model(text, source=str(path))
+    except OSError as error:
+        raise ModelFileError(f"{path}: {error.strerror}") from None
+    return loads_model(raw, source=str(path))
 
 
-def loads_model(text: str | bytes, source: str = "model") -> StableDS:
-    """A model from the text of its file (as served over the bus or HTTP)."""
+def loads_model(content: str | bytes, source: str = "model") -> StableDS:
+    """A model from the content of its file (as served over the bus or HTTP)."""
+    raw = content.encode() if isinstance(content, str) else content
     try:
-        data = json.loads(text)
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise ModelFileError(f"{source}: not JSON ({error})") from None
+        data = json.loads(raw.decode("utf-8-sig"))
+    except UnicodeDecodeError as error:
+        line = raw[: error.start].count(b"\n") + 1
+        raise ModelFileError(f"{source}, line {line}: not UTF-8 text ({error.reason})") from None
+    except json.JSONDecodeError as error:
+        raise ModelFileError(f"{source}, line {error.lineno}: not JSON ({error.msg})") from None
+    except RecursionError:
+        raise ModelFileError(f"{source}: not JSON (nested too deeply)") from None
     try:
         return StableDS.from_dict(data)
     except (KeyError, TypeError, ValueError) as error:

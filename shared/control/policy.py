@@ -1,8 +1,10 @@
 """A learned model made ready for the loop: read-out, region C, confidence, fallback.
 
-The model's input is the end-effector position in the target's frame, shifted so that the
-target sits on the model's first attractor (0 for a model trained in the target frame, but
-any stored attractor works). At each point the policy says whether the model may be used:
+The model's input is the end-effector position in the target's frame, as in training
+(demonstrations recorded in the target's frame, `attractor demos-from-log`). The goal is
+the model's first attractor in that frame: the origin when the demonstrations ended on
+the target, a fixed offset from it when they ended beside it (the release point above a
+container, say). At each point the policy says whether the model may be used:
 inside its verified region C and above its confidence threshold (Eq. 18). Elsewhere it
 either stops or, with `fallback`, drives with the attractor component's own linear system
 x_dot = A* (x - x*), which is globally asymptotically stable when the symmetric part of
@@ -39,6 +41,7 @@ class PolicyOutput:
     inside: np.ndarray  # (n,) bool: inside region C (True when the model has none)
     confident: np.ndarray  # (n,) bool: confidence map above its threshold
     fallback: np.ndarray  # (n,) bool: driven by the linear system
+    stalled: np.ndarray  # (n,) bool: the model nearly stops away from its goal
 
     @property
     def usable(self) -> np.ndarray:
@@ -55,6 +58,8 @@ class DSPolicy:
         outside: OutsidePolicy | str = OutsidePolicy.FALLBACK,
         confidence_threshold: float | None = None,
         reentry_margin: float = 0.1,
+        stall_speed: float = 0.002,
+        stall_radius: float = 0.01,
     ) -> None:
         if model.dim != CARTESIAN_DIM:
             raise UnsuitableModelError(
@@ -64,7 +69,12 @@ class DSPolicy:
         self.label = label
         self.outside = OutsidePolicy(outside)
         self.reentry_margin = reentry_margin
-        self.origin = np.asarray(model.attractors_[0], dtype=float)
+        # Slower than stall_speed (m/s) farther than stall_radius (m) from the goal: a
+        # spurious attractor, which the region check can miss when no verified start
+        # flows into it.
+        self.stall_speed = stall_speed
+        self.stall_radius = stall_radius
+        self.goal = np.asarray(model.attractors_[0], dtype=float)  # in the target's frame
         self.threshold = (
             model.options.confidence_threshold
             if confidence_threshold is None
@@ -92,7 +102,7 @@ class DSPolicy:
         by `REENTRY_NATS`: without this margin, a model whose flow leaves C near a face
         and the fallback that brings it back would take turns at that face for ever.
         """
-        X = np.asarray(X_local, dtype=float) + self.origin
+        X = np.asarray(X_local, dtype=float)
         strict = np.zeros(len(X), dtype=bool) if strict is None else np.asarray(strict)
         if self.region is None:
             inside = np.ones(len(X), dtype=bool)
@@ -105,10 +115,16 @@ class DSPolicy:
         V = np.zeros_like(X)
         if usable.any():
             V[usable] = self.model.velocity(X[usable])
+        far = np.linalg.norm(X - self.goal, axis=1) > self.stall_radius
+        stalled = usable & far & (np.linalg.norm(V, axis=1) < self.stall_speed)
         fallback = ~usable & (self.outside is OutsidePolicy.FALLBACK)
         if fallback.any():
-            V[fallback] = (X[fallback] - self.origin) @ self.A_fallback.T
-        return PolicyOutput(V, inside, confident, fallback)
+            V[fallback] = self.fallback_velocity(X[fallback])
+        return PolicyOutput(V, inside, confident, fallback, stalled)
+
+    def fallback_velocity(self, X_local: np.ndarray) -> np.ndarray:
+        """The attractor component's linear system, x_dot = A* (x - x*), at (n, 3) points."""
+        return (np.asarray(X_local, dtype=float) - self.goal) @ self.A_fallback.T
 
 
 def limit_speed(V: np.ndarray, speed_factor: float, max_speed: float) -> np.ndarray:

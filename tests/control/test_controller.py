@@ -15,6 +15,7 @@ from shared.control import (
     TargetFrame,
     step_batch,
 )
+from tests.control.conftest import OFFSET_ATTRACTOR
 from tests.control.reaching import DEMO_START, posture_at, run_plant
 
 TARGET = TargetFrame.at(np.array([0.55, 0.1, 0.35]))
@@ -56,6 +57,21 @@ def test_rotated_target_rotates_the_motion(iiwa, iiwa_kinematics, reach_model) -
     local = turned.to_local(run.path)
     gap = np.linalg.norm(local[:, None] - rollout[None], axis=2).min(axis=1)
     assert gap.max() < 0.01
+
+
+def test_a_goal_beside_the_target_is_reached_beside_it(iiwa, iiwa_kinematics, offset_model) -> None:
+    # Demonstrations that ended at an offset from the target (a release point above a
+    # container, say): the arm stops at that offset, in the target's (turned) frame.
+    turned = TargetFrame.from_pose(
+        TARGET.position, Rotation.from_euler("z", -40, degrees=True).as_quat()
+    )
+    controller = controller_for(iiwa, iiwa_kinematics, offset_model)
+    q0 = posture_at(iiwa_kinematics, turned.to_world(OFFSET_ATTRACTOR + DEMO_START))
+    run = run_plant(controller, q0, turned, ticks=1000)
+    assert run.outputs[-1].mode == Mode.CONVERGED
+    goal = turned.to_world(OFFSET_ATTRACTOR)
+    assert np.linalg.norm(run.path[-1] - goal) < 0.005
+    assert run.outputs[-1].distance == pytest.approx(np.linalg.norm(run.path[-1] - goal), abs=1e-9)
 
 
 def test_converged_holds_then_follows_a_moved_target(iiwa, iiwa_kinematics, reach_model) -> None:
@@ -193,3 +209,26 @@ def test_batch_equals_one_by_one(iiwa, iiwa_kinematics, reach_model) -> None:
     for single, observation, out in zip(singles, observations, batch, strict=True):
         np.testing.assert_allclose(out.velocities, single.step(observation).velocities)
         assert out.state_stamp_ns == observation.state_stamp_ns
+
+
+@pytest.mark.parametrize("outside", ["fallback", "stop"])
+def test_a_model_that_stalls_away_from_its_goal_hands_over(
+    iiwa, iiwa_kinematics, reach_model, outside
+) -> None:
+    # A stall speed above anything the model gives: every point farther than the stall
+    # radius counts as a spurious attractor.
+    controller = Controller(iiwa, ControllerOptions(), iiwa_kinematics)
+    controller.set_policy(DSPolicy(reach_model, "reach@1", outside=outside, stall_speed=10.0))
+    q0 = posture_at(iiwa_kinematics, TARGET.to_world(DEMO_START))
+    run = run_plant(controller, q0, TARGET, ticks=1000)
+    first = run.outputs[0]
+    assert "the model stalls here (a spurious attractor)" in first.detail
+    assert "model stalls 2" in controller.events[0]  # about 240 mm from the goal
+    if outside == "stop":
+        assert first.mode == Mode.OUTSIDE and not run.velocities.any()
+        return
+    modes = [o.mode for o in run.outputs]
+    assert first.mode == Mode.FALLBACK and modes[-1] == Mode.CONVERGED
+    # The fallback drives until within stall_release, then the model finishes.
+    handover = modes.index(Mode.RUNNING)
+    assert run.outputs[handover].distance <= 0.03 < run.outputs[handover - 1].distance

@@ -57,6 +57,7 @@ class Stack:
         self.controller = None
         self.simulator = None
         self._n_controllers = 0
+        self.goal_offset = np.zeros(3)  # the goal from the target (world axes)
         self._closed = threading.Event()
         self._target_thread: threading.Thread | None = None
 
@@ -113,6 +114,11 @@ class Stack:
             self._target_thread = threading.Thread(target=self._keep_target, daemon=True)
             self._target_thread.start()
 
+    @property
+    def goal(self) -> np.ndarray:
+        """Where the arm should end: the model's attractor beside the target."""
+        return self.target + self.goal_offset
+
     def _publish_target(self) -> None:
         x, y, z = (float(v) for v in self.target)
         self.target_pub.put(
@@ -131,6 +137,17 @@ class Stack:
         if self._target_thread is not None:
             self._target_thread.join(1.0)
 
+    def wait_rest(self, speed: float = 0.01, timeout_s: float = 3.0) -> None:
+        """Until the last joint state's velocities are all below `speed` (rad/s)."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if self.trace.states and (
+                not self.trace.states[-1].velocity
+                or max(abs(v) for v in self.trace.states[-1].velocity) < speed
+            ):
+                return
+            time.sleep(0.005)
+
     def latest_q(self, timeout_s: float = 10.0) -> np.ndarray:
         deadline = time.monotonic() + timeout_s
         while not self.trace.states:
@@ -140,6 +157,7 @@ class Stack:
 
     def displace_to(self, q: np.ndarray) -> None:
         """Displace the joints to q (the simulator takes offsets: from the arm at rest)."""
+        self.wait_rest()
         names = self.trace.states[-1].names if self.trace.states else None
         offsets = np.asarray(q) - self.latest_q()
         self.perturb_pub.put(
@@ -194,11 +212,20 @@ class Stack:
         self.wait_status(lambda s: s.state == "converged", time.time_ns(), timeout_s)
         seen = len(self.trace.states)
         self.displace_to(q0)
-        sent = time.time_ns()
         stamp = self._first_state_near(q0, seen)
         first = self._pose_index(stamp)
-        status = self.wait_status(lambda s: s.state == "converged", sent, timeout_s)
+        answered = self._answered(stamp)  # later statuses come from ticks after the jump
+        status = self.wait_status(lambda s: s.state == "converged", answered, timeout_s)
         return Reach(self, first, len(self.trace.poses), position(self.trace.poses[first]), status)
+
+    def _answered(self, stamp: int, timeout_s: float = 10.0) -> int:
+        """Wall time (ns) once a command answering state `stamp` (or later) has arrived."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if any(c.state_stamp_ns >= stamp for c in self.trace.commands[-50:]):
+                return time.time_ns()
+            time.sleep(0.002)
+        raise AssertionError(f"no command answered the state stamped {stamp}")
 
     def _pose_index(self, stamp: int, timeout_s: float = 5.0) -> int:
         """Index of the first ee pose stamped `stamp` or later (it may still be on its way)."""
@@ -248,14 +275,14 @@ class Reach:
         return np.array([p.header.stamp_ns for p in self.stack.trace.poses[self.first : self.last]])
 
     def time_to(self, tolerance: float) -> float:
-        """Simulation seconds from the start until within `tolerance` of the target."""
-        near = np.linalg.norm(self.path - self.stack.target, axis=1) < tolerance
+        """Simulation seconds from the start until within `tolerance` of the goal."""
+        near = np.linalg.norm(self.path - self.stack.goal, axis=1) < tolerance
         assert near.any(), f"never within {tolerance} m"
         return float(self.stamps[np.argmax(near)] - self.stamps[0]) / 1e9
 
     @property
     def error(self) -> float:
-        return float(np.linalg.norm(self.path[-1] - self.stack.target))
+        return float(np.linalg.norm(self.path[-1] - self.stack.goal))
 
     def commands(self) -> np.ndarray:
         lo, hi = self.stamps[0], self.stamps[-1]

@@ -58,7 +58,7 @@ def record(log_path: Path, model: Path) -> None:
     )
     specs = [
         ServiceSpec("bus", ("--listen", hub), stage=0),
-        ServiceSpec("recorder", ("--out", str(log_path), "--topics", topics), stage=1),
+        ServiceSpec("recorder", ("--out", str(log_path), "--force", "--topics", topics), stage=1),
         # A static target on the wall clock: there before the first state, whatever the order.
         ServiceSpec("tracker", ("--scenario", "static", "--position", goal)),
         ServiceSpec("controller", tuple(controller_flags(model))),

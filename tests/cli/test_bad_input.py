@@ -412,15 +412,22 @@ CASES = [
         2,
         "not a regular file",
     ),
-    # ---- demo (refused before any fit)
-    ("demo-out-dir-is-file", "demo --out-dir f", {"f": "x"}, {}, 2, "not a folder"),
-    ("demo-json-under-file", "demo --out-dir o --json f/s.json", {"f": "x"}, {}, 2, "not a folder"),
-    ("demo-quiet-env", "demo --out-dir o", {}, {"ATTRACTOR_QUIET": "perhaps"}, 2, "--quiet"),
-    ("demo-out-dir-under-file", "demo --out-dir f/o", {"f": "x"}, {}, 2, "not a folder"),
-    ("demo-json-folder", "demo --out-dir o --json d", {"d": folder}, {}, 2, "folder"),
+    # ---- examples, the learning core's demo (refused before any fit)
+    ("demo-out-dir-is-file", "examples --out-dir f", {"f": "x"}, {}, 2, "not a folder"),
+    (
+        "demo-json-under-file",
+        "examples --out-dir o --json f/s.json",
+        {"f": "x"},
+        {},
+        2,
+        "not a folder",
+    ),
+    ("demo-quiet-env", "examples --out-dir o", {}, {"ATTRACTOR_QUIET": "perhaps"}, 2, "--quiet"),
+    ("demo-out-dir-under-file", "examples --out-dir f/o", {"f": "x"}, {}, 2, "not a folder"),
+    ("demo-json-folder", "examples --out-dir o --json d", {"d": folder}, {}, 2, "folder"),
     (
         "demo-out-dir-holds-a-folder",
-        "demo --out-dir o",
+        "examples --out-dir o",
         {"o": folder, "o/sshape_2d.json": folder},
         {},
         2,
@@ -625,7 +632,7 @@ def test_the_table_covers_every_command():
     counts = {}
     for case in CASES:
         counts[command(case)] = counts.get(command(case), 0) + 1
-    assert {"fit", "rollout", "plot", "demo", "record", "replay", "bus", "bench"} <= set(counts)
+    assert {"fit", "rollout", "plot", "examples", "record", "replay", "bus", "bench"} <= set(counts)
 
 
 # ---- what must work (the other side of the same checks) ---------------------------------

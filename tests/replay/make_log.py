@@ -69,12 +69,14 @@ def record(log_path: Path, model: Path) -> None:
     supervisor = Supervisor(child_env(settings), io.StringIO(), cwd=str(REPO))
     stop = threading.Event()
     with open_launcher_bus(settings) as bus:
-        Stack(supervisor, bus, stop).bring_up(specs)
-        simulator = supervisor.running[-1]
-        simulator.proc.wait(120)  # it stops itself after SIM_SECONDS of simulated time
-        time.sleep(0.5)
-        assert "recorder" in alive_services(bus)
-        supervisor.stop_all()
+        try:
+            Stack(supervisor, bus, stop).bring_up(specs)
+            simulator = supervisor.running[-1]
+            simulator.proc.wait(120)  # it stops itself after SIM_SECONDS of simulated time
+            time.sleep(0.5)
+            assert "recorder" in alive_services(bus)
+        finally:
+            supervisor.stop_all()
 
 
 def main() -> int:

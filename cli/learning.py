@@ -1,4 +1,4 @@
-"""`attractor fit | rollout | plot | demo`: the learning core from the command line.
+"""`attractor fit | rollout | plot | examples`: the learning core from the command line.
 
 Each handler checks its files first (`cli.paths.check_files`), so that bad paths are
 refused before any work, and writes every output atomically once the work is done.
@@ -84,7 +84,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     plot.add_argument("--json", metavar="PATH", help="write a summary as JSON")
     plot.set_defaults(handler=run_plot)
 
-    demo = subparsers.add_parser("demo", help="fit, verify and plot the bundled examples")
+    # `attractor demo` is the whole stack's demo (cli/launch.py); this was `demo` before.
+    demo = subparsers.add_parser("examples", help="fit, verify and plot the bundled examples")
     demo.add_argument("--out-dir", default="out/demo", help="where models and plots go")
     demo.add_argument("--json", metavar="PATH", help="write the summary as JSON")
     demo.add_argument("--quiet", action=Switch, help="no per-attempt lines")

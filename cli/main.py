@@ -8,14 +8,15 @@ or environment (one line, never a traceback).
 
 from __future__ import annotations
 
+import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, controller, learning, robots, sim, teach, trainer, viewer
+from cli import bench, bus, controller, launch, learning, robots, sim, teach, trainer, viewer
 from shared.cli.boundary import run_handler
 from shared.cli.parser import Parser
 
-COMMAND_MODULES = [learning, bench, bus, robots, sim, teach, controller, trainer, viewer]
+COMMAND_MODULES = [learning, bench, bus, robots, sim, teach, controller, trainer, viewer, launch]
 
 
 def build_parser() -> Parser:
@@ -27,6 +28,12 @@ def build_parser() -> Parser:
     for module in COMMAND_MODULES:
         module.register(subparsers)
     return parser
+
+
+def command_names() -> set[str]:
+    """Every subcommand of this build (the launcher starts only services that exist)."""
+    action = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return set(action.choices)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

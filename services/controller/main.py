@@ -72,6 +72,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="answer each joint state at once (the simulator's lock-step mode)",
     )
     parser.add_argument(
+        "--wait-for-model",
+        action="store_true",
+        default=env_default("--wait-for-model", "0").lower() in ("1", "true", "yes"),
+        help="with --model NAME@ALIAS: if the alias is not set yet, hold and load the model "
+        "when its ModelEvent comes, instead of exiting 2 (ATTRACTOR_WAIT_FOR_MODEL; "
+        "a fresh stack: attractor up)",
+    )
+    parser.add_argument(
         "--outside",
         choices=["stop", "fallback"],
         default=env_default("--outside", "fallback"),
@@ -223,6 +231,7 @@ def run(args: argparse.Namespace) -> int:
     from services.controller.loop import Runner
     from services.controller.models import LOAD_ERRORS, ModelLoader, load_bus_policy
     from shared.bus.lifecycle import ServiceContext, run_service
+    from shared.distribution import ModelNotFoundError
 
     outcome: dict[str, object] = {"code": 0}
 
@@ -234,6 +243,14 @@ def run(args: argparse.Namespace) -> int:
                 continue
             try:
                 policy = load_bus_policy(ctx.bus, source, source.ref, settings, args.fetch_timeout)
+            except ModelNotFoundError as exc:
+                if not args.wait_for_model or source.ref.isdigit():
+                    log.error("%s", exc)
+                    outcome["code"] = 2
+                    return
+                # An alias not set yet (a fresh stack): the ModelEvent that sets it loads it.
+                log.warning("%s; waiting for %s to be published", exc, source.label)
+                continue
             except LOAD_ERRORS as exc:
                 log.error("%s", exc)
                 outcome["code"] = 2

@@ -29,7 +29,13 @@ from shared.registry.records import (
     VersionInfo,
 )
 from shared.registry.store import ConflictError, NotFoundError, Registry
-from shared.training.datasets import DatasetError, DatasetIn, from_csv, from_model
+from shared.training.datasets import (
+    DatasetError,
+    DatasetIn,
+    from_csv,
+    from_mcap,
+    from_model,
+)
 from shared.training.request import JobRequest
 from shared.training.runner import JobRunner, QueueFullError
 
@@ -200,6 +206,7 @@ def create_app(
                 "content": {
                     "application/json": {"schema": {"$ref": "#/components/schemas/DatasetIn"}},
                     "text/csv": {"schema": {"type": "string"}},
+                    "application/x-mcap": {"schema": {"type": "string", "format": "binary"}},
                 },
             }
         },
@@ -209,19 +216,34 @@ def create_app(
         response: Response,
         name: Annotated[
             str | None,
-            Query(pattern=NAME_PATTERN, description="the dataset's name, for a CSV upload"),
+            Query(pattern=NAME_PATTERN, description="the dataset's name, for a CSV or MCAP upload"),
         ] = None,
+        robot: Annotated[
+            str | None,
+            Query(pattern=NAME_PATTERN, description="the taught robot, for an MCAP upload"),
+        ] = None,
+        target_frame: Annotated[
+            str,
+            Query(pattern=NAME_PATTERN, description="the target whose frame the demos are in"),
+        ] = "target",
     ) -> DatasetInfo | JSONResponse:
-        """Demonstrations as JSON (`{name, demos: [{t, x, v?}]}`) or as CSV (`?name=`)."""
+        """Demonstrations as JSON (`{name, demos: [{t, x, v?}]}`), as CSV (`?name=`), or as an
+        `attractor teach` recording (`application/x-mcap`, `?name=&robot=&target_frame=`)."""
         kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
-        if kind not in ("application/json", "text/csv"):
-            raise HTTPException(415, "content-type: send application/json or text/csv")
+        if kind not in ("application/json", "text/csv", "application/x-mcap"):
+            raise HTTPException(
+                415, "content-type: send application/json, text/csv or application/x-mcap"
+            )
         body = await request.body()  # BodySizeLimit stops it while reading
         try:
             if kind == "application/json":
                 parsed = from_model(DatasetIn.model_validate_json(body), settings.max_samples)
             elif name is None:
-                return _problem(("query", "name"), "a CSV upload needs ?name=NAME")
+                return _problem(("query", "name"), "a CSV or MCAP upload needs ?name=NAME")
+            elif kind == "application/x-mcap":
+                if robot is None:
+                    return _problem(("query", "robot"), "an MCAP upload needs ?robot=ROBOT")
+                parsed = from_mcap(name, body, robot, target_frame, settings.max_samples)
             else:
                 parsed = from_csv(name, _text(body), settings.max_samples)
         except ValidationError as error:

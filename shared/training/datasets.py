@@ -1,4 +1,4 @@
-"""Datasets as uploaded: JSON or CSV demonstrations, validated, in one canonical form.
+"""Datasets as uploaded: JSON, CSV or a teaching recording, validated, in one canonical form.
 
 Structure (types, NaN, ragged rows, unknown fields) is checked by the pydantic models;
 what a fit needs of the demonstrations (enough samples, increasing time stamps, one
@@ -9,12 +9,15 @@ things with the same words.
 from __future__ import annotations
 
 import json
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Annotated
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
+from shared.bus.mcap_log import is_mcap
 from shared.ds.demos import (
     MIN_SAMPLES,
     DemoError,
@@ -24,6 +27,7 @@ from shared.ds.demos import (
     validate,
 )
 from shared.registry.names import NAME_PATTERN
+from shared.teach.extract import demos_from_log
 
 Row = Annotated[list[float], Field(min_length=1)]
 
@@ -92,6 +96,23 @@ def from_csv(name: str, text: str, max_samples: int) -> ParsedDataset:
         demos = read_demos_csv(text, source="csv")
     except DemoError as error:
         raise DatasetError("body", str(error)) from None
+    return _finish(name, demos, max_samples, field="body")
+
+
+def from_mcap(
+    name: str, content: bytes, robot: str, target: str, max_samples: int
+) -> ParsedDataset:
+    """Demonstrations taught in simulation (`attractor teach`): the robot's end-effector
+    path in the target's frame between the teaching markers, as `demos-from-log` reads it."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "recording.mcap"
+        path.write_bytes(content)
+        if not is_mcap(path):
+            raise DatasetError("body", "not an MCAP recording (no MCAP magic bytes)")
+        try:
+            demos = demos_from_log(path, robot, target)
+        except ValueError as error:  # RecordingError: no such robot, target or markers
+            raise DatasetError("body", str(error).replace(f"{path}: ", "")) from None
     return _finish(name, demos, max_samples, field="body")
 
 

@@ -3,6 +3,9 @@
 # hub, the simulator (KUKA iiwa), a target circling in front of it, the controller driving the arm with the
 # ping-pong model fitted from examples/, and the viewer, shot in headless Chromium.
 #   docs/viewer_screenshot.sh [OUT.png] [ROBOT]
+# With TASK=katana_brick (or hoap3_box, icub_pingpong) it shows what `make demo` does instead:
+# the task taught in simulation, learned, and the arm driven to the task's target.
+#   TASK=katana_brick docs/viewer_screenshot.sh docs/img/viewer/katana_brick.png
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-docs/img/viewer/viewer.png}
@@ -15,6 +18,22 @@ PIDS=()
 cleanup() { for pid in "${PIDS[@]}"; do kill "$pid" 2>/dev/null || true; done; wait; rm -rf "$TMP"; }
 trap cleanup EXIT
 
+if [ -n "${TASK:-}" ]; then
+    ROBOT=$($PY -c "from shared.robots.tasks import get_task; print(get_task('$TASK').robot)")
+    $PY -m cli bus & PIDS+=($!)
+    sleep 1
+    $PY -m cli simulator --task "$TASK" & PIDS+=($!)
+    $PY -m cli teach --task "$TASK" --out "$TMP/taught.mcap" >/dev/null
+    $PY -m cli demos-from-log "$TMP/taught.mcap" --robot "$ROBOT" --target-frame target \
+        --out "$TMP/demos.csv" >/dev/null
+    $PY -m cli fit "$TMP/demos.csv" --out "$TMP/model.json" >/dev/null 2>&1
+    $PY -m cli tracker --task "$TASK" --scenario static & PIDS+=($!)
+    $PY -m cli controller --robot "$ROBOT" --model-file "$TMP/model.json" & PIDS+=($!)
+    $PY -m cli viewer --model-file "$TMP/model.json" --demos "$TMP/demos.csv" \
+        --screenshot "$OUT" --screenshot-delay "${DELAY:-6}" --log-level INFO
+    echo "wrote $OUT"
+    exit 0
+fi
 $PY -m cli fit examples/pingpong_3d.csv --out "$TMP/pingpong.json" >/dev/null 2>&1
 # The strokes come at the target from -x, -y, -z of its frame: turning the frame half a turn
 # about z brings them in from the robot's side of the target. The target circles in front

@@ -95,6 +95,7 @@ def kinematics_row(name: str, postures: int, repeats: int) -> KinematicsRow:
     import pybullet as p
 
     from shared.robots import Kinematics, get_robot
+    from shared.sim.pybullet_body import loaded
 
     spec = get_robot(name)
     kinematics = Kinematics(spec)
@@ -103,21 +104,11 @@ def kinematics_row(name: str, postures: int, repeats: int) -> KinematicsRow:
     upper = np.array([j.upper for j in spec.joints])
     Q = rng.uniform(lower, upper, size=(postures, spec.dof))
 
-    client = p.connect(p.DIRECT)
-    try:
-        body = p.loadURDF(
-            str(spec.urdf),
-            spec.base_position,
-            spec.base_orientation,
-            useFixedBase=True,
-            physicsClientId=client,
-        )
-        infos = [
-            p.getJointInfo(body, j, physicsClientId=client)
-            for j in range(p.getNumJoints(body, physicsClientId=client))
-        ]
-        index = {info[1].decode(): info[0] for info in infos}
-        ee = next(info[0] for info in infos if info[12].decode() == spec.ee_link)
+    with loaded(spec) as robot:
+        client, body = robot.client, robot.body
+        index = {name: info[0] for name, info in robot.infos.items()}
+        ee = robot.links[spec.ee_link]
+        infos = list(robot.infos.values())
         joints = [index[j] for j in spec.joint_names]
         movable = [info[0] for info in infos if info[2] != p.JOINT_FIXED]
         for joint_name, value in spec.fixed_joints.items():
@@ -142,8 +133,6 @@ def kinematics_row(name: str, postures: int, repeats: int) -> KinematicsRow:
 
         pybullet_s = _per_call(pybullet, Q, repeats)
         jacobian_only_s = _per_call(pybullet_jacobian_only, Q, repeats)
-    finally:
-        p.disconnect(client)
     return KinematicsRow(
         robot=name,
         dof=spec.dof,

@@ -14,7 +14,7 @@ import pytest
 from shared.robots import Kinematics, get_robot, robot_names
 from shared.robots.catalogue import CATALOGUE, RobotEntry, build_spec
 from shared.robots.urdf_limits import URDFError, read_joints
-from tests.robots.pybullet_body import loaded
+from shared.sim.pybullet_body import loaded
 
 ROOT = Path(__file__).resolve().parents[2]
 

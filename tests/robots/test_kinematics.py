@@ -7,7 +7,7 @@ import pybullet as p
 import pytest
 
 from shared.robots import Kinematics, get_robot, robot_names
-from tests.robots.pybullet_body import loaded
+from shared.sim.pybullet_body import loaded
 
 
 def pybullet_fk_jacobian(spec, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

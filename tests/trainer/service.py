@@ -62,3 +62,18 @@ def wait_for_job(client: httpx.Client, job_id: str, timeout_s: float = 120, unti
             return job
         time.sleep(0.1)
     raise AssertionError(f"job {job_id} still {job['status']} after {timeout_s} s: {job}")
+
+
+def train_sshape(client: httpx.Client, **job: object) -> tuple[dict, dict]:
+    """Upload the small S-shape set and run one quick fit to its end: (dataset, job)."""
+    from tests.trainer.small import demos_json, quick_options_json, sshape
+
+    dataset = client.post("/v1/datasets", json=demos_json(sshape())).json()
+    body = {
+        "dataset_id": dataset["id"],
+        "model_name": "sshape",
+        "options": quick_options_json(),
+        "plot": False,
+        **job,
+    }
+    return dataset, wait_for_job(client, client.post("/v1/jobs", json=body).json()["id"])

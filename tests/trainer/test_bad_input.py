@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from tests.trainer.service import Trainer, wait_for_job
-from tests.trainer.small import demos_csv, demos_json, quick_options_json, sshape
+from tests.trainer.service import Trainer, train_sshape
+from tests.trainer.small import demos_csv, sshape
 
 MAX_SAMPLES = 2000
 MISSING_ID = "0123456789abcdef"
@@ -308,16 +308,7 @@ def trainer(module_procs, module_env, tmp_path_factory):
     flags = ["--max-upload-mb", "1", "--max-samples", str(MAX_SAMPLES)]
     trainer = Trainer(module_procs, module_env, data, *flags).start()
     http = trainer.client()
-    dataset = http.post("/v1/datasets", json=demos_json(sshape())).json()
-    body = {
-        "dataset_id": dataset["id"],
-        "model_name": "sshape",
-        "options": quick_options_json(),
-        "plot": False,
-    }
-    job = wait_for_job(
-        http, http.post("/v1/jobs", json={**body, "alias": "production"}).json()["id"]
-    )
+    dataset, job = train_sshape(http, alias="production")
     assert job["status"] == "succeeded", job
     trainer.dataset_id = dataset["id"]
     trainer.job_id = job["id"]

@@ -15,8 +15,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from tests.trainer.service import Trainer, wait_for_job
-from tests.trainer.small import demos_json, quick_options_json, sshape
+from tests.trainer.service import Trainer, train_sshape
 
 EXAMPLES_PER_OPERATION = 12
 
@@ -36,16 +35,7 @@ def test_schemathesis_finds_no_server_error(procs, env, tmp_path):
     flags = ["--workers", "1", "--max-queued", "2", "--max-upload-mb", "1"]
     trainer = Trainer(procs, env, tmp_path / "data", *flags).start()
     http = trainer.client()
-    dataset = http.post("/v1/datasets", json=demos_json(sshape())).json()
-    body = {
-        "dataset_id": dataset["id"],
-        "model_name": "sshape",
-        "options": quick_options_json(),
-        "plot": False,
-    }
-    job = wait_for_job(
-        http, http.post("/v1/jobs", json={**body, "alias": "production"}).json()["id"]
-    )
+    dataset, job = train_sshape(http, alias="production")
     assert job["status"] == "succeeded", job
     known = {
         "dataset_id": [dataset["id"]],

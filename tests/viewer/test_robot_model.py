@@ -12,8 +12,8 @@ import pytest
 
 from shared.robots.catalogue import JointSpec, RobotSpec, get_robot, robot_names
 from shared.robots.kinematics import Kinematics
+from shared.sim.pybullet_body import loaded
 from shared.viewer.robot_model import MAX_FACES_PER_MESH, RobotModel, resolve_mesh_path
-from tests.robots.pybullet_body import loaded
 
 
 @pytest.mark.parametrize("name", robot_names())

@@ -1,4 +1,5 @@
-"""A catalogue robot loaded in a PyBullet DIRECT client, for the tests to compare against."""
+"""A catalogue robot loaded alone in a PyBullet DIRECT client: what our kinematics are
+checked and benchmarked against (no physics, no bus)."""
 
 from __future__ import annotations
 

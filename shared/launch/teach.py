@@ -54,11 +54,18 @@ def _run(argv: list[str], env: Mapping[str, str], stop: threading.Event, what: s
 
 
 def teach(
-    robot: str, task: str, env: Mapping[str, str], stop: threading.Event, target: str = "target"
+    robot: str,
+    task: str,
+    env: Mapping[str, str],
+    stop: threading.Event,
+    target: str = "target",
+    demos: int | None = None,
 ) -> list[Demonstration]:
-    """The task taught on the simulator that is running on the bus, as demonstrations."""
+    """The task taught on the simulator that is running on the bus, as demonstrations
+    (`demos` of them: default, one per start the task has)."""
+    how_many = ["--demos", str(demos)] if demos is not None else []
     with tempfile.TemporaryDirectory(prefix="attractor-teach-") as tmp:
-        recording, demos = Path(tmp) / "teach.mcap", Path(tmp) / "demos.csv"
+        recording, csv = Path(tmp) / "teach.mcap", Path(tmp) / "demos.csv"
         _run(
             [
                 "teach",
@@ -70,6 +77,7 @@ def teach(
                 target,
                 "--out",
                 str(recording),
+                *how_many,
             ],
             env,
             stop,
@@ -77,9 +85,9 @@ def teach(
         )
         _run(
             ["demos-from-log", str(recording), "--robot", robot, "--target-frame", target]
-            + ["--out", str(demos)],
+            + ["--out", str(csv)],
             env,
             stop,
             "demos-from-log",
         )
-        return load_demos(demos)
+        return load_demos(csv)

@@ -151,6 +151,8 @@ class TaskStack:
             np.array(self.task.target_position), np.array(self.task.target_orientation)
         )
         self._controller: Running | None = None
+        self.controller_args: tuple = ()  # what the running controller was started with
+        self.tracker_args: tuple = ()
         self._tracker: Running | None = None
         self._recorder: Running | None = None
         self._bus = None
@@ -271,23 +273,26 @@ class TaskStack:
         """A tracker on the simulation clock (default: the target held still)."""
         self._stop(self._tracker)
         scenario = scenario or ("--scenario", "static")
+        self.tracker_args = scenario
         self._tracker = self._start(
             ServiceSpec(
                 "tracker", ("--task", self.task.name, "--clock", "sim", *scenario), reuse=False
             )
         )
 
-    def start_controller(self, *extra: str) -> None:
-        """A lock-step controller following `TASK@production` (after stopping the last)."""
+    def start_controller(self, *extra: str, model: tuple[str, ...] | None = None) -> None:
+        """A lock-step controller following `TASK@production` (after stopping the last);
+        `extra` flags are added (e.g. `--velocity-scale 0.5`), `model` replaces
+        `--model TASK@production` (e.g. `("--model", "other@production")`)."""
         self._stop(self._controller)
+        self.controller_args = (model, extra)
         self._controller = self._start(
             ServiceSpec(
                 "controller",
                 (
                     "--robot",
                     self.robot,
-                    "--model",
-                    f"{self.task.name}@production",
+                    *(model or ("--model", f"{self.task.name}@production")),
                     "--lockstep",
                     "--wait-for-model",
                     "--status-rate",
@@ -318,6 +323,7 @@ class TaskStack:
         stamp of the tick it holds (ns of simulation time)."""
         self._stop(self._controller)
         self._controller = None
+        self.controller_args = ("paused",)
         # The simulator drops a silent commander after its --lockstep-timeout (1 s), then,
         # nobody commanding, re-sends the held tick every 0.1 s.
         last = self._last_state_stamp()
@@ -348,6 +354,16 @@ class TaskStack:
             else TargetFrame(np.asarray(target, float), self.frame.rotation)
         )
         return frame.to_world(self.model.attractor[None])[0]
+
+    @property
+    def period_s(self) -> float:
+        """The simulator's control period (its default 50 Hz)."""
+        return 0.02
+
+    def latest_posture(self) -> np.ndarray:
+        if not self.trace.states:
+            raise StackError("no joint state yet")
+        return self.trace.states[-1][1]
 
     def _last_state_stamp(self) -> int:
         return self.trace.states[-1][0] if self.trace.states else -1
@@ -425,6 +441,7 @@ class TaskStack:
         during: Callable[[TaskStack, int, np.ndarray], None] | None = None,
         goal_at: Callable[[float], np.ndarray] | None = None,
         resumed_by: Callable[[], None] | None = None,
+        min_duration_s: float = 0.0,
     ) -> Reproduction:
         """From rest, the arm put at q0; watched until the controller converges (zero
         commands) or `timeout_s` of simulation time pass.
@@ -433,7 +450,8 @@ class TaskStack:
         (for a push mid-motion). `goal_at(t)` gives the goal at time t from the start
         (for a moving target; default: fixed). `resumed_by`: with the simulator paused
         (`pause()`), what starts the loop again (a controller), called after the
-        displacement was sent.
+        displacement was sent. `min_duration_s`: not over before then, converged or not
+        (a target that will still move).
         """
         if settled and resumed_by is None:
             self.wait_rest()
@@ -443,6 +461,7 @@ class TaskStack:
             resumed_by()
         stamp0 = self._first_state_at(q0, since)
         limit_ns = stamp0 + round(timeout_s * 1e9)
+        min_ns = stamp0 + round(min_duration_s * 1e9)
         seen = 0
         poses: list[tuple[int, np.ndarray]] = []
         zero_run = 0
@@ -460,7 +479,8 @@ class TaskStack:
             for stamp, speed in commands:
                 if stamp > stamp0:
                     zero_run = zero_run + 1 if speed == 0.0 else 0
-            done = zero_run >= CONVERGED_TICKS or (poses and poses[-1][0] >= limit_ns)
+            latest = poses[-1][0] if poses else stamp0
+            done = (zero_run >= CONVERGED_TICKS and latest >= min_ns) or latest >= limit_ns
             if done:
                 break
             if time.monotonic() > wall_deadline:

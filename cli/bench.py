@@ -19,6 +19,7 @@ BENCH_MODULES: list[str] = [
     "kinematics",
     "sim",
     "trainer",
+    "tasks",
 ]
 
 

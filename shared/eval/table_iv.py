@@ -125,3 +125,20 @@ PAPER_TABLE_IV: dict[str, dict] = {
         "noisy": {"MPP": 0.12, "APP": 0.10, "CPP": 16.53, "MPV": 0.31, "APV": 0.013, "CPV": 18.04},
     },
 }
+
+# The paper's Table IV, robot rows (printed in the noise columns; 3-D end-effector
+# positions, R = the number of demonstrations). The table states no unit.
+PAPER_TABLE_IV_ROBOTS: dict[str, dict] = {
+    "katana_brick": {
+        "dim": 3,
+        "n_demos": 4,
+        "K": 4,
+        "metrics": {"MPP": 0.34, "APP": 0.21, "CPP": 20.08, "MPV": 0.17, "APV": 0.10, "CPV": 13.52},
+    },
+    "hoap3_box": {
+        "dim": 3,
+        "n_demos": 4,
+        "K": 5,
+        "metrics": {"MPP": 0.42, "APP": 0.33, "CPP": 26.02, "MPV": 0.21, "APV": 0.18, "CPV": 15.60},
+    },
+}

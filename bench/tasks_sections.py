@@ -1,0 +1,34 @@
+"""The sections of `attractor bench tasks`, in the order they run on each task's stack.
+
+Each is a module with `run(ctx: bench.tasks_context.TaskContext, quick: bool) -> dict`.
+A task section's dict is merged into that task's JSON entry; a `top_level` section's
+dict is the bench result's entry of its `name` (e.g. `dmp`, `system5_katana`), run only
+on the tasks it names. To add one: a module and a line here.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Section:
+    name: str
+    module: str
+    tasks: tuple[str, ...] | None = None  # None: every task
+    top_level: bool = False
+
+    def applies_to(self, task: str) -> bool:
+        return self.tasks is None or task in self.tasks
+
+    def run(self, ctx, quick: bool) -> dict:
+        return importlib.import_module(self.module).run(ctx, quick)
+
+
+SECTIONS: list[Section] = [
+    Section("learning", "bench.tasks_learning"),  # Table IV's robot rows (item 1)
+    Section("generalisation", "bench.tasks_generalisation"),  # Fig. 21-II (item 2)
+    Section("shifts", "bench.tasks_shifts"),  # Fig. 21-I (item 3)
+    Section("perturbations", "bench.tasks_perturbations"),  # push, slowed robot (item 4)
+]

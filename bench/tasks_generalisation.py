@@ -16,7 +16,7 @@ from bench.provenance import log
 from bench.tasks_context import TaskContext
 from bench.tasks_figures import grid_figure
 from bench.tasks_stack import REACH_M
-from shared.eval.robot_runs import near_boxes, plane_grid
+from shared.eval.robot_runs import box_distance, object_boxes, plane_grid
 from shared.robots.ik import IKOptions, solve_position
 
 MIN_STARTS = 50
@@ -26,16 +26,6 @@ OBJECT_MARGIN_M = 0.03
 IK_TOLERANCE_M = 1e-3
 TIMEOUT_S = 20.0  # of simulation time per start
 SOLVE = IKOptions(null_gain=0.0, limit_margin=0.06)
-
-
-def object_boxes(task) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Axis-aligned bounds of the task's scene objects (boxes and spheres)."""
-    boxes = []
-    for obj in task.objects:
-        half = np.array(obj.size) / 2 if obj.shape == "box" else np.full(3, obj.size[0])
-        centre = np.array(obj.position)
-        boxes.append((centre - half, centre + half))
-    return boxes
 
 
 def plane_of(demo_starts: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
@@ -70,10 +60,10 @@ def run(ctx: TaskContext, quick: bool) -> dict:
     demo_starts = np.array([ctx.demo_world(k)[0] for k in range(n_demos)])
     seeds = [ctx.demo_start_posture(k) for k in range(n_demos)]
     lower, upper, height = plane_of(demo_starts)
-    boxes = object_boxes(stack.task)
+    boxes = object_boxes(stack.task.objects)
     for n in (QUICK_GRID,) if quick else GRID_SIZES:
         grid = plane_grid(lower, upper, height, n)
-        clear = grid[~near_boxes(grid, boxes, OBJECT_MARGIN_M)]
+        clear = grid[box_distance(grid, boxes) > OBJECT_MARGIN_M]
         starts, postures = reachable_starts(ctx, clear, seeds, demo_starts)
         if quick or len(starts) >= MIN_STARTS:
             break

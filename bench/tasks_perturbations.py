@@ -16,8 +16,8 @@ from bench.tasks_context import TaskContext
 from bench.tasks_figures import perturbations_figure
 from shared.eval.robot_runs import deviation
 
-PUSH_N = (0.0, 0.0, 40.0)
-PUSH_S = 0.3
+PUSH_N = (0.0, 0.0, 10.0)
+PUSH_S = 0.2
 VELOCITY_SCALE = 0.5
 TIMEOUT_S = 20.0
 

@@ -1,12 +1,11 @@
 """Item 3, Fig. 21-I: the target jumps through four positions during the motion.
 
 From the first demonstration's start the arm reaches for the target at position 1; half
-way through the unperturbed reach the target jumps to position 2, then, HOLD_S later each
-(time to get there), to 3 and 4. The tracker plays the jumps (`--scenario shifts`) on the
-simulation clock: the simulator is held (`pause()`) while the tracker starts, so that the
-jump times count from the arm's start. Positions 2-4 move the target by SHIFT_M: away
-from the side the demonstrations come from, then sideways either way, shrunk until the
-goal there is within the arm's reach.
+way through the unperturbed reach the target jumps to position 2, then, a hold later each
+(the unperturbed reach's time, at least MIN_HOLD_S: time to get there), to 3 and 4. The
+tracker plays the jumps (`--scenario shifts`) on the simulation clock: the simulator is
+held (`pause()`) while the tracker starts, so that the jump times count from the arm's
+start. Positions 2-4 move the target by up to SHIFT_M (see `shift_offsets`).
 """
 
 from __future__ import annotations
@@ -16,28 +15,44 @@ import numpy as np
 from bench.tasks_context import TaskContext
 from bench.tasks_figures import shifts_figure
 from bench.tasks_stack import REACH_M
+from shared.eval.robot_runs import box_distance, object_boxes
 from shared.robots.ik import IKOptions, solve_position
 
 SHIFT_M = 0.04
+OBJECT_CLEARANCE_M = 0.03
 MIN_HOLD_S = 2.0
 TAIL_S = 6.0  # after the last jump, at most, to reach position 4
 
 
 def shift_offsets(ctx: TaskContext) -> np.ndarray:
-    """(4, 3): the target's offsets for positions 1-4 (world frame)."""
+    """(4, 3): the target's offsets for positions 1-4 (world frame).
+
+    Directions tried in turn: away from the side the demonstrations come from, away and
+    sideways either way, sideways, then back towards it; the first three whose goal is
+    within reach and no nearer a scene object than min(the taught goal, 3 cm), at the
+    largest size that gives three (the objects do not move with the target: the
+    simulated ball stays where it is while the tracked target jumps).
+    """
     stack = ctx.stack
     starts = np.array([ctx.demo_world(k)[0] for k in range(len(ctx.demos))])
     approach = np.mean(starts, axis=0) - stack.goal()
     away = -np.array([approach[0], approach[1], 0.0])
     away /= max(np.linalg.norm(away), 1e-9)
     side = np.cross([0.0, 0.0, 1.0], away)
+    directions = [away, away + side, away - side, side, -side, side - away, -side - away, -away]
+    directions = [d / np.linalg.norm(d) for d in directions]
+    boxes = object_boxes(stack.task.objects)
+    clearance = min(float(box_distance(stack.goal(), boxes)[0]), OBJECT_CLEARANCE_M)
     seed = stack.latest_posture()  # at rest at the goal
     for size in SHIFT_M * 0.75 ** np.arange(6):
-        offsets = np.array([np.zeros(3), size * away, size * (away + side), size * (away - side)])
-        goals = [stack.goal(stack.target + o) for o in offsets]
-        if all(_reachable(stack, g, seed) for g in goals):
-            return offsets
-    return offsets
+        chosen = []
+        for d in directions:
+            goal = stack.goal(stack.target + size * d)
+            if box_distance(goal, boxes)[0] >= clearance and _reachable(stack, goal, seed):
+                chosen.append(size * d)
+            if len(chosen) == 3:
+                return np.array([np.zeros(3), *chosen])
+    raise ValueError(f"{stack.task.name}: no three target shifts keep the goal reachable")
 
 
 def _reachable(stack, point: np.ndarray, seed: np.ndarray) -> bool:
@@ -57,7 +72,7 @@ def run(ctx: TaskContext, quick: bool) -> dict:
     targets = stack.target + shift_offsets(ctx)
     goals = np.array([stack.goal(p) for p in targets])
     q0 = ctx.demo_start_posture(0)
-    stack.wait_rest()
+    stack.settle()
     held_ns = stack.pause()
     # The arm starts about one tick after the held one (exactly: see `late` below).
     t0 = held_ns / 1e9 + stack.period_s

@@ -44,6 +44,7 @@ log = logging.getLogger("bench.tasks")
 REACH_M = 0.005  # a reproduction reached its goal when the hand came this close
 REST_RAD_S = 0.01  # joint speed below which the arm counts as at rest
 CONVERGED_TICKS = 3  # zero commands in a row after the start: the controller converged
+STALL_M, STALL_S = 0.001, 2.0  # the hand moved less than this in that long: stuck
 
 
 def free_port() -> int:
@@ -153,6 +154,8 @@ class TaskStack:
         self._controller: Running | None = None
         self.controller_args: tuple = ()  # what the running controller was started with
         self.tracker_args: tuple = ()
+        self.rest_posture: np.ndarray | None = None  # at the goal, converged
+        self._stuck = False
         self._tracker: Running | None = None
         self._recorder: Running | None = None
         self._bus = None
@@ -392,6 +395,24 @@ class TaskStack:
 
         self.wait_for(resting, timeout_s, "the arm at rest with the controller converged")
 
+    def settle(self, timeout_s: float = 30.0) -> None:
+        """The arm at rest at the goal: waited for, or, when the last reproduction ended
+        short of the goal (stuck where the model stops), or the arm does not come to rest,
+        put back at the last posture where it had converged at the goal."""
+        if not self._stuck:
+            try:
+                self.wait_rest(timeout_s)
+                return
+            except StackError:
+                if self.rest_posture is None:
+                    raise
+        if self.rest_posture is None:
+            raise StackError("the arm is stuck and no posture at the goal is known yet")
+        log.info("%s: putting the arm back at the goal", self.task.name)
+        self.displace_to(self.rest_posture)
+        self._stuck = False
+        self.wait_rest(timeout_s)
+
     def displace_to(self, q: np.ndarray) -> None:
         """Displace the resting arm's joints to q (the simulator takes offsets)."""
         if not self.trace.states:
@@ -442,6 +463,7 @@ class TaskStack:
         goal_at: Callable[[float], np.ndarray] | None = None,
         resumed_by: Callable[[], None] | None = None,
         min_duration_s: float = 0.0,
+        stall_s: float = STALL_S,
     ) -> Reproduction:
         """From rest, the arm put at q0; watched until the controller converges (zero
         commands) or `timeout_s` of simulation time pass.
@@ -451,10 +473,11 @@ class TaskStack:
         (for a moving target; default: fixed). `resumed_by`: with the simulator paused
         (`pause()`), what starts the loop again (a controller), called after the
         displacement was sent. `min_duration_s`: not over before then, converged or not
-        (a target that will still move).
+        (a target that will still move). Over early too when the hand has moved less than
+        STALL_M in the last `stall_s` without converging (blocked, or held short).
         """
         if settled and resumed_by is None:
-            self.wait_rest()
+            self.settle()
         since = len(self.trace.states)
         self.displace_to(q0)
         if resumed_by is not None:
@@ -466,6 +489,8 @@ class TaskStack:
         poses: list[tuple[int, np.ndarray]] = []
         zero_run = 0
         checked = 0
+        window = 0  # the first pose of the last `stall_s`
+        stall_ns = round(stall_s * 1e9)
         wall_deadline = time.monotonic() + max(120.0, 10 * timeout_s)
         while True:
             new = [p for p in self.trace.poses[seen:] if p[0] >= stamp0]
@@ -480,7 +505,16 @@ class TaskStack:
                 if stamp > stamp0:
                     zero_run = zero_run + 1 if speed == 0.0 else 0
             latest = poses[-1][0] if poses else stamp0
+            while window + 1 < len(poses) and poses[window + 1][0] <= latest - stall_ns:
+                window += 1
+            stalled = (
+                bool(new)
+                and latest - stamp0 > stall_ns
+                and latest >= min_ns
+                and max(np.linalg.norm(p[1] - poses[-1][1]) for p in poses[window:]) < STALL_M
+            )
             done = (zero_run >= CONVERGED_TICKS and latest >= min_ns) or latest >= limit_ns
+            done = done or stalled
             if done:
                 break
             if time.monotonic() > wall_deadline:
@@ -500,9 +534,13 @@ class TaskStack:
         stamps, x = stamps[keep], x[keep]
         t = (stamps - stamp0) / 1e9
         goal = goal_at(float(t[-1])) if goal_at is not None else self.goal()
-        return Reproduction(
+        rep = Reproduction(
             t=t, x=x, goal=goal, converged=zero_run >= CONVERGED_TICKS, stamp0_ns=stamp0
         )
+        self._stuck = not rep.reached
+        if rep.reached and rep.converged and goal_at is None:
+            self.rest_posture = self.latest_posture()
+        return rep
 
     def start_posture(self, x_world: np.ndarray) -> np.ndarray:
         """The joint posture teaching had at the start of this world path (the IK of the

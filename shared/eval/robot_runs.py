@@ -71,12 +71,31 @@ def plane_grid(lower: np.ndarray, upper: np.ndarray, height: float, n: int) -> n
     return np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, height)])
 
 
-def near_boxes(points: np.ndarray, boxes: Sequence[tuple[np.ndarray, np.ndarray]], margin: float):
-    """(n,) whether each point lies within `margin` of any axis-aligned box (lo, hi)."""
-    points = np.asarray(points, dtype=float)
-    near = np.zeros(len(points), dtype=bool)
+def box_distance(points: np.ndarray, boxes: Sequence[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """(n,) distance from each point to the nearest of the axis-aligned boxes (lo, hi);
+    0 inside one; infinity with no boxes."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    nearest = np.full(len(points), np.inf)
     for lo, hi in boxes:
-        near |= np.all(
-            (points >= np.asarray(lo) - margin) & (points <= np.asarray(hi) + margin), axis=1
+        outside = np.maximum(np.asarray(lo) - points, 0.0) + np.maximum(
+            points - np.asarray(hi), 0.0
         )
-    return near
+        nearest = np.minimum(nearest, np.linalg.norm(outside, axis=1))
+    return nearest
+
+
+def object_boxes(objects) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Axis-aligned bounds (lo, hi) of scene objects (shared.robots.scene.SceneObject):
+    a box's full extents, a sphere's or a cylinder's radius every way (a cylinder's
+    height along z), orientation ignored (every task object stands upright)."""
+    boxes = []
+    for obj in objects:
+        if obj.shape == "box":
+            half = np.array(obj.size) / 2
+        elif obj.shape == "cylinder":
+            half = np.array([obj.size[0], obj.size[0], obj.size[1] / 2])
+        else:
+            half = np.full(3, obj.size[0])
+        centre = np.array(obj.position, dtype=float)
+        boxes.append((centre - half, centre + half))
+    return boxes

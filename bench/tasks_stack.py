@@ -27,7 +27,13 @@ from pathlib import Path
 import numpy as np
 
 from shared.bus.lifecycle import alive_services
-from shared.bus.messages import EndEffectorPose, JointState, JointVelocityCommand, Perturbation
+from shared.bus.messages import (
+    ControllerStatus,
+    EndEffectorPose,
+    JointState,
+    JointVelocityCommand,
+    Perturbation,
+)
 from shared.bus.messages import Vector3 as Vec3
 from shared.bus.settings import BusSettings
 from shared.control import TargetFrame
@@ -71,6 +77,7 @@ class Trace:
     poses: list[tuple[int, np.ndarray]] = field(default_factory=list)  # (stamp, ee xyz)
     states: list[tuple[int, np.ndarray, float]] = field(default_factory=list)  # (stamp, q, max|v|)
     commands: list[tuple[int, float]] = field(default_factory=list)  # (state stamp, max|q_dot|)
+    statuses: list[tuple[float, str]] = field(default_factory=list)  # (monotonic s, state)
 
     def on_pose(self, m: EndEffectorPose) -> None:
         p = m.pose.position
@@ -79,6 +86,9 @@ class Trace:
     def on_state(self, m: JointState) -> None:
         speed = max((abs(v) for v in m.velocity), default=0.0)
         self.states.append((m.header.stamp_ns, np.array(m.position), speed))
+
+    def on_status(self, m: ControllerStatus) -> None:
+        self.statuses.append((time.monotonic(), m.state))
 
     def on_command(self, m: JointVelocityCommand) -> None:
         self.commands.append((m.state_stamp_ns, max((abs(v) for v in m.velocities), default=0.0)))
@@ -155,6 +165,7 @@ class TaskStack:
         self.controller_args: tuple = ()  # what the running controller was started with
         self.tracker_args: tuple = ()
         self.rest_posture: np.ndarray | None = None  # at the goal, converged
+        self._controller_started = 0.0  # monotonic s
         self._stuck = False
         self._tracker: Running | None = None
         self._recorder: Running | None = None
@@ -172,6 +183,7 @@ class TaskStack:
             self._bus.subscribe(keys.ee_pose(self.robot), t.on_pose),
             self._bus.subscribe(keys.joint_state(self.robot), t.on_state),
             self._bus.subscribe(keys.command(self.robot), t.on_command),
+            self._bus.subscribe(keys.controller_status(self.robot), t.on_status),
         ]
         self._perturb = self._bus.publisher(keys.perturbation(self.robot))
         try:
@@ -289,6 +301,7 @@ class TaskStack:
         `--model TASK@production` (e.g. `("--model", "other@production")`)."""
         self._stop(self._controller)
         self.controller_args = (model, extra)
+        self._controller_started = time.monotonic()
         self._controller = self._start(
             ServiceSpec(
                 "controller",
@@ -382,12 +395,17 @@ class TaskStack:
             time.sleep(0.005)
 
     def wait_rest(self, timeout_s: float = 30.0) -> None:
-        """Until the arm is at rest and the controller commands zero (converged)."""
+        """Until the arm is at rest and the controller, started before, says converged
+        (not just zero commands: a controller that is still loading its model sends zeros
+        too) and commands zero."""
 
         def resting() -> bool:
             states, commands = self.trace.states[-3:], self.trace.commands[-CONVERGED_TICKS:]
+            status = self.trace.statuses[-1] if self.trace.statuses else (0.0, "")
             return (
-                len(states) == 3
+                status[1] == "converged"
+                and status[0] > self._controller_started
+                and len(states) == 3
                 and all(s[2] < REST_RAD_S for s in states)
                 and len(commands) == CONVERGED_TICKS
                 and all(c[1] == 0.0 for c in commands)
@@ -409,7 +427,9 @@ class TaskStack:
         if self.rest_posture is None:
             raise StackError("the arm is stuck and no posture at the goal is known yet")
         log.info("%s: putting the arm back at the goal", self.task.name)
+        since = len(self.trace.states)
         self.displace_to(self.rest_posture)
+        self._first_state_at(self.rest_posture, since)
         self._stuck = False
         self.wait_rest(timeout_s)
 
@@ -485,6 +505,7 @@ class TaskStack:
         stamp0 = self._first_state_at(q0, since)
         limit_ns = stamp0 + round(timeout_s * 1e9)
         min_ns = stamp0 + round(min_duration_s * 1e9)
+        late_ns = round(0.2e9) if min_duration_s > 0 else 0
         seen = 0
         poses: list[tuple[int, np.ndarray]] = []
         zero_run = 0
@@ -502,18 +523,20 @@ class TaskStack:
             commands = self.trace.commands[checked:]
             checked += len(commands)
             for stamp, speed in commands:
-                if stamp > stamp0:
+                # Only zeros answering states a little after `min_duration_s` count: until
+                # then the arm may rest at a goal the target leaves (the tracker's jump
+                # reaches the controller a tick or more after the jump's time).
+                if stamp > max(stamp0, min_ns + late_ns):
                     zero_run = zero_run + 1 if speed == 0.0 else 0
             latest = poses[-1][0] if poses else stamp0
             while window + 1 < len(poses) and poses[window + 1][0] <= latest - stall_ns:
                 window += 1
             stalled = (
                 bool(new)
-                and latest - stamp0 > stall_ns
-                and latest >= min_ns
+                and latest - stall_ns > max(stamp0, min_ns)
                 and max(np.linalg.norm(p[1] - poses[-1][1]) for p in poses[window:]) < STALL_M
             )
-            done = (zero_run >= CONVERGED_TICKS and latest >= min_ns) or latest >= limit_ns
+            done = zero_run >= CONVERGED_TICKS or latest >= limit_ns
             done = done or stalled
             if done:
                 break

@@ -67,12 +67,12 @@ def run_task(name: str, args: argparse.Namespace, out_dir: Path) -> tuple[dict, 
             t0 = time.perf_counter()
             log(f"{name}: {section.name}")
             try:
+                ctx.ensure_loop()
                 with ctx.recording(section.name):
                     result = section.run(ctx, args.quick)
             except Exception as error:  # a failed section is reported, the others still run
                 log(f"{name}: {section.name} FAILED: {error}")
                 result = {"error": f"{type(error).__name__}: {error}"}
-                ctx.restore()
                 if not section.top_level:
                     result = {f"{section.name}_error": result["error"]}
             result_seconds = round(time.perf_counter() - t0, 1)

@@ -2,9 +2,11 @@
 and trained, and a place for its outputs.
 
 A section is a module `bench/tasks_<name>.py` with `run(ctx: TaskContext, quick: bool)
--> dict`, listed in bench/tasks_sections.py. It finds the loop running (the controller on
-`TASK@production`, the tracker holding the target still, the arm at rest at the goal)
-and must leave it so (`ctx.restore()` puts the controller and tracker back).
+-> dict`, listed in bench/tasks_sections.py. It finds the loop running: the controller on
+`TASK@production`, the tracker holding the target still, the arm at or on its way to
+the goal (`ctx.stack.settle()` waits for it at rest). It may change the loop (another
+controller, a moving target) and leave it so: before each section the bench puts the
+default loop back where a section changed it (`ensure_loop()`).
 """
 
 from __future__ import annotations
@@ -72,8 +74,9 @@ class TaskContext:
             self.stack.stop_recorder()
             self.recordings.append(str(path))
 
-    def restore(self) -> None:
-        """The controller on the model and the tracker holding the target still again."""
+    def ensure_loop(self) -> None:
+        """The controller on the model and the tracker holding the target still (each
+        restarted only if a section changed it)."""
         if self.stack.tracker_args != ("--scenario", "static"):
             self.stack.start_tracker()
         if self.stack.controller_args != (None, ()):

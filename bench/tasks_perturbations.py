@@ -67,10 +67,7 @@ def run(ctx: TaskContext, quick: bool) -> dict:
 
     pushed_run = stack.reproduce(q0, timeout_s=TIMEOUT_S, during=push_half_way)
     stack.start_controller("--velocity-scale", f"{VELOCITY_SCALE:g}")
-    try:
-        slowed = stack.reproduce(q0, timeout_s=2 * TIMEOUT_S)
-    finally:
-        ctx.restore()
+    slowed = stack.reproduce(q0, timeout_s=2 * TIMEOUT_S)  # the slowed controller stays
     perturbations_figure(
         ctx.figure_path("perturbations"),
         ctx.task,

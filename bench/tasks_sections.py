@@ -29,6 +29,7 @@ class Section:
 SECTIONS: list[Section] = [
     Section("learning", "bench.tasks_learning"),  # Table IV's robot rows (item 1)
     Section("generalisation", "bench.tasks_generalisation"),  # Fig. 21-II (item 2)
-    Section("shifts", "bench.tasks_shifts"),  # Fig. 21-I (item 3)
+    # These two change the loop (a slowed controller, a moving target), so they come last.
     Section("perturbations", "bench.tasks_perturbations"),  # push, slowed robot (item 4)
+    Section("shifts", "bench.tasks_shifts"),  # Fig. 21-I (item 3)
 ]

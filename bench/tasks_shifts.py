@@ -84,17 +84,14 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         "--times",
         ",".join(f"{t:.6f}" for t in [0.0, *(t0 + onsets[1:])]),
     )
-    try:
-        rep = stack.reproduce(
-            q0,
-            settled=False,
-            resumed_by=stack.start_controller,
-            timeout_s=onsets[-1] + TAIL_S,
-            min_duration_s=onsets[-1],
-            goal_at=lambda t: goals[np.searchsorted(onsets, t, side="right") - 1],
-        )
-    finally:
-        ctx.restore()
+    rep = stack.reproduce(
+        q0,
+        settled=False,
+        resumed_by=stack.start_controller,
+        timeout_s=onsets[-1] + TAIL_S,
+        min_duration_s=onsets[-1],
+        goal_at=lambda t: goals[np.searchsorted(onsets, t, side="right") - 1],
+    )
     late = t0 - rep.stamp0_ns / 1e9  # the jumps' times from the arm's actual start
     onsets[1:] += late
     times = []

@@ -20,6 +20,7 @@ from shared.cli.paths import check_files, check_folder, write_json
 
 N_DEMOS = 4  # as in the paper's Table IV robot rows
 QUICK_TASK = "hoap3_box"
+QUICK_FIT: dict = {}  # FitOptions overrides with --quick (none: the same model as the full run)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -27,10 +28,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "tasks", help="the paper's robot experiments through the real services (lock-step)"
     )
     p.add_argument("--tasks", help="comma-separated (default: every task; --quick: hoap3_box)")
-    p.add_argument("--quick", action="store_true", help="one task, a 3 x 3 grid of starts")
+    p.add_argument(
+        "--quick", action="store_true", help="one task, a 3 x 3 grid of starts, no recordings"
+    )
     p.add_argument("--json", metavar="PATH", help="write the result as JSON")
     p.add_argument("--out-dir", default="out/tasks", help="PNGs, MCAP recordings, logs")
-    p.add_argument("--no-record", action="store_true", help="no MCAP recordings")
+    p.add_argument(
+        "--record",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="an MCAP recording per task and section in --out-dir (default: yes, but not "
+        "with --quick)",
+    )
     p.add_argument("--sections", help="comma-separated section names (default: every section)")
     p.set_defaults(handler=run)
 
@@ -46,15 +55,23 @@ def run_task(name: str, args: argparse.Namespace, out_dir: Path) -> tuple[dict, 
     entry: dict = {"task": name}
     top: dict = {}
     work = out_dir / "work" / name
+    seconds = entry["seconds"] = {}
     with TaskStack(name, work, out_dir / f"{name}-services.log") as stack:
+        seconds["stack"] = round(time.perf_counter() - started, 1)
         entry["robot"] = stack.robot
-        record = not args.no_record
+        record = not args.quick if args.record is None else args.record
         if record:
             stack.start_recorder(out_dir / f"{name}-teach.mcap")
+        t0 = time.perf_counter()
         demos = stack.teach(N_DEMOS)
+        seconds["teach"] = round(time.perf_counter() - t0, 1)
         if record:
             stack.stop_recorder()
-        model = stack.train(demos)
+        t0 = time.perf_counter()
+        fit_options = QUICK_FIT if args.quick else {}
+        entry["fit_options"] = fit_options
+        model = stack.train(demos, fit_options)
+        seconds["train"] = round(time.perf_counter() - t0, 1)
         log(f"{name}: {len(demos)} demonstrations taught, {model.name}@{model.version} K={model.K}")
         stack.start_tracker()
         stack.start_controller()
@@ -80,10 +97,10 @@ def run_task(name: str, args: argparse.Namespace, out_dir: Path) -> tuple[dict, 
                 top[section.name] = {**result, "seconds": result_seconds}
             else:
                 entry.update(result)
-                entry.setdefault("seconds", {})[section.name] = result_seconds
+                seconds[section.name] = result_seconds
         entry["figures"] = ctx.figures
         entry["recordings"] = ctx.recordings
-    entry.setdefault("seconds", {})["total"] = round(time.perf_counter() - started, 1)
+    seconds["total"] = round(time.perf_counter() - started, 1)
     return entry, top
 
 

@@ -261,26 +261,35 @@ class TaskStack:
         demos = teach(self.robot, self.task.name, self.env, self.stop_event, demos=n_demos)
         return demos
 
-    def train(self, demos, timeout_s: float = 180.0) -> Model:
-        """Upload, fit (the Table III loop, on the trainer), alias `production`."""
-        name = self.task.name
+    def train(
+        self,
+        demos,
+        options: dict | None = None,
+        name: str | None = None,
+        timeout_s: float = 180.0,
+    ) -> Model:
+        """Upload, fit (the Table III loop, on the trainer, with FitOptions overrides
+        `options`), alias `production`; the model is named after the task by default."""
+        name = name or self.task.name
         with TrainerClient(f"http://127.0.0.1:{self.trainer_port}", timeout_s=30.0) as trainer:
             dataset = trainer.upload(name, demos)
-            job = trainer.wait_job(trainer.train(dataset, name), timeout_s)
+            job = trainer.wait_job(trainer.train(dataset, name, options), timeout_s)
             info = trainer.version(name, job["version"])
             trainer.set_alias(name, "production", info["version"])
             artifact = trainer._call(
                 "GET", f"/v1/models/{name}/versions/{info['version']}/artifact"
             )
-        self.model = Model(
+        model = Model(
             name=name,
             version=int(info["version"]),
             K=int(info["k"]),
             attractor=np.array(artifact["attractors"][0], dtype=float),
             passed=bool(info["passed"]),
         )
-        log.info("%s: trained %s@%d, K=%d", name, name, self.model.version, self.model.K)
-        return self.model
+        log.info("%s: trained %s@%d, K=%d", self.task.name, name, model.version, model.K)
+        if name == self.task.name:
+            self.model = model  # the one the default controller follows
+        return model
 
     # -- the loop's services ---------------------------------------------------------
 

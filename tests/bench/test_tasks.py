@@ -46,11 +46,12 @@ def _tagged(tag: str) -> list[int]:
 
 
 def test_bench_tasks_quick_runs_the_experiments_through_the_services(tmp_path):
+    """--quick, with the recordings that the full run makes (--record)."""
     tag = uuid.uuid4().hex
     env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
     env.update(PYTHONPATH=str(REPO), ATTRACTOR_TEST_TAG=tag)
     out, result_path = tmp_path / "out", tmp_path / "tasks.json"
-    done = _bench("--quick", "--out-dir", str(out), "--json", str(result_path), env=env)
+    done = _bench("--quick", "--record", "--out-dir", str(out), "--json", str(result_path), env=env)
     assert done.returncode == 0, done.stderr[-3000:]
     assert _tagged(tag) == [], "the bench left processes behind"
 
@@ -80,6 +81,7 @@ def test_bench_tasks_quick_runs_the_experiments_through_the_services(tmp_path):
         f"hoap3_box_{name}.png"
         for name in ("learning", "generalisation", "shifts", "perturbations")
     }
+    assert len(entry["recordings"]) == 5  # teaching and each of the four sections
     for recording in entry["recordings"]:
         _messages, report = read_log(recording)
         assert report.per_topic.get("attractor/robots/hoap3/ee_pose", 0) > 50, recording

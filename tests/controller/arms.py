@@ -75,6 +75,23 @@ class ArmTask:
             for k in picks
         ]
 
+    def well_conditioned_start(self, model: StableDS) -> tuple[np.ndarray, float]:
+        """Of the postures a third of the way along each demonstration, the one where the
+        model's own streamline is least sensitive to its start, with that sensitivity: the
+        largest distance (m) between the streamline and those from six starts 1 mm away.
+
+        Near their starts the learned flows can amplify a 1 mm error into centimetres
+        (the KATANA's `katana_brick` model: 22 cm from the first demonstration's start):
+        there no controller keeps two runs on one path, slowed or not.
+        """
+        best: tuple[np.ndarray, float] | None = None
+        for Q in self.paths:
+            q = Q[len(Q) // 3]
+            sensitivity = streamline_sensitivity(model, self.frame.to_local(self.kinematics.fk(q)))
+            if best is None or sensitivity < best[1]:
+                best = (q, sensitivity)
+        return best
+
     def far_posture(self, lower_c: np.ndarray, upper_c: np.ndarray, seed: int = 0) -> np.ndarray:
         """A posture near the goal's whose end effector lies outside the box [lower_c,
         upper_c] (region C, target frame)."""
@@ -88,6 +105,18 @@ class ArmTask:
             if not np.all((lower_c <= x) & (x <= upper_c)):
                 return q
         raise AssertionError("no posture outside region C")
+
+
+def streamline_sensitivity(model: StableDS, x0: np.ndarray, step: float = 1e-3) -> float:
+    """How far (m) the model's streamline from x0 moves when x0 moves by `step` (the
+    worst of six seeded directions), over 7.5 s of flow."""
+    from scipy.spatial import cKDTree
+
+    streamline = cKDTree(model.rollout(x0, dt=0.005, steps=1500))
+    directions = np.random.default_rng(0).normal(size=(6, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    moved = model.rollout(x0 + step * directions, dt=0.005, steps=1500)  # (steps, 6, 3)
+    return float(streamline.query(moved.reshape(-1, 3))[0].max())
 
 
 def limits(spec: RobotSpec) -> tuple[np.ndarray, np.ndarray]:

@@ -76,18 +76,13 @@ def test_push_recovers_and_still_reaches(lockstep, request) -> None:
     assert distances[-1] < REACH_ERROR
 
 
-def test_slowed_robot_is_slower_on_the_same_path(lockstep, request) -> None:
-    stack, task, _ = lockstep
-    if task.spec.name in ("katana", "icub"):
-        request.applymarker(
-            pytest.mark.xfail(
-                strict=False,
-                reason="with the paper's tasks the slowed path has strayed 1.8 cm (iCub) and "
-                "13 cm (KATANA) from the unslowed one on some runs; cause not found yet "
-                "(it held within 1 cm on all three arms with the synthetic reaches)",
-            )
-        )
-    q0 = task.paths[0][0]  # a demonstration's start: the model's own streamline from there
+def test_slowed_robot_is_slower_on_the_same_path(lockstep, record_property) -> None:
+    stack, task, model = lockstep
+    # From where the model's own streamline is well conditioned: near the demonstrations'
+    # starts a 1 mm difference can become centimetres of path (see well_conditioned_start).
+    q0, sensitivity = task.well_conditioned_start(model)
+    record_property("streamline_sensitivity_mm", round(sensitivity * 1e3, 2))
+    assert sensitivity < 0.005, f"no well-conditioned start: {sensitivity:.4f} m per mm"
     normal = stack.reach(q0)
     limits = velocity_limits(task.spec)
     # Limits at a third of what the unslowed reach needs on a typical tick: they bind for
@@ -102,6 +97,7 @@ def test_slowed_robot_is_slower_on_the_same_path(lockstep, request) -> None:
     most = 0.2 * np.linalg.norm(normal.start - task.goal)  # the main motion, not the final creep
     assert slowed.time_to(most) > 1.5 * normal.time_to(most)
     gap = np.linalg.norm(slowed.path[:, None] - normal.path[None], axis=2).min(axis=1)
+    record_property("slowed_path_gap_mm", round(float(gap.max()) * 1e3, 2))
     assert gap.max() < 0.01, f"slowed path strays {gap.max():.4f} m from the unslowed one"
     assert slowed.error < REACH_ERROR
 

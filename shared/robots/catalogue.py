@@ -94,9 +94,25 @@ CATALOGUE: dict[str, RobotEntry] = {
         # The URDF's 50000 rad/s is a placeholder; jntVelMax of icub-models'
         # conf/gazebo_icub_right_arm_*.ini is 100 deg/s for every arm joint.
         velocity_override={j: 1.7453292519943295 for j in icub.ARM_JOINTS},
+        # The URDF's 50000 N m efforts are placeholders too (no push could ever move the
+        # arm in the simulator), and icub-models' conf gives no torque limit. Four times
+        # the largest gravity torque over the joint ranges (3.9, 4.0, 1.3, 1.1, 0.17,
+        # 0.17, 0.17 N m; pinocchio, no payload, 20000 random postures), at least 1 N m:
+        # reasoned, not a datasheet figure (none found). Twice, as for the KATANA, was
+        # too weak: a 40 N push at the hand then left the arm stuck 3.5 cm from its goal.
+        effort_override={
+            "r_shoulder_pitch": 16.0,
+            "r_shoulder_roll": 16.0,
+            "r_shoulder_yaw": 5.4,
+            "r_elbow": 4.4,
+            "r_wrist_prosup": 1.0,
+            "r_wrist_pitch": 1.0,
+            "r_wrist_yaw": 1.0,
+        },
         source="icub-models 3.2.0 iCubGazeboV2_7/model.urdf (official), rewritten: mesh "
         "paths resolved, every joint but the 7 right-arm ones fixed (legs, torso, head at 0; "
-        "left arm at -30, 30, 0, 45 deg); velocity limits 100 deg/s from its gazebo conf",
+        "left arm at -30, 30, 0, 45 deg); velocity limits 100 deg/s from its gazebo conf; "
+        "efforts four times the largest gravity torque (the URDF's are placeholders)",
     ),
     "katana": RobotEntry(
         urdf=_bundled("katana.urdf"),
@@ -108,7 +124,12 @@ CATALOGUE: dict[str, RobotEntry] = {
             "katana_motor5_wrist_roll_joint",
         ),
         ee_link="katana_gripper_tool_frame",
-        home=(0.0, 1.2, -1.4, -1.3, 0.0),
+        # Upper arm upright, forearm and wrist bent forward over the table (the tool 0.42 m
+        # out, 0.49 m up): elbow up with the wrist (motor 4) on the positive side, the
+        # branch the tasks are shown on. The controller's null-space term pulls toward
+        # home, so a home on the other branch (the earlier wrist-back -1.3 rad) led the
+        # arm from home into a joint-limit dead end 10 cm short of the katana_brick goal.
+        home=(0.0, 1.57, -1.0, 0.5, 0.0),
         # The gripper (motor 6, two finger joints) is the paper's 6th DOF. It is held open,
         # not commanded: it does not move the tool point, so a Cartesian model of the
         # end effector has nothing to say about it (its Jacobian column is zero).

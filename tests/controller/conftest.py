@@ -43,9 +43,8 @@ def lockstep(request, tmp_path_factory, arm_models):
             stack = Stack(processes, session, bus_env(hub), name)
             stack.start_hub()
             stack.start_simulator("--lockstep")
-            # On the demonstrations' branch of the arm, as after teaching (from home, the
-            # KATANA's goal lies beyond a joint-limit dead end).
-            stack.displace_to(task.q_goal)
+            # The arm stays where the simulator starts it, at its catalogue home: the
+            # module's first test reaches the goal from there.
             stack.goal_offset = task.goal - task.target
             stack.set_target(task.target)
             stack.model_args = ["--model-file", str(path)]

@@ -8,12 +8,21 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import pytest
 
 from tests.controller.arms import velocity_limits
 from tests.controller.stack import position
 
 REACH_ERROR = 0.005  # m
+
+
+def test_reaches_the_goal_from_the_simulators_home(lockstep) -> None:
+    # What a user sees first: a freshly started simulator (the arm at its catalogue home)
+    # and a controller started with the task's model.
+    stack, task, _ = lockstep
+    assert np.allclose(stack.trace.states[0].position, task.spec.home, atol=0.01)
+    status = stack.wait_status(lambda s: s.state == "converged", 0)
+    assert status.distance_to_target < REACH_ERROR
+    stack.wait_pose_near(task.goal, REACH_ERROR)  # poses arrive on their own key
 
 
 def test_reaches_from_ten_starts_within_joint_limits(lockstep, record_property) -> None:
@@ -57,15 +66,8 @@ def test_target_jump_mid_motion_converges_to_the_new_target(lockstep) -> None:
     assert np.linalg.norm(position(stack.trace.poses[-1]) - task.goal) < REACH_ERROR
 
 
-def test_push_recovers_and_still_reaches(lockstep, request) -> None:
+def test_push_recovers_and_still_reaches(lockstep) -> None:
     stack, task, _ = lockstep
-    if max(j.effort for j in task.spec.joints) > 1e4:
-        request.applymarker(
-            pytest.mark.xfail(
-                strict=True,
-                reason=f"{task.spec.name}'s catalogue efforts (5e4 N m) hold against any push",
-            )
-        )
     stack.wait_status(lambda s: s.state == "converged", time.time_ns())
     seen = len(stack.trace.poses)
     pushed = time.time_ns()

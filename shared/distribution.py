@@ -1,9 +1,11 @@
 """Model distribution over the bus: serve model files, announce versions, fetch by name.
 
 The trainer serves the queryable `models/{name}/{version or alias}` (answering with the
-model file's JSON, byte for byte the artifact) and announces each version and alias move
+model file's JSON, byte for byte the artifact, with the version it resolved the ref to
+as the reply's attachment, `{"version": N}`) and announces each version and alias move
 as a `ModelEvent` on `models/{name}/events`. A controller on another host fetches a model
-with `fetch_model(bus, name, ref)` and needs no HTTP access.
+with `fetch_model(bus, name, ref)` (or `fetch_served(...)` for the version too) and
+needs no HTTP access.
 
 This module joins the bus to the learning core, so that `shared.bus` stays independent
 of `shared.ds`.
@@ -11,15 +13,17 @@ of `shared.ds`.
 
 from __future__ import annotations
 
+import json
 import logging
 import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import zenoh
 
 from shared.bus.messages import ModelEvent
-from shared.bus.session import Bus, Publisher
+from shared.bus.session import Answer, Bus, Publisher
 from shared.ds.model import StableDS, loads_model
 
 log = logging.getLogger(__name__)
@@ -28,7 +32,14 @@ log = logging.getLogger(__name__)
 LATEST = "latest"
 EVENTS = "events"  # the last key segment of the events topic: never a version or alias
 
-ModelLookup = Callable[[str, str], bytes | None]
+
+@dataclass(frozen=True)
+class ServedModel:
+    content: bytes  # the model file
+    version: int | None = None  # the version the ref resolved to; None: the server did not say
+
+
+ModelLookup = Callable[[str, str], bytes | ServedModel | None]
 
 
 class ModelNotFoundError(LookupError):
@@ -45,14 +56,20 @@ def serve_models(bus: Bus, lookup: ModelLookup) -> zenoh.Queryable:
     """Answer `models/{name}/{ref}` queries with `lookup(name, ref)` (model JSON or None).
 
     `lookup` runs on Zenoh's thread: it should read a small file or memory, nothing more.
+    A `ServedModel` with a version sends that version along (the reply's attachment).
     """
     head = bus.keys.key("models/")
 
-    def answer(key: str) -> bytes | None:
+    def answer(key: str) -> bytes | Answer | None:
         name, _, ref = key.removeprefix(head).partition("/")
         if not name or not ref or "/" in ref or ref == EVENTS:
             return None
-        return lookup(name, ref)
+        served = lookup(name, ref)
+        if isinstance(served, ServedModel):
+            if served.version is None:
+                return served.content
+            return Answer(served.content, json.dumps({"version": served.version}).encode())
+        return served
 
     return bus.serve(bus.keys.key("models/*/*"), answer)
 
@@ -95,7 +112,15 @@ class ModelAnnouncer:
 def fetch_model_bytes(
     bus: Bus, name: str, ref: int | str = LATEST, timeout_s: float = 2.0
 ) -> bytes:
-    """The model file of `name` at `ref` (version, alias or `latest`), as served.
+    """The model file of `name` at `ref` (version, alias or `latest`), as served."""
+    return fetch_served(bus, name, ref, timeout_s).content
+
+
+def fetch_served(
+    bus: Bus, name: str, ref: int | str = LATEST, timeout_s: float = 2.0
+) -> ServedModel:
+    """The model file of `name` at `ref` and the version behind the ref when the server
+    names it (a server from before versions were attached does not: None).
 
     Asks again until `timeout_s`: a session that has just opened may not yet be linked
     to the trainer's, and a query then finds no one to answer it.
@@ -104,12 +129,23 @@ def fetch_model_bytes(
     deadline = time.monotonic() + timeout_s
     while True:
         remaining = deadline - time.monotonic()
-        payload = bus.fetch(key, timeout_s=max(0.05, min(remaining, 1.0)))
-        if payload is not None:
-            return payload
+        answer = bus.fetch_answer(key, timeout_s=max(0.05, min(remaining, 1.0)))
+        if answer is not None:
+            return ServedModel(answer.payload, _attached_version(answer.attachment))
         if time.monotonic() >= deadline:
             raise ModelNotFoundError(f"no model {name}@{ref} on the bus (within {timeout_s:g} s)")
         time.sleep(0.05)
+
+
+def _attached_version(attachment: bytes | None) -> int | None:
+    if attachment is None:
+        return None
+    try:
+        version = json.loads(attachment).get("version")
+    except (ValueError, AttributeError):
+        log.warning("ignored a model reply's unreadable attachment %r", attachment[:80])
+        return None
+    return version if isinstance(version, int) and not isinstance(version, bool) else None
 
 
 def fetch_model(bus: Bus, name: str, ref: int | str = LATEST, timeout_s: float = 2.0) -> StableDS:

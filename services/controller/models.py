@@ -16,8 +16,8 @@ from pathlib import Path
 from shared.bus.messages import ModelEvent
 from shared.bus.session import Bus
 from shared.control import DSPolicy, UnsuitableModelError
-from shared.distribution import LATEST, ModelNotFoundError, fetch_model
-from shared.ds import ModelFileError, load_model
+from shared.distribution import LATEST, ModelNotFoundError, fetch_served
+from shared.ds import ModelFileError, load_model, loads_model
 
 log = logging.getLogger("services.controller")
 
@@ -69,9 +69,14 @@ def load_file_policy(path: Path, settings: PolicySettings) -> DSPolicy:
 def load_bus_policy(
     bus: Bus, source: ModelSource, ref: str | int, settings: PolicySettings, timeout_s: float
 ) -> DSPolicy:
-    """ModelNotFoundError, ModelFileError or UnsuitableModelError name the problem."""
-    model = fetch_model(bus, source.name, ref, timeout_s=timeout_s)
-    return settings.prepare(model, f"{source.name}@{ref}")
+    """ModelNotFoundError, ModelFileError or UnsuitableModelError name the problem.
+
+    Labelled with the version behind the ref (`reach@3` for `reach@prod`) when the server
+    names it, else with the ref."""
+    served = fetch_served(bus, source.name, ref, timeout_s=timeout_s)
+    model = loads_model(served.content, source=f"{source.name}@{ref}")
+    version = ref if served.version is None else served.version
+    return settings.prepare(model, f"{source.name}@{version}")
 
 
 LOAD_ERRORS = (ModelNotFoundError, ModelFileError, UnsuitableModelError)

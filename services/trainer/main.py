@@ -93,7 +93,7 @@ def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:
     import uvicorn
 
     from services.trainer.app import TrainerSettings, create_app
-    from shared.distribution import ModelAnnouncer, serve_models
+    from shared.distribution import ModelAnnouncer, ServedModel, serve_models
     from shared.registry.names import check_name
     from shared.registry.provenance import code_version
     from shared.registry.records import AliasInfo, VersionInfo
@@ -112,10 +112,11 @@ def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:
                 version.name, version.version, "aliased", alias.alias, version.data_hash
             )
 
-    def lookup(name: str, ref: str) -> bytes | None:
+    def lookup(name: str, ref: str) -> ServedModel | None:
         try:
             check_name(name)
-            return registry.artifact(name, registry.resolve(name, ref))
+            version = registry.resolve(name, ref)
+            return ServedModel(registry.artifact(name, version), version)
         except (ValueError, NotFoundError):
             return None
 

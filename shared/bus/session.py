@@ -10,6 +10,7 @@ import logging
 import queue
 import threading
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Generic, TypeVar
 
 import zenoh
@@ -34,6 +35,16 @@ def describe_error(exc: Exception) -> str:
         parts = [f"{'.'.join(map(str, e['loc'])) or 'payload'}: {e['msg']}" for e in exc.errors()]
         return "; ".join(parts[:3]) + ("; ..." if len(parts) > 3 else "")
     return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+
+
+@dataclass(frozen=True)
+class Answer:
+    """A query's answer with an attachment: metadata beside the payload (the version
+    behind an alias, say). A plain `bytes` answer has none; askers that do not read
+    attachments get the same payload either way."""
+
+    payload: bytes
+    attachment: bytes | None = None
 
 
 class UnknownKeyError(KeyError):
@@ -253,8 +264,9 @@ class Bus:
         """Every sample under `key` (wildcards allowed), undecoded: for the recorder."""
         return self.session.declare_subscriber(key, callback)
 
-    def serve(self, key: str, answer: Callable[[str], bytes | None]) -> zenoh.Queryable:
-        """Answer queries on `key` with `answer(queried_key)`: JSON bytes, or None for none.
+    def serve(self, key: str, answer: Callable[[str], bytes | Answer | None]) -> zenoh.Queryable:
+        """Answer queries on `key` with `answer(queried_key)`: JSON bytes (or an `Answer`
+        with an attachment), or None for none.
 
         For the models queryable (`keys.model(name, version)`). `answer` runs on Zenoh's
         thread: keep it quick (serve from memory or a small file).
@@ -263,21 +275,34 @@ class Bus:
         def on_query(query: zenoh.Query) -> None:
             with query:  # finalises the query when done, so the asker stops waiting
                 try:
-                    payload = answer(str(query.key_expr))
+                    result = answer(str(query.key_expr))
                 except Exception as exc:
                     log.exception("answering %s failed", query.key_expr)
                     query.reply_err(describe_error(exc).encode())
                     return
-                if payload is not None:
-                    query.reply(query.key_expr, payload, encoding=JSON)
+                if isinstance(result, Answer):
+                    query.reply(
+                        query.key_expr, result.payload, encoding=JSON, attachment=result.attachment
+                    )
+                elif result is not None:
+                    query.reply(query.key_expr, result, encoding=JSON)
 
         return self.session.declare_queryable(key, on_query)
 
     def fetch(self, key: str, timeout_s: float = 2.0) -> bytes | None:
         """The first successful answer to a query on `key`, or None (no answer in time)."""
+        answer = self.fetch_answer(key, timeout_s)
+        return None if answer is None else answer.payload
+
+    def fetch_answer(self, key: str, timeout_s: float = 2.0) -> Answer | None:
+        """The first successful answer to a query on `key` with its attachment, or None."""
         for reply in self.session.get(key, timeout=timeout_s):
             if reply.ok is not None:
-                return reply.ok.payload.to_bytes()
+                attachment = reply.ok.attachment
+                return Answer(
+                    reply.ok.payload.to_bytes(),
+                    None if attachment is None else attachment.to_bytes(),
+                )
             log.warning(
                 "query %s answered with an error: %s",
                 key,

@@ -11,16 +11,19 @@ from __future__ import annotations
 import json
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shared.ds.demos import DemoError, Demonstration, data_hash
 from shared.ds.gmr import GMRDynamics
-from shared.ds.learn import AttemptHook, Progress, train
 from shared.ds.model_file import ModelFileError, check_model_data
 from shared.ds.options import FitOptions, OptionsError
 from shared.ds.report import TrainingReport
 from shared.ds.rk4 import integrate_rk4
+
+if TYPE_CHECKING:  # the training code (scikit-learn) loads only when a model is fitted
+    from shared.ds.learn import AttemptHook, Progress
 
 FORMAT = "attractor.stable-ds"
 FORMAT_VERSION = 1
@@ -44,6 +47,8 @@ class StableDS:
         progress: Progress | None = None,
         on_attempt: AttemptHook | None = None,
     ) -> StableDS:
+        from shared.ds.learn import train  # a controller that only reads models never needs it
+
         trained = train(demos, self.options, targets, labels, progress, on_attempt)
         self.weights_ = trained.weights
         self.means_ = trained.means

@@ -15,7 +15,7 @@ import pytest
 
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
-from shared.distribution import ModelAnnouncer, serve_models
+from shared.distribution import ModelAnnouncer, ServedModel, serve_models
 from tests.bus.procs import Procs, bus_env, free_port
 from tests.controller.stack import Stack
 
@@ -25,14 +25,20 @@ PERIOD_NS = 20_000_000
 @pytest.fixture(scope="module")
 def realtime(tmp_path_factory, arm_models):
     task, model, _ = arm_models["katana"]
-    served: dict[tuple[str, str], bytes] = {("reach", "prod"): model.dumps().encode()}
-    served[("reach", "1")] = served[("reach", "prod")]
+    served: dict[tuple[str, str], bytes] = {("reach", "1"): model.dumps().encode()}
+    aliases = {"prod": "1"}  # as the trainer does, the reply names the version behind it
+
+    def lookup(name: str, ref: str) -> ServedModel | bytes | None:
+        version = aliases.get(ref, ref)
+        content = served.get((name, version))
+        return ServedModel(content, int(version)) if content and version.isdigit() else content
+
     processes = Procs(tmp_path_factory.mktemp("realtime"))
     hub = f"tcp/127.0.0.1:{free_port()}"
     try:
         with Bus.open(BusSettings(connect=[hub], hub_fallback=False)) as session:
             stack = Stack(processes, session, bus_env(hub), "katana")
-            queryable = serve_models(session, lambda name, ref: served.get((name, ref)))
+            queryable = serve_models(session, lookup)
             stack.start_hub()
             stack.start_simulator()
             stack.displace_to(task.q_goal)  # the demonstrations' branch, as after teaching
@@ -52,17 +58,19 @@ def test_hot_swap_mid_run_misses_no_tick(realtime) -> None:
     stack, task, served, announcer = realtime
     q0 = task.starts(1, seed=5)[0]
     stack.wait_status(lambda s: s.state == "converged", time.time_ns(), timeout_s=30)
-    assert stack.trace.commands[-1].model == "reach@prod"
+    # From the start the label names the version behind the alias.
+    assert stack.trace.commands[-1].model == "reach@1"
+    assert stack.trace.statuses[-1].model == "reach@1"
     stack.displace_to(q0)
     time.sleep(0.3)  # moving
-    served[("reach", "2")] = served[("reach", "prod")]
+    served[("reach", "2")] = served[("reach", "1")]
     swapped_at = time.time_ns()
     announcer.announce("reach", 2, "aliased", alias="prod")
     stack.wait_status(lambda s: s.model == "reach@2", swapped_at, timeout_s=10)
     commands = [c for c in stack.trace.commands if c.header.stamp_ns > swapped_at - 10 * PERIOD_NS]
     labels = [c.model for c in commands]
     i = labels.index("reach@2")
-    assert set(labels[:i]) == {"reach@prod"} and set(labels[i:]) == {"reach@2"}
+    assert set(labels[:i]) == {"reach@1"} and set(labels[i:]) == {"reach@2"}
     # The swap went in between two consecutive ticks: the last command of the old model
     # and the first of the new one are less than two periods apart (on this loaded
     # machine a deadline is missed every few seconds at random, so only this one

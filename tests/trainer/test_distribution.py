@@ -8,7 +8,14 @@ import pytest
 from shared.bus.messages import ModelEvent
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
-from shared.distribution import ModelAnnouncer, ModelNotFoundError, fetch_model, serve_models
+from shared.distribution import (
+    ModelAnnouncer,
+    ModelNotFoundError,
+    ServedModel,
+    fetch_model,
+    fetch_served,
+    serve_models,
+)
 from shared.ds import fit
 from tests.trainer.small import quick_options, sshape
 
@@ -38,6 +45,26 @@ def test_fetch_by_version_and_alias(endpoint, bus, model_text):
         # The events topic shares the key space but is never a version or an alias.
         assert bus.fetch(bus.keys.model("reach", "events"), timeout_s=0.5) is None
         assert ("reach", "events") not in asked
+        queryable.undeclare()
+
+
+def test_the_reply_names_the_version_behind_an_alias(endpoint, bus, model_text):
+    aliases = {"production": 4}
+
+    def lookup(name: str, ref: str) -> ServedModel | bytes | None:
+        if ref == "old":  # a lookup from before versions were attached: bytes only
+            return model_text
+        version = aliases.get(ref, int(ref) if ref.isdigit() else None)
+        return ServedModel(model_text, version) if version == 4 else None
+
+    with Bus.open(BusSettings(connect=[endpoint])) as server:
+        queryable = serve_models(server, lookup)
+        served = fetch_served(bus, "reach", "production", timeout_s=10)
+        assert served == ServedModel(model_text, 4)
+        assert fetch_served(bus, "reach", 4).version == 4
+        assert fetch_served(bus, "reach", "old") == ServedModel(model_text, None)
+        # Askers that do not read the attachment get the same model.
+        assert fetch_model(bus, "reach", "production").dumps().encode() == model_text
         queryable.undeclare()
 
 

@@ -7,7 +7,7 @@ import json
 import signal
 
 from shared.bus.messages import ModelEvent
-from shared.distribution import fetch_model, fetch_model_bytes
+from shared.distribution import fetch_model, fetch_model_bytes, fetch_served
 from shared.ds import fit, loads_model
 from tests.bus.procs import stop
 from tests.trainer.service import Trainer, wait_for_job
@@ -130,6 +130,7 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
         job2["id"]: "succeeded",
     }
     assert fetch_model_bytes(bus, "sshape", "production", timeout_s=10) == v2
+    assert fetch_served(bus, "sshape", "production").version == 2  # the version behind it
     # Numbers are never reused: the next version is 3, not 1 again.
     job3 = wait_for_job(http, http.post("/v1/jobs", json={**body, "plot": False}).json()["id"])
     assert job3["version"] == 3, job3

@@ -161,14 +161,12 @@ def _throughput(bus, env, workdir: Path, count: int) -> dict[str, float]:
     }
 
 
-def run(args: argparse.Namespace) -> int:
-    check_files(outputs={"--json": args.json})
-    from shared.bus.options import setup_logging
+def measure(quick: bool) -> dict:
+    """Hop latency and recorder throughput, on a hub of their own."""
     from shared.bus.session import Bus
     from shared.bus.settings import BusSettings
 
-    setup_logging("WARNING")
-    lat_n, rec_n = (500, 5000) if args.quick else (3000, 30000)
+    lat_n, rec_n = (500, 5000) if quick else (3000, 30000)
     endpoint = _free_endpoint()
     env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
     env.update(ATTRACTOR_ZENOH_CONNECT=endpoint, ATTRACTOR_LOG_LEVEL="WARNING")
@@ -182,7 +180,26 @@ def run(args: argparse.Namespace) -> int:
         finally:
             os.kill(hub.pid, signal.SIGTERM)
             hub.wait(10)
-    result = {"quick": args.quick, "latency": latency, "recorder": throughput}
+    return {"quick": quick, "latency": latency, "recorder": throughput}
+
+
+def ok(result: dict) -> bool:
+    """Every message arrived, every one was recorded, in order."""
+    latency, throughput = result["latency"], result["recorder"]
+    return (
+        latency["received"] == latency["messages"]
+        and throughput["lost"] == 0
+        and throughput["in_order"]
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    check_files(outputs={"--json": args.json})
+    from shared.bus.options import setup_logging
+
+    setup_logging("WARNING")
+    result = measure(args.quick)
+    latency, throughput = result["latency"], result["recorder"]
     print("bus hop latency (one way, typed, 1 kHz, two processes)")
     print(f"  messages {latency['received']}/{latency['messages']}")
     print(
@@ -200,8 +217,7 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))
-    ok = latency["received"] == latency["messages"] and throughput["lost"] == 0
-    return 0 if ok and throughput["in_order"] else 1
+    return 0 if ok(result) else 1
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.provenance import code_version
-from bench.runtime import _fmt
+from bench.report import fmt as _fmt
 
 BUDGET_7DOF_S = 50e-6  # FK + Jacobian, 7 DOF (issue 9)
 

@@ -1,7 +1,12 @@
-"""`attractor bench runtime`: the learning core's speed against baselines run side by side.
+"""`attractor bench runtime`: the runtime's speed against baselines run side by side.
 
-Each figure is a median over repeats, reported beside its baseline measured in the same
-process on the same inputs, as times and as a ratio (baseline / ours: above 1 is faster).
+The learning core (`inference`, `training`): each figure a median over repeats, beside its
+baseline measured in the same process on the same inputs, as times and as a ratio
+(baseline / ours: above 1 is faster). What runs at 50 Hz (`loop`, `scaling`), through the
+real services on a real Zenoh hub: see `bench.loop_bench`, `bench.tick_cost` and
+`bench.scaling`. The bus and the trainer (`bus`, `trainer`): `attractor bench bus` and
+`attractor bench trainer`, run from here. `--json PATH` holds every section; `--png PATH`
+the scaling curves.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from bench.provenance import log
+from bench.report import fmt
 from shared.cli.paths import check_files
 
 BUDGETS = {  # seconds, from the learning-core issue
@@ -33,32 +39,51 @@ class Row:
     baseline: str
     baseline_s: float
     budget_s: float | None
+    training: bool = False  # EM and the fit (the JSON's `training`); else `inference`
 
     @property
     def ratio(self) -> float:
         return self.baseline_s / self.ours_s
 
     def line(self) -> str:
-        budget = "" if self.budget_s is None else f"{_fmt(self.budget_s):>9s}"
+        budget = "" if self.budget_s is None else f"{fmt(self.budget_s):>9s}"
         verdict = (
             "" if self.budget_s is None else ("ok" if self.ours_s <= self.budget_s else "MISS")
         )
         return (
-            f"{self.name:47s} {_fmt(self.ours_s):>9s}  {self.baseline:40s}"
-            f" {_fmt(self.baseline_s):>9s}  {self.ratio:7.1f}x  {budget} {verdict}"
+            f"{self.name:47s} {fmt(self.ours_s):>9s}  {self.baseline:40s}"
+            f" {fmt(self.baseline_s):>9s}  {self.ratio:7.1f}x  {budget} {verdict}"
         )
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("runtime", help="speed of GMR, Jacobian, EM and the fit")
-    parser.add_argument("--quick", action="store_true", help="fewer repeats (under a minute)")
+    parser = subparsers.add_parser(
+        "runtime", help="speed of the learning core, the 50 Hz loop, scaling, bus, trainer"
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="fewer repeats, shorter runs (under a minute)"
+    )
     parser.add_argument("--shape", default="Sshape", help="LASA shape for the fit timings")
+    parser.add_argument(
+        "--robots",
+        default=None,
+        metavar="N,N,...",
+        help="robot counts of the scaling runs (1,10,50,100,200; --quick: 1,50)",
+    )
     parser.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    parser.add_argument("--png", metavar="PATH", help="write the scaling curves as PNG")
     parser.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    check_files(outputs={"--json": args.json})
+    from bench.runtime_loop import Plan, loop_and_scaling, print_tables
+
+    check_files(outputs={"--json": args.json, "--png": args.png})
+    try:
+        plan = Plan.of(args.quick, args.robots)
+    except ValueError as exc:
+        log(f"error: {exc}")
+        return 2
     repeats = 3 if args.quick else 7
     log(f"timing with {repeats} repeats (medians); shape {args.shape}")
     rows = runtime_rows(args.shape, repeats, log)
@@ -68,10 +93,30 @@ def run(args: argparse.Namespace) -> int:
     )
     for row in rows:
         print(row.line())
+    result = {
+        "inference": [_row_dict(r) for r in rows if not r.training],
+        "training": [_row_dict(r) for r in rows if r.training],
+        **loop_and_scaling(plan, repeats, log),
+    }
+    print_tables(result)
+    if args.png:
+        from bench.scaling import Point, plot
+
+        points = [Point(**_point_fields(p)) for p in result["scaling"]["points"]]
+        plot(points, Path(args.png), result["machine"]["description"])
     if args.json:
-        out = [{**asdict(row), "ratio": row.ratio} for row in rows]
-        Path(args.json).write_text(json.dumps(out, indent=1))
+        Path(args.json).write_text(json.dumps(result, indent=1))
     return 0
+
+
+def _row_dict(row: Row) -> dict:
+    out = {**asdict(row), "ratio": row.ratio}
+    out.pop("training")
+    return out
+
+
+def _point_fields(point: dict) -> dict:
+    return {k: v for k, v in point.items() if k != "holds_50hz"}
 
 
 def runtime_rows(shape: str, repeats: int, say: Callable[[str], None]) -> list[Row]:
@@ -157,6 +202,7 @@ def runtime_rows(shape: str, repeats: int, say: Callable[[str], None]) -> list[R
             "sklearn GaussianMixture (same K, tol)",
             sk_em,
             None,
+            training=True,
         )
     )
     fixed = np.concatenate([model.attractors[0], np.zeros(d)])[None]
@@ -170,6 +216,7 @@ def runtime_rows(shape: str, repeats: int, say: Callable[[str], None]) -> list[R
             "sklearn GaussianMixture (no fixed mean)",
             sk_em,
             None,
+            training=True,
         )
     )
 
@@ -183,6 +230,7 @@ def runtime_rows(shape: str, repeats: int, say: Callable[[str], None]) -> list[R
             "sklearn GMM K=1..15 by BIC (no checks)",
             bic_s,
             BUDGETS["whole fit (Table III + region), one LASA shape"],
+            training=True,
         )
     )
     return rows
@@ -233,11 +281,3 @@ def _median(fn: Callable[[], object], repeats: int, inner: int = 1) -> float:
             fn()
         times.append((time.perf_counter() - start) / inner)
     return float(np.median(times))
-
-
-def _fmt(seconds: float) -> str:
-    if seconds < 1e-3:
-        return f"{seconds * 1e6:.1f} us"
-    if seconds < 1:
-        return f"{seconds * 1e3:.1f} ms"
-    return f"{seconds:.2f} s"

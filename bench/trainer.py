@@ -104,11 +104,10 @@ def _healthz_while_two_jobs_run(http, dataset_id: str, seconds: float) -> dict:
     }
 
 
-def run(args: argparse.Namespace) -> int:
+def measure(count: int, seconds: float) -> dict:
+    """A trainer process of its own: `count` small fits, then /healthz for `seconds`."""
     import httpx
 
-    count = 6 if args.quick else 20
-    seconds = 5.0 if args.quick else 15.0
     port = _free_port()
     env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
     env.update(
@@ -144,6 +143,13 @@ def run(args: argparse.Namespace) -> int:
         finally:
             os.kill(proc.pid, signal.SIGTERM)
             proc.wait(10)
+    return result
+
+
+def run(args: argparse.Namespace) -> int:
+    count = 6 if args.quick else 20
+    seconds = 5.0 if args.quick else 15.0
+    result = measure(count, seconds)
     t, h = result["throughput"], result["healthz_while_two_jobs_run"]
     print(f"trainer ({result['executor']}, {result['cores']} cores)")
     print(

@@ -1,8 +1,10 @@
 """The loop's timing and wiring: subscriptions, the two clocks, commands and status.
 
 Timer mode: ticks on absolute deadlines t0 + k / rate (no drift), each using the latest
-state and target. Lock-step (`--lockstep`): each joint state is answered as soon as it
-arrives, so the simulator can run faster than real time.
+state and target; `timer="sleep"` is the baseline a user would write instead,
+`time.sleep(1 / rate)` after each tick (it drifts by the compute time and the oversleep).
+Lock-step (`--lockstep`): each joint state is answered as soon as it arrives, so the
+simulator can run faster than real time.
 """
 
 from __future__ import annotations
@@ -51,6 +53,8 @@ class Runner:
         status_rate_hz: float,
         loader: ModelLoader | None,
         duration_s: float | None = None,
+        timer: str = "deadline",
+        batch: bool = True,
     ) -> None:
         self.ctx = ctx
         self.slots = slots
@@ -59,6 +63,8 @@ class Runner:
         self.status_period_s = 1.0 / status_rate_hz
         self.loader = loader
         self.duration_s = duration_s
+        self.timer = timer
+        self.batch = batch
         self.recorder = TickRecorder()
         self.arrivals: queue.SimpleQueue[int] = queue.SimpleQueue()
         bus, keys = ctx.bus, ctx.bus.keys
@@ -106,6 +112,8 @@ class Runner:
         try:
             if self.lockstep:
                 self._run_lockstep(started)
+            elif self.timer == "sleep":
+                self._run_sleep(started)
             else:
                 self._run_timer(started)
         finally:
@@ -132,6 +140,19 @@ class Runner:
             deadlines.advance(time.monotonic())
             self.recorder.missed = deadlines.missed
 
+    def _run_sleep(self, started: float) -> None:
+        """The plain loop: tick, then time.sleep(period). Lateness is a tick's start after
+        the previous start plus one period; missed are the ticks a 50 Hz schedule had
+        since the start that this loop did not run (its drift)."""
+        period = 1.0 / self.rate_hz
+        previous = time.monotonic() - period
+        while not self._over(started):
+            start = time.monotonic()
+            self._tick(list(range(len(self.slots))), start, previous + period)
+            previous = start
+            self.recorder.missed = max(0, int((start - started) / period) + 1 - self.recorder.ticks)
+            time.sleep(period)
+
     def _run_lockstep(self, started: float) -> None:
         while not self._over(started):
             try:
@@ -153,7 +174,13 @@ class Runner:
         self._install_swaps()
         slots = [self.slots[i] for i in robots]
         observations = [s.inputs.observation(None if fresh else start) for s in slots]
-        outputs = step_batch([s.controller for s in slots], observations, time.time_ns())
+        now_ns = time.time_ns()
+        if self.batch:
+            outputs = step_batch([s.controller for s in slots], observations, now_ns)
+        else:  # the baseline: one GMR evaluation per robot
+            outputs = [
+                s.controller.step(o, now_ns) for s, o in zip(slots, observations, strict=True)
+            ]
         for i, slot, out in zip(robots, slots, outputs, strict=True):
             if out.answer:
                 pub = self.command_pubs[i]

@@ -2,6 +2,8 @@
 
 `--robot` may be repeated; `--model`, `--model-file` and `--target` given after a
 `--robot` belong to that robot, given before any `--robot` they are every robot's default.
+`--robot KIND:NAME` serves a catalogue robot under a name of its own on the bus (several
+robots of one kind in one process).
 """
 
 from __future__ import annotations
@@ -41,7 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot",
         action=PerRobot,
-        help="robot to control, repeatable (ATTRACTOR_ROBOT, comma-separated)",
+        help="robot to control, repeatable; KIND:NAME for a catalogue robot under a bus name "
+        "of its own (ATTRACTOR_ROBOT, comma-separated)",
     )
     parser.add_argument(
         "--model-file",
@@ -70,6 +73,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         default=env_default("--lockstep", "0").lower() in ("1", "true", "yes"),
         help="answer each joint state at once (the simulator's lock-step mode)",
+    )
+    parser.add_argument(
+        "--timer",
+        choices=["deadline", "sleep"],
+        default=env_default("--timer", "deadline"),
+        help="absolute deadlines t0 + k / rate, or a plain time.sleep(1 / rate) after each "
+        "tick (the baseline a user would write; it drifts) (ATTRACTOR_TIMER; deadline)",
+    )
+    parser.add_argument(
+        "--batch",
+        action=argparse.BooleanOptionalAction,
+        default=env_default("--batch", "1").lower() in ("1", "true", "yes"),
+        help="robots sharing a model share one GMR evaluation per tick; --no-batch steps "
+        "them one by one (ATTRACTOR_BATCH; on)",
     )
     parser.add_argument(
         "--wait-for-model",
@@ -159,10 +176,18 @@ def robot_entries(args: argparse.Namespace) -> list[dict[str, str]]:
             full["model"], full["model_file"] = entry.get("model"), entry.get("model_file")
         full["robot"] = entry["robot"]
         resolved.append(full)
-    names = [e["robot"] for e in resolved]
+    names = [robot_kind_and_name(e["robot"])[1] for e in resolved]
     if len(set(names)) != len(names):
         raise StartupError(f"a robot is named twice: {', '.join(names)}")
     return resolved
+
+
+def robot_kind_and_name(text: str) -> tuple[str, str]:
+    """`KIND` or `KIND:NAME` -> (catalogue robot, its name on the bus)."""
+    kind, _, name = text.partition(":")
+    if not kind or (_ and not name) or any(c in name for c in "/*$?# "):
+        raise StartupError(f"--robot {text!r}: expected KIND or KIND:NAME (NAME without / * $ ?)")
+    return kind, name or kind
 
 
 def build(args: argparse.Namespace):
@@ -195,14 +220,16 @@ def build(args: argparse.Namespace):
         raise StartupError(str(exc)) from None
     settings = PolicySettings(args.outside, args.confidence_threshold)
     slots, sources, file_policies = [], [], {}
+    loaded: dict[Path, object] = {}  # one policy per file: robots sharing it are batched
     for i, entry in enumerate(robot_entries(args)):
+        kind, name = robot_kind_and_name(entry["robot"])
         try:
-            spec = get_robot(entry["robot"])
+            spec = get_robot(kind)
         except (UnknownRobotError, URDFError) as exc:
             raise StartupError(str(exc)) from None
         base = spec.base_position
         spec = dataclasses.replace(
-            spec, base_position=(base[0], base[1] + i * args.spacing, base[2])
+            spec, name=name, base_position=(base[0], base[1] + i * args.spacing, base[2])
         )
         if bool(entry["model"]) == bool(entry["model_file"]):
             raise StartupError(
@@ -211,7 +238,10 @@ def build(args: argparse.Namespace):
         try:
             if entry["model_file"]:
                 source = ModelSource(file=Path(entry["model_file"]))
-                file_policies[i] = load_file_policy(source.file, settings)
+                key = source.file.resolve()
+                if key not in loaded:
+                    loaded[key] = load_file_policy(source.file, settings)
+                file_policies[i] = loaded[key]
             else:
                 source = ModelSource.parse(entry["model"])
         except (ModelFileError, UnsuitableModelError, ModelSpecError) as exc:
@@ -238,11 +268,16 @@ def run(args: argparse.Namespace) -> int:
     def body(ctx: ServiceContext) -> None:
         for i, policy in file_policies.items():
             slots[i].controller.set_policy(policy)
+        fetched = {}  # one policy per model source: robots sharing it are batched
         for i, source in enumerate(sources):
             if source.file is not None:
                 continue
             try:
-                policy = load_bus_policy(ctx.bus, source, source.ref, settings, args.fetch_timeout)
+                if source not in fetched:
+                    fetched[source] = load_bus_policy(
+                        ctx.bus, source, source.ref, settings, args.fetch_timeout
+                    )
+                policy = fetched[source]
             except ModelNotFoundError as exc:
                 if not args.wait_for_model or source.ref.isdigit():
                     log.error("%s", exc)
@@ -258,13 +293,14 @@ def run(args: argparse.Namespace) -> int:
             slots[i].controller.set_policy(policy)
         for slot in slots:
             log.info(
-                "robot %s: model %s, target %s, %s at %g Hz, outside C: %s",
+                "robot %s: model %s, target %s, %s at %g Hz, outside C: %s, batching %s",
                 slot.name,
                 slot.controller.model_label,
                 slot.target,
-                "lock-step" if args.lockstep else "timer",
+                "lock-step" if args.lockstep else f"{args.timer} timer",
                 args.rate,
                 args.outside,
+                "on" if args.batch else "off",
             )
         bus_sources = any(s.file is None for s in sources)
         loader = (
@@ -278,6 +314,8 @@ def run(args: argparse.Namespace) -> int:
             status_rate_hz=args.status_rate,
             loader=loader,
             duration_s=args.duration,
+            timer=args.timer,
+            batch=args.batch,
         )
         runner.run()
         outcome["status"] = runner.final_status

@@ -10,7 +10,9 @@ stamped with the wall clock; each command's arrival minus the stamp of the state
 answers is one latency sample.
 
 Helper role, run by `attractor bench runtime`:
-`python -m bench.loadgen --arm icub --robots N --out OUT.json` (until SIGTERM).
+`python -m bench.loadgen --task TASK.json --robots N --out OUT.json` (until SIGTERM; the
+task file, a `LoadTask`, is written once by the bench, so that the generator starts in
+about a second without the learning core's imports).
 """
 
 from __future__ import annotations
@@ -84,23 +86,65 @@ class Latencies:
             self.samples_ns.append(arrived_ns - stamp)
 
 
-def run(arm: str, robots: int, rate_hz: float, spacing: float, out: Path) -> int:
+@dataclass(frozen=True)
+class LoadTask:
+    """What the generator replays: an arm's joint names, joint paths and target pose."""
+
+    joint_names: list[str]
+    paths: list[np.ndarray]
+    target_position: np.ndarray  # robot 0's target; robot i's is moved i * spacing along y
+    target_orientation: np.ndarray  # xyzw
+
+    def save(self, path: Path) -> None:
+        data = {
+            "joint_names": self.joint_names,
+            "paths": [p.tolist() for p in self.paths],
+            "target_position": self.target_position.tolist(),
+            "target_orientation": self.target_orientation.tolist(),
+        }
+        path.write_text(json.dumps(data))
+
+    @classmethod
+    def load(cls, path: Path) -> LoadTask:
+        data = json.loads(path.read_text())
+        return cls(
+            data["joint_names"],
+            [np.array(p, dtype=float) for p in data["paths"]],
+            np.array(data["target_position"], dtype=float),
+            np.array(data["target_orientation"], dtype=float),
+        )
+
+    @classmethod
+    def of_arm(cls, arm: str) -> LoadTask:
+        from tests.controller.arms import ArmTask
+
+        task = ArmTask.of(arm)
+        return cls(
+            list(task.spec.joint_names),
+            task.paths,
+            task.target,
+            np.array(task.task.target_orientation, dtype=float),
+        )
+
+    def target(self, robot: int, spacing: float) -> np.ndarray:
+        return self.target_position + np.array([0.0, robot * spacing, 0.0])
+
+
+def run(task: LoadTask, robots: int, rate_hz: float, spacing: float, out: Path) -> int:
     from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.messages import Pose, Quaternion, TargetPose, Vector3
-    from tests.controller.arms import ArmTask
 
-    task = ArmTask.of(arm)
     replay = Replay(task.paths)
-    names = json.dumps(list(task.spec.joint_names))
+    names = json.dumps(task.joint_names)
     latencies = Latencies()
     counts = {"states": 0, "late_ticks": 0}
 
     def targets(ctx: ServiceContext) -> None:
         pubs = [ctx.bus.publisher(ctx.bus.keys.target_pose(target_name(i))) for i in range(robots)]
-        qx, qy, qz, qw = (float(v) for v in task.task.target_orientation)
+        qx, qy, qz, qw = (float(v) for v in task.target_orientation)
         while not ctx.stop.is_set():
             for i, pub in enumerate(pubs):
-                x, y, z = (float(v) for v in task.target + np.array([0.0, i * spacing, 0.0]))
+                x, y, z = (float(v) for v in task.target(i, spacing))
                 pose = Pose(
                     position=Vector3(x=x, y=y, z=z),
                     orientation=Quaternion(x=qx, y=qy, z=qz, w=qw),
@@ -138,13 +182,13 @@ def run(arm: str, robots: int, rate_hz: float, spacing: float, out: Path) -> int
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.loadgen", description=__doc__)
-    parser.add_argument("--arm", default="icub")
+    parser.add_argument("--task", type=Path, required=True, help="a LoadTask JSON file")
     parser.add_argument("--robots", type=int, required=True)
     parser.add_argument("--rate", type=float, default=50.0)
     parser.add_argument("--spacing", type=float, default=1.5)
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args(argv)
-    return run(args.arm, args.robots, args.rate, args.spacing, args.out)
+    return run(LoadTask.load(args.task), args.robots, args.rate, args.spacing, args.out)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ simulator:
 Lateness, compute and missed ticks come from the controller's own statistics (`--json`
 at exit, the `ControllerStatus.ticks` fields); the state-to-command latency is measured
 here, the command's arrival minus the stamp of the state it answers (one clock: one
-machine), per run and per 10 s window for the spread.
+machine), per run and per 10 s window for the spread, after each run's first second.
 """
 
 from __future__ import annotations
@@ -30,6 +30,9 @@ import numpy as np
 from bench.spread import Spread, percentiles
 
 WINDOW_S = 10.0  # state-to-command p99 per window of this length: the spread
+# The states that queued while the controller was starting are answered in a burst at
+# its first ticks: the latency figures leave out each run's first second.
+WARM_UP_S = 1.0
 RESET_EVERY_S = 2.5  # a new reach this often
 
 
@@ -84,7 +87,8 @@ def _one_run(
     end = time.time_ns()
     status = json.loads(out.read_text())[stack.robot]
     modes = collections.Counter(s.state for s in stack.trace.statuses[first_status:])
-    latencies = [(a, a - s) for a, s in list(arrivals) if begin <= a <= end and s > 0]
+    first = begin + int(WARM_UP_S * 1e9)
+    latencies = [(a, a - s) for a, s in list(arrivals) if first <= a <= end and s > 0]
     return {
         "seconds": seconds,
         "ticks": status["ticks"],

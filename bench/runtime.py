@@ -68,7 +68,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--robots",
         default=None,
         metavar="N,N,...",
-        help="robot counts of the scaling runs (1,10,50,100,200; --quick: 1,50)",
+        help="robot counts of the scaling runs (1,10,50,100,200; --quick: 50)",
     )
     parser.add_argument("--json", metavar="PATH", help="write the results as JSON")
     parser.add_argument("--png", metavar="PATH", help="write the scaling curves as PNG")

@@ -22,7 +22,7 @@ from bench.report import fmt
 
 ARM = "icub"  # the paper's 7-DOF arm and its task (icub_pingpong)
 FULL_ROBOTS = (1, 10, 50, 100, 200)
-QUICK_ROBOTS = (1, 50)
+QUICK_ROBOTS = (50,)
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ class Plan:
             if not counts or min(counts) < 1:
                 raise ValueError(f"--robots {robots!r}: counts must be at least 1")
         if quick:
-            return cls(True, 5.0, 4.0, counts, 4.0, 3, 3.0)
+            return cls(True, 4.0, 3.0, counts, 3.0, 2, 2.0)
         return cls(False, 60.0, 20.0, counts, 10.0, 20, 15.0)
 
 
@@ -76,6 +76,7 @@ def machine(load_before: tuple[float, float, float]) -> dict:
 def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> dict:
     from bench import bus as bus_bench
     from bench import trainer as trainer_bench
+    from bench.loadgen import LoadTask
     from bench.loop_bench import run_loop
     from bench.provenance import code_version
     from bench.scaling import max_robots, measure_point
@@ -118,13 +119,23 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
                 stack.close()
                 os.kill(stack.simulator.pid, signal.SIGTERM)
                 stack.simulator.wait(15)
+                task_path = procs.log_dir / "loadgen-task.json"
+                LoadTask.of_arm(ARM).save(task_path)
                 points = []
                 for batch in (True, False):
                     for n in plan.robots:
                         say_when(f"scaling: {n} robots, batching {'on' if batch else 'off'}")
                         points.append(
                             measure_point(
-                                procs, bus, env, model_path, ARM, n, batch, plan.scaling_s
+                                procs,
+                                bus,
+                                env,
+                                model_path,
+                                task_path,
+                                ARM,
+                                n,
+                                batch,
+                                plan.scaling_s,
                             )
                         )
         finally:

@@ -53,7 +53,15 @@ def max_robots(points: list[Point], batch: bool = True) -> int:
 
 
 def measure_point(
-    procs, bus, env, model_path: Path, arm: str, robots: int, batch: bool, seconds: float
+    procs,
+    bus,
+    env,
+    model_path: Path,
+    task_path: Path,
+    arm: str,
+    robots: int,
+    batch: bool,
+    seconds: float,
 ) -> Point:
     from shared.bus.lifecycle import wait_for_services
 
@@ -61,7 +69,8 @@ def measure_point(
     load_out = procs.log_dir / f"loadgen-{tag}.json"
     status_out = procs.log_dir / f"controller-{tag}.json"
     generator = procs.start(
-        ["-m", "bench.loadgen", "--arm", arm, "--robots", str(robots), "--out", str(load_out)],
+        ["-m", "bench.loadgen", "--task", str(task_path), "--robots", str(robots)]
+        + ["--out", str(load_out)],
         env,
         f"loadgen-{tag}",
     )

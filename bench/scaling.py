@@ -125,18 +125,30 @@ def plot(points: list[Point], path: Path, title: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
-    for batch, style in ((True, "o-"), (False, "s--")):
+    for batch, marker, colour in ((True, "o", "tab:blue"), (False, "s", "tab:orange")):
         rows = sorted((p for p in points if p.batch == batch), key=lambda p: p.robots)
         if not rows:
             continue
         n = np.array([p.robots for p in rows])
         label = "batched GMR (ours)" if batch else "one GMR per robot (baseline)"
-        left.plot(n, [p.compute_p50_ms for p in rows], style, label=f"{label}, p50")
-        left.plot(n, [p.compute_p99_ms for p in rows], style, alpha=0.4, label=f"{label}, p99")
-        right.plot(n, [max(p.lateness_p99_ms, 1e-3) for p in rows], style, label=label)
+        left.plot(
+            n, [p.compute_p50_ms for p in rows], marker + "-", color=colour, label=f"{label}, p50"
+        )
+        left.plot(
+            n,
+            [p.compute_p99_ms for p in rows],
+            marker + ":",
+            color=colour,
+            alpha=0.5,
+            label=f"{label}, p99",
+        )
+        right.plot(
+            n, [max(p.lateness_p99_ms, 1e-3) for p in rows], marker + "-", color=colour, label=label
+        )
     left.axhline(20.0, color="k", lw=0.8, ls=":", label="50 Hz period")
     right.axhline(1.0, color="r", lw=0.8, ls=":", label="goal: 1 ms")
     left.set(xlabel="robots in one controller", ylabel="compute per tick (ms)", xscale="log")
+    left.set_yscale("log")
     right.set(xlabel="robots in one controller", ylabel="lateness p99 (ms)", xscale="log")
     right.set_yscale("log")
     left.legend(fontsize=7)

@@ -558,6 +558,7 @@ CASES = [
     ("bench-systems-tests-0", "bench systems --tests 0", {}, {}, 2, "--tests"),
     ("bench-systems-sigma2-nan", "bench systems --sigma2 nan", {}, {}, 2, "--sigma2"),
     ("bench-runtime-json-folder", "bench runtime --json d", {"d": folder}, {}, 2, "folder"),
+    ("bench-runtime-robots-text", "bench runtime --robots 1,x", {}, {}, 2, "--robots"),
     ("bench-dmp-seed-text", "bench dmp --seed x", {}, {}, 2, "--seed"),
     ("bench-bus-json-under-file", "bench bus --json f/b.json", {"f": "x"}, {}, 2, "not a folder"),
     # ---- the command line itself

@@ -116,7 +116,7 @@ def _row_dict(row: Row) -> dict:
 
 
 def _point_fields(point: dict) -> dict:
-    return {k: v for k, v in point.items() if k != "holds_50hz"}
+    return {k: v for k, v in point.items() if k not in ("holds_50hz", "missed_share")}
 
 
 def runtime_rows(shape: str, repeats: int, say: Callable[[str], None]) -> list[Row]:

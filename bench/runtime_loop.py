@@ -47,7 +47,7 @@ class Plan:
                 raise ValueError(f"--robots {robots!r}: counts must be at least 1")
         if quick:
             return cls(True, 4.0, 3.0, counts, 3.0, 2, 2.0)
-        return cls(False, 60.0, 20.0, counts, 10.0, 20, 15.0)
+        return cls(False, 60.0, 20.0, counts, 8.0, 12, 10.0)
 
 
 def machine(load_before: tuple[float, float, float]) -> dict:
@@ -79,7 +79,7 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
     from bench.loadgen import LoadTask
     from bench.loop_bench import run_loop
     from bench.provenance import code_version
-    from bench.scaling import max_robots, measure_point
+    from bench.scaling import max_robots, max_robots_within_period, measure_point
     from bench.task_model import task_model
     from bench.tick_cost import measure as tick_cost
     from shared.bus.session import Bus
@@ -151,6 +151,10 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
             "seconds_per_point": plan.scaling_s,
             "max_robots_at_50hz": max_robots(points, batch=True),
             "max_robots_at_50hz_without_batching": max_robots(points, batch=False),
+            "max_robots_compute_p50_under_period": max_robots_within_period(points, True),
+            "max_robots_compute_p50_under_period_without_batching": max_robots_within_period(
+                points, False
+            ),
             "points": [p.as_dict() for p in points],
         },
         "bus": bus_figures,
@@ -242,7 +246,9 @@ def print_tables(result: dict) -> None:
     print(
         f"scaling ({scaling['seconds_per_point']:g} s per point; compute p50/p99, lateness p99,"
         f" missed): holds 50 Hz up to {scaling['max_robots_at_50hz']} robots batched,"
-        f" {scaling['max_robots_at_50hz_without_batching']} without"
+        f" {scaling['max_robots_at_50hz_without_batching']} without; median tick within the"
+        f" period up to {scaling['max_robots_compute_p50_under_period']} batched,"
+        f" {scaling['max_robots_compute_p50_under_period_without_batching']} without"
     )
     by = {(p["robots"], p["batch"]): p for p in scaling["points"]}
     for n in sorted({p["robots"] for p in scaling["points"]}):

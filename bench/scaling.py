@@ -39,17 +39,29 @@ class Point:
     generator_late_ticks: int
 
     @property
+    def missed_share(self) -> float:
+        """Of the ticks the 50 Hz schedule had, the share that did not run."""
+        return self.missed / max(1, self.ticks + self.missed)
+
+    @property
     def holds_50hz(self) -> bool:
         return self.missed == 0 and self.lateness_p99_ms < LATENESS_GOAL_S * 1e3
 
     def as_dict(self) -> dict:
-        return {**asdict(self), "holds_50hz": self.holds_50hz}
+        return {**asdict(self), "holds_50hz": self.holds_50hz, "missed_share": self.missed_share}
 
 
 def max_robots(points: list[Point], batch: bool = True) -> int:
     """The most robots of the runs that held 50 Hz (0: none did), batched or not."""
     held = [p.robots for p in points if p.batch == batch and p.holds_50hz]
     return max(held, default=0)
+
+
+def max_robots_within_period(points: list[Point], batch: bool = True) -> int:
+    """The most robots whose median tick fits in the period (what the CPU allows, the
+    tails aside: on a shared machine the tails are mostly the other processes')."""
+    fit = [p.robots for p in points if p.batch == batch and p.compute_p50_ms < 20.0]
+    return max(fit, default=0)
 
 
 def measure_point(
@@ -124,35 +136,29 @@ def plot(points: list[Point], path: Path, title: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (left, middle, right) = plt.subplots(1, 3, figsize=(13, 4))
     for batch, marker, colour in ((True, "o", "tab:blue"), (False, "s", "tab:orange")):
         rows = sorted((p for p in points if p.batch == batch), key=lambda p: p.robots)
         if not rows:
             continue
         n = np.array([p.robots for p in rows])
         label = "batched GMR (ours)" if batch else "one GMR per robot (baseline)"
-        left.plot(
-            n, [p.compute_p50_ms for p in rows], marker + "-", color=colour, label=f"{label}, p50"
-        )
-        left.plot(
-            n,
-            [p.compute_p99_ms for p in rows],
-            marker + ":",
-            color=colour,
-            alpha=0.5,
-            label=f"{label}, p99",
-        )
-        right.plot(
-            n, [max(p.lateness_p99_ms, 1e-3) for p in rows], marker + "-", color=colour, label=label
-        )
+        p50 = [p.compute_p50_ms for p in rows]
+        p99 = [p.compute_p99_ms for p in rows]
+        left.plot(n, p50, marker + "-", color=colour, label=f"{label}, p50")
+        left.plot(n, p99, marker + ":", color=colour, alpha=0.5, label=f"{label}, p99")
+        missed = [100 * p.missed_share for p in rows]
+        middle.plot(n, missed, marker + "-", color=colour, label=label)
+        lateness = [max(p.lateness_p99_ms, 1e-3) for p in rows]
+        right.plot(n, lateness, marker + "-", color=colour, label=label)
     left.axhline(20.0, color="k", lw=0.8, ls=":", label="50 Hz period")
     right.axhline(1.0, color="r", lw=0.8, ls=":", label="goal: 1 ms")
-    left.set(xlabel="robots in one controller", ylabel="compute per tick (ms)", xscale="log")
-    left.set_yscale("log")
-    right.set(xlabel="robots in one controller", ylabel="lateness p99 (ms)", xscale="log")
-    right.set_yscale("log")
-    left.legend(fontsize=7)
-    right.legend(fontsize=7)
+    axis = "robots in one controller"
+    left.set(xlabel=axis, ylabel="compute per tick (ms)", xscale="log", yscale="log")
+    middle.set(xlabel=axis, ylabel="missed ticks (% of the 50 Hz schedule)", xscale="log")
+    right.set(xlabel=axis, ylabel="lateness p99 (ms)", xscale="log", yscale="log")
+    for ax in (left, middle, right):
+        ax.legend(fontsize=7)
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -9,6 +9,7 @@ average before and after, niceness) goes with the figures.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import signal
@@ -78,7 +79,6 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
     from bench import trainer as trainer_bench
     from bench.loadgen import LoadTask
     from bench.loop_bench import run_loop
-    from bench.provenance import code_version
     from bench.scaling import max_robots, max_robots_within_period, measure_point
     from bench.task_model import task_model
     from bench.tick_cost import measure as tick_cost
@@ -161,9 +161,16 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
         "trainer": trainer_figures,
         "model": {"arm": ARM, "file": model_path.name, "fit_s": fit_s},
         "machine": machine(load_before),
-        "code": code_version(),
+        "code": _code_version(),
         "quick": plan.quick,
     }
+
+
+def _code_version() -> dict:
+    from bench.provenance import code_version
+
+    with contextlib.chdir(Path(__file__).resolve().parents[1]):  # git runs where the code is
+        return code_version()
 
 
 def _ms(seconds: float | None) -> float | None:
@@ -274,9 +281,11 @@ def print_tables(result: dict) -> None:
         f"{rec['recorder_msgs_per_s']:.0f} msg/s on disk, lost {rec['lost']}"
     )
     th, hz = trainer["throughput"], trainer["healthz_while_two_jobs_run"]
+    idle = trainer["healthz_idle"]
     print(
         f"trainer: {th['jobs_per_minute']} jobs/min; /healthz while two jobs run p50 "
-        f"{hz['p50_ms']} ms, p99 {hz['p99_ms']} ms"
+        f"{hz['p50_ms']} ms, p99 {hz['p99_ms']} ms (no job running: p50 {idle['p50_ms']} ms,"
+        f" p99 {idle['p99_ms']} ms)"
     )
     print(f"machine: {result['machine']['description']}")
 

@@ -6,7 +6,8 @@ the cores) on a fresh data directory and a bus endpoint of its own:
   plot included) submitted at once; jobs per minute = N / (last finished - first
   submitted);
 - responsiveness: two long fits running (one per core), /healthz polled over one
-  keep-alive connection every 20 ms; p50, p99 and max of the round trip.
+  keep-alive connection every 20 ms; p50, p99 and max of the round trip, beside the same
+  with no job running (first, the baseline).
 """
 
 from __future__ import annotations
@@ -81,10 +82,8 @@ def _throughput(http, dataset_id: str, count: int) -> dict:
     }
 
 
-def _healthz_while_two_jobs_run(http, dataset_id: str, seconds: float) -> dict:
-    body = {"dataset_id": dataset_id, "model_name": "slow", "options": SLOW}
-    ids = [http.post("/v1/jobs", json=body).json()["id"] for _ in range(2)]
-    _wait(http, ids, lambda job: job["status"] == "running" and job["progress"]["decisions"])
+def _healthz(http, seconds: float) -> dict:
+    """/healthz every 20 ms for `seconds`: round-trip p50, p99 and max."""
     latencies_ms: list[float] = []
     end = time.monotonic() + seconds
     while time.monotonic() < end:
@@ -92,16 +91,23 @@ def _healthz_while_two_jobs_run(http, dataset_id: str, seconds: float) -> dict:
         assert http.get("/healthz").status_code == 200
         latencies_ms.append((time.perf_counter() - t0) * 1000)
         time.sleep(0.02)
-    still_running = [http.get(f"/v1/jobs/{j}").json()["status"] for j in ids]
-    for job_id in ids:
-        http.delete(f"/v1/jobs/{job_id}")
     return {
         "requests": len(latencies_ms),
-        "jobs_running_at_end": still_running.count("running"),
         "p50_ms": round(statistics.median(latencies_ms), 2),
         "p99_ms": round(_percentile(latencies_ms, 0.99), 2),
         "max_ms": round(max(latencies_ms), 2),
     }
+
+
+def _healthz_while_two_jobs_run(http, dataset_id: str, seconds: float) -> dict:
+    body = {"dataset_id": dataset_id, "model_name": "slow", "options": SLOW}
+    ids = [http.post("/v1/jobs", json=body).json()["id"] for _ in range(2)]
+    _wait(http, ids, lambda job: job["status"] == "running" and job["progress"]["decisions"])
+    figures = _healthz(http, seconds)
+    still_running = [http.get(f"/v1/jobs/{j}").json()["status"] for j in ids]
+    for job_id in ids:
+        http.delete(f"/v1/jobs/{job_id}")
+    return {**figures, "jobs_running_at_end": still_running.count("running")}
 
 
 def measure(count: int, seconds: float) -> dict:
@@ -137,6 +143,7 @@ def measure(count: int, seconds: float) -> dict:
             result = {
                 "executor": ready.json()["executor"],
                 "cores": os.cpu_count(),
+                "healthz_idle": _healthz(http, seconds),  # the baseline: no job running
                 "throughput": _throughput(http, small, count),
                 "healthz_while_two_jobs_run": _healthz_while_two_jobs_run(http, large, seconds),
             }
@@ -159,6 +166,11 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"  /healthz while two jobs run: {h['requests']} requests, p50 {h['p50_ms']} ms,"
         f" p99 {h['p99_ms']} ms, max {h['max_ms']} ms"
+    )
+    idle = result["healthz_idle"]
+    print(
+        f"  /healthz with no job running: {idle['requests']} requests, p50 {idle['p50_ms']} ms,"
+        f" p99 {idle['p99_ms']} ms, max {idle['max_ms']} ms"
     )
     if args.json:
         Path(args.json).write_text(json.dumps(result, indent=2))

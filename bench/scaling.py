@@ -12,7 +12,8 @@ import json
 import os
 import signal
 import time
-from dataclasses import asdict, dataclass
+from collections import Counter
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +38,7 @@ class Point:
     state_to_command_ms: dict
     states_published: int
     generator_late_ticks: int
+    modes: dict[str, int] = field(default_factory=dict)  # robots per state at the end
 
     @property
     def missed_share(self) -> float:
@@ -117,6 +119,7 @@ def measure_point(
         state_to_command_ms=percentiles(load["latencies_ns"], 1e-6),
         states_published=load["states"],
         generator_late_ticks=load["late_ticks"],
+        modes=dict(Counter(s["state"] for s in statuses.values())),
     )
 
 

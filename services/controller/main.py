@@ -184,9 +184,11 @@ def robot_entries(args: argparse.Namespace) -> list[dict[str, str]]:
 
 def robot_kind_and_name(text: str) -> tuple[str, str]:
     """`KIND` or `KIND:NAME` -> (catalogue robot, its name on the bus)."""
-    kind, _, name = text.partition(":")
-    if not kind or (_ and not name) or any(c in name for c in "/*$?# "):
-        raise StartupError(f"--robot {text!r}: expected KIND or KIND:NAME (NAME without / * $ ?)")
+    kind, sep, name = text.partition(":")
+    if not kind or (sep and not name) or any(c in name for c in "/*$?# "):
+        raise StartupError(
+            f"--robot {text!r}: expected KIND or KIND:NAME (NAME without / * $ ? # or spaces)"
+        )
     return kind, name or kind
 
 

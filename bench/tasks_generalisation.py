@@ -68,12 +68,13 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         if quick or len(starts) >= MIN_STARTS:
             break
     log(f"  {ctx.task}: {len(starts)} reachable starts of a {n} x {n} grid")
-    reached, times, errors = [], [], []
+    reached, times, errors, ended = [], [], [], []
     for i, q in enumerate(postures):
         rep = stack.reproduce(q, timeout_s=TIMEOUT_S)
         reached.append(rep.reached)
         times.append(rep.time_to_target_s if rep.reached else np.nan)
         errors.append(rep.final_error_m)
+        ended.append(rep.ended)
         if not rep.reached:
             where = np.round(starts[i], 3)
             log(f"  {ctx.task}: start {where} ended {rep.final_error_m * 1e3:.1f} mm away")
@@ -101,8 +102,8 @@ def run(ctx: TaskContext, quick: bool) -> dict:
             "max_time_s": float(np.nanmax(times_arr)) if reached_arr.any() else None,
             "plane": {"z": height, "x": [lower[0], upper[0]], "y": [lower[1], upper[1]]},
             "not_reached": [
-                {"start": s.round(4).tolist(), "final_error_mm": round(e * 1e3, 1)}
-                for s, ok, e in zip(starts, reached, errors, strict=True)
+                {"start": s.round(4).tolist(), "final_error_mm": round(e * 1e3, 1), "ended": how}
+                for s, ok, e, how in zip(starts, reached, errors, ended, strict=True)
                 if not ok
             ],
         }

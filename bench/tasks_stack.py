@@ -103,6 +103,7 @@ class Reproduction:
     goal: np.ndarray  # world: where the model's attractor was when it ended
     converged: bool  # the controller came to rest (zero commands)
     stamp0_ns: int
+    ended: str = "converged"  # or "stalled" (the hand stopped short), "timeout"
 
     @property
     def distance(self) -> np.ndarray:
@@ -566,8 +567,14 @@ class TaskStack:
         stamps, x = stamps[keep], x[keep]
         t = (stamps - stamp0) / 1e9
         goal = goal_at(float(t[-1])) if goal_at is not None else self.goal()
+        converged = zero_run >= CONVERGED_TICKS
         rep = Reproduction(
-            t=t, x=x, goal=goal, converged=zero_run >= CONVERGED_TICKS, stamp0_ns=stamp0
+            t=t,
+            x=x,
+            goal=goal,
+            converged=converged,
+            stamp0_ns=stamp0,
+            ended="converged" if converged else "stalled" if stalled else "timeout",
         )
         self._stuck = not rep.reached
         if rep.reached and rep.converged and goal_at is None:

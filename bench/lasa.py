@@ -56,6 +56,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--k-max", type=integer(), help="largest K for our fit (default: the protocol's 15)"
     )
+    p.add_argument(
+        "--fit-option",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="any FitOptions field for our fit, e.g. k_selection=segments",
+    )
     p.add_argument("--no-gmr", action="store_true", help="skip the plain GMR baseline")
     p.add_argument("--json", metavar="PATH", help="write the aggregated result as JSON")
     p.add_argument("--out-dir", default="out/lasa", help="per-shape JSON and figures")
@@ -321,7 +328,7 @@ def grid_figure(shapes: list[ShapeResult], path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     check_files(outputs={"--json": args.json})
     check_folder("--out-dir", args.out_dir)
-    from shared.ds.options import FitOptions, OptionsError
+    from shared.ds.options import FitOptions, OptionsError, parse_assignments
     from shared.eval import lasa
 
     if args.shapes:
@@ -336,8 +343,9 @@ def run(args: argparse.Namespace) -> int:
     k_max = lasa.K_MAX if args.k_max is None else args.k_max
     try:
         options = FitOptions.from_dict({"k_max": k_max})
+        options = options.with_overrides(parse_assignments(args.fit_option))
     except OptionsError as error:
-        log(f"error: --k-max: {error}")
+        log(f"error: --k-max / --fit-option: {error}")
         return 2
     version = code_version()  # at the start: the modules are imported from this state
     out_dir = Path(args.out_dir)
@@ -376,6 +384,7 @@ def run(args: argparse.Namespace) -> int:
             "escape_box": f"{lasa.ESCAPE_FACTOR} x the largest data distance from the target",
             "gmr_k": GMR_K,
             "sklearn_k": "the K our fit chose, per seed",
+            "fit_options": options.model_dump(mode="json"),
         },
         "aggregate": aggregates,
         "seds_reference": SEDS_REFERENCE,

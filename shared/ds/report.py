@@ -59,7 +59,7 @@ class TrainingReport:
     n_synthetic: int = 0
     warning: str | None = None
     k_target: int | None = None  # the K held-out demonstrations support (selection.py)
-    held_out_error: dict[str, float] = field(default_factory=dict)  # per K, / median speed
+    held_out_error: dict[str, float] = field(default_factory=dict)  # per K, in axis speeds
 
     @property
     def locally_stable(self) -> bool:

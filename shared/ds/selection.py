@@ -5,6 +5,10 @@ coarse to follow the motion; the training error alone always asks for more compo
 overfits (a thin component extrapolates wildly). A demonstration the mixture has not seen
 tells the two apart: the K the loop aims for is the smallest whose velocity error on
 held-out demonstrations is within a few per cent of the best.
+
+The error is measured per axis in that axis's demonstrated speed (RMS), so that an axis
+in large units does not decide K alone: System 2 of Table IV ([0, 360] x [-2, 2]) chose
+K = 5 on its first axis's error, and K = 2 (the paper's) per axis.
 """
 
 from __future__ import annotations
@@ -32,7 +36,8 @@ def held_out_k(
     rng: np.random.Generator,
     slack: float = 0.12,
 ) -> tuple[int | None, dict[int, float]]:
-    """The K to aim for, and the held-out error (RMS, / median speed) of every K tried.
+    """The K to aim for, and the held-out error of every K tried (RMS over the axes, each in
+    the RMS of that axis's demonstrated velocity).
 
     `fit_data(demos, groups)` gives the joint training samples of a set of demonstrations.
     Returns (None, {}) when nothing can be held out.
@@ -40,6 +45,8 @@ def held_out_k(
     folds = _folds(demos, groups, options.k_selection)
     if not folds:
         return None, {}
+    axis_speed = np.sqrt(np.mean(stack(demos)[1] ** 2, axis=0))
+    axis_speed = np.where(axis_speed > 0, axis_speed, 1.0)  # an axis that never moves
     errors: dict[int, float] = {}
     for k in k_range:
         fold_errors = []
@@ -51,13 +58,11 @@ def held_out_k(
             em = table_iii_em(options, k, fixed, seed, n_init=1).fit(data)
             f = GMRDynamics(em.weights_, em.means_, em.covariances_).velocity
             X, V = stack(held)
-            fold_errors.append(np.sqrt(np.mean((f(X) - V) ** 2)))
+            fold_errors.append(np.sqrt(np.mean(((f(X) - V) / axis_speed) ** 2)))
         errors[k] = float(np.mean(fold_errors))
         best_k = min(errors, key=errors.get)
         if k - best_k >= PATIENCE:
             break
-    speed = float(np.median(np.linalg.norm(stack(demos)[1], axis=1)))
-    errors = {k: e / speed for k, e in errors.items()}
     best = min(errors.values())
     return min(k for k, e in errors.items() if e <= (1 + slack) * best), errors
 

@@ -97,12 +97,13 @@ def test_the_held_out_k_gets_every_restart_before_a_coarser_k_is_kept(sshape):
 
 
 def test_a_fit_that_extrapolates_far_faster_than_the_demonstrations_is_rejected():
-    """LASA Angle, seed 5: without the check the loop kept a K = 10 fit whose flow reached
-    630 mm/s 4-5 mm off the training paths (fastest demonstration 66 mm/s)."""
+    """LASA Angle, seed 5, at K = 10 (the K its held-out error once chose): without the check
+    the loop kept a fit whose flow reached 630 mm/s 4-5 mm off the training paths (fastest
+    demonstration 66 mm/s)."""
     from shared.eval import lasa
 
     train, _ = lasa.load_split("Angle")
-    model = fit(train, FitOptions(random_state=5))
+    model = fit(train, FitOptions(random_state=5, k_min=10, select_k=False))
     report = model.report
     assert report.passed
     assert any("steep component" in (a.failure or "") for a in report.attempts)

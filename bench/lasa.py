@@ -343,9 +343,13 @@ def run(args: argparse.Namespace) -> int:
     k_max = lasa.K_MAX if args.k_max is None else args.k_max
     try:
         options = FitOptions.from_dict({"k_max": k_max})
+    except OptionsError as error:
+        log(f"error: --k-max: {error}")
+        return 2
+    try:
         options = options.with_overrides(parse_assignments(args.fit_option))
     except OptionsError as error:
-        log(f"error: --k-max / --fit-option: {error}")
+        log(f"error: --fit-option: {error}")
         return 2
     version = code_version()  # at the start: the modules are imported from this state
     out_dir = Path(args.out_dir)

@@ -140,13 +140,14 @@ class _Checks:
         V_all = np.concatenate([V, *extra_V])
         return np.hstack([X_all, V_all]), len(X_all) - len(X)
 
-    def attempt(self, mixture: Mixture, k: int, **fields) -> Attempt:
-        """The checked attempt of one mixture with K learned components."""
+    def attempt(self, mixture: Mixture, k: int, quick_look: bool = False, **fields) -> Attempt:
+        """The checked attempt of one mixture with K learned components; `quick_look`: C is
+        verified as first drawn, without shrinking it."""
         m = len(self.attractors)
         dynamics = GMRDynamics(*mixture, confidence_components=np.arange(k))
         stability = [check_attractor(dynamics, a, k - m + i) for i, a in enumerate(self.attractors)]
         attempt = Attempt(k=k, seconds=0.0, stability=[s.to_dict() for s in stability], **fields)
-        attempt.failure = self._failure(dynamics, attempt)
+        attempt.failure = self._failure(dynamics, attempt, quick_look)
         attempt.passed = attempt.failure is None
         return attempt
 
@@ -160,15 +161,11 @@ class _Checks:
         near = X + rng.normal(scale=0.05 * self.extent, size=X.shape)
         return float(np.linalg.norm(dynamics.velocity(near), axis=1).max())
 
-    def _region_options(self, attempt: Attempt) -> RegionOptions:
+    def _region_options(self, quick_look: bool) -> RegionOptions:
         region = self.options.region
-        if self.options.background == "when-needed" and not attempt.background:
-            # Without the far field, a C that needs shrinking is better served by it:
-            # one look first, the full search with the far field after.
-            return region.model_copy(update={"max_shrinks": 0})
-        return region
+        return region.model_copy(update={"max_shrinks": 0}) if quick_look else region
 
-    def _failure(self, dynamics: GMRDynamics, attempt: Attempt) -> str | None:
+    def _failure(self, dynamics: GMRDynamics, attempt: Attempt, quick_look: bool) -> str | None:
         """Fill in the attempt's diagnostics; return why it fails, or None."""
         unstable = [i for i, s in enumerate(attempt.stability) if not s["locally_stable"]]
         if unstable:
@@ -192,7 +189,7 @@ class _Checks:
                 np.array([d.x[0] for d in mine]),
                 self.typical_speed,
                 self.dt_max,
-                self._region_options(attempt),
+                self._region_options(quick_look),
                 self.rng,
             )
             attempt.regions.append(region.to_dict())
@@ -267,11 +264,12 @@ class _Search:
         data, n_synthetic = checks.training_data(checks.demos, checks.groups, radius)
         em = table_iii_em(options, k, checks.fixed, seed).fit(data)
         m = len(checks.attractors)
-        for background in _background_variants(options, self.needs_far_field):
+        for background, quick_look in _background_variants(options, self.needs_far_field):
             mixture = _with_background(em, k, m, checks.extent_per_dim, options, background)
             attempt = checks.attempt(
                 mixture,
                 k,
+                quick_look,
                 restart=restart,
                 seed=seed,
                 log_likelihood=float(em.lower_bound_),
@@ -284,6 +282,8 @@ class _Search:
             candidate = self._record(Candidate(attempt, mixture, len(data)))
             if attempt.off_path or attempt.passed or not attempt.regions:
                 break  # settled, or unstable: the far field cannot help
+            if background and not _sent_to_another_attractor(attempt):
+                break  # the far field did not misroute starts: no reason to drop it again
             self.needs_far_field = True
         return candidate
 
@@ -372,11 +372,27 @@ def _held_out_k(checks: _Checks, k_range: range, say: Progress) -> tuple[int | N
     return k_target, errors
 
 
-def _background_variants(options: FitOptions, needed: bool) -> tuple[bool, ...]:
-    """Whether to add the far-field component, in the order to try."""
+def _background_variants(options: FitOptions, needed: bool) -> tuple[tuple[bool, bool], ...]:
+    """(with the far-field component, only a quick look at C) in the order to try.
+
+    Without the far field, a C that needs shrinking is usually better served by it: one
+    look first, then the full search with the far field. Where the far field sent starts
+    to another attractor, the full search without it comes last (`_Search._fit`): with two
+    attractors the far field can pull starts into the other basin (Fig. 15 at K = 8: 70 %
+    of C converged with it, 100 % without it after shrinking).
+    """
     if options.background_prior is None or options.background == "never":
-        return (False,)
-    return (True,) if options.background == "always" or needed else (False, True)
+        return ((False, False),)
+    if options.background == "always":
+        return ((True, False),)
+    if needed:
+        return ((True, False), (False, False))
+    return ((False, True), (True, False), (False, False))
+
+
+def _sent_to_another_attractor(attempt: Attempt) -> bool:
+    """Whether some of C's starts reached another of the model's attractors."""
+    return any(region["counts"].get("other_attractor", 0) for region in attempt.regions)
 
 
 def _with_background(em, k: int, m: int, extent: np.ndarray, options, background: bool):

@@ -27,3 +27,9 @@ def test_bench_lasa_runs_one_shape_end_to_end(tmp_path):
 def test_a_bad_k_max_stops_before_any_fit(capsys):
     assert main(["bench", "lasa", "--shapes", "line", "--k-max", "1", "--no-figure"]) == 2
     assert capsys.readouterr().err.startswith("error: --k-max: k_max")
+
+
+def test_a_bad_fit_option_stops_before_any_fit(capsys):
+    args = ["bench", "lasa", "--shapes", "line", "--fit-option", "k_selection=halves"]
+    assert main([*args, "--no-figure"]) == 2
+    assert capsys.readouterr().err.startswith("error: --fit-option: k_selection")

@@ -111,3 +111,19 @@ def test_a_fit_that_extrapolates_far_faster_than_the_demonstrations_is_rejected(
     top = np.linalg.norm(np.concatenate([d.velocities for d in train]), axis=1).max()
     near = X + np.random.default_rng(1).normal(scale=0.05 * np.ptp(X, axis=0).max(), size=X.shape)
     assert np.linalg.norm(model.velocity(near), axis=1).max() < 9 * top
+
+
+def test_two_attractors_drop_the_far_field_that_sends_starts_to_the_other_one():
+    """Fig. 15 (System 5 with two attractors) at K = 8: with the far field 30 % of C's starts
+    reached the other attractor and the fit failed; without it, after shrinking C, both
+    regions converge."""
+    from shared.eval.systems import get_system, system5_second_attractor
+
+    b, a = get_system("system5"), system5_second_attractor()
+    demos = b.demonstrations(random_state=0) + a.demonstrations(random_state=0)
+    options = FitOptions(k_min=8, k_max=8, restarts=1, select_k=False)
+    report = fit(demos, options, targets=np.stack([b.target, a.target])).report
+    assert report.passed
+    assert [region["converged_fraction"] for region in report.regions] == [1.0, 1.0]
+    misrouted = [a for a in report.attempts if a.background and a.regions]
+    assert misrouted and misrouted[0].regions[0]["counts"]["other_attractor"] > 0

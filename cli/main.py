@@ -12,11 +12,23 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from cli import bench, bus, controller, launch, learning, robots, sim, teach, trainer, viewer
+from cli import bench, bus, controller, dmp, launch, learning, robots, sim, teach, trainer, viewer
 from shared.cli.boundary import run_handler
 from shared.cli.parser import Parser
 
-COMMAND_MODULES = [learning, bench, bus, robots, sim, teach, controller, trainer, viewer, launch]
+COMMAND_MODULES = [
+    learning,
+    dmp,
+    bench,
+    bus,
+    robots,
+    sim,
+    teach,
+    controller,
+    trainer,
+    viewer,
+    launch,
+]
 
 
 def build_parser() -> Parser:

@@ -63,6 +63,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="target whose pose to reach, targets/NAME/pose (ATTRACTOR_TARGET; target)",
     )
     parser.add_argument(
+        "--policy",
+        choices=["ds", "dmp"],
+        default=env_default("--policy", "ds"),
+        help="what the model files hold: ds, a learned stable DS (attractor fit, the "
+        "trainer); dmp, the DMP baseline (attractor dmp-fit), read from --model-file only "
+        "(ATTRACTOR_POLICY; ds)",
+    )
+    parser.add_argument(
         "--rate", type=float, default=env_default("--rate", "50"), help="loop rate, Hz (50)"
     )
     parser.add_argument(
@@ -175,6 +183,7 @@ def build(args: argparse.Namespace):
         load_file_policy,
     )
     from shared.control import Controller, ControllerOptions, UnsuitableModelError
+    from shared.control.dmp_policy import load_dmp_policy
     from shared.ds import ModelFileError
     from shared.robots import Kinematics, get_robot
     from shared.robots.catalogue import UnknownRobotError
@@ -208,8 +217,16 @@ def build(args: argparse.Namespace):
             raise StartupError(
                 f"robot {spec.name}: give one of --model-file PATH or --model NAME@ALIAS"
             )
+        if args.policy == "dmp" and not entry["model_file"]:
+            raise StartupError(
+                f"robot {spec.name}: --policy dmp reads a DMP file: give --model-file DMP.json "
+                "(the trainer serves learned models only)"
+            )
         try:
-            if entry["model_file"]:
+            if args.policy == "dmp":
+                source = ModelSource(file=Path(entry["model_file"]))
+                file_policies[i] = load_dmp_policy(source.file, 1.0 / args.rate, args.outside)
+            elif entry["model_file"]:
                 source = ModelSource(file=Path(entry["model_file"]))
                 file_policies[i] = load_file_policy(source.file, settings)
             else:

@@ -1,7 +1,8 @@
 """The control loop's logic (Table V) with its safety rules, free of any bus.
 
 Controller(spec, options) maps (joint state, target pose, model) to joint velocities and a
-mode; step_batch runs several robots at once; DSPolicy prepares a learned model for it.
+mode; step_batch runs several robots at once; DSPolicy prepares a learned model for it, DMPPolicy
+a DMP (the baseline, time-indexed).
 """
 
 from shared.control.controller import (
@@ -12,6 +13,7 @@ from shared.control.controller import (
     Observation,
     step_batch,
 )
+from shared.control.dmp_policy import DMPPolicy
 from shared.control.frame import InvalidPoseError, TargetFrame
 from shared.control.policy import DSPolicy, OutsidePolicy, UnsuitableModelError, limit_speed
 from shared.control.timing import Deadlines, TickRecorder
@@ -20,6 +22,7 @@ __all__ = [
     "ControlOutput",
     "Controller",
     "ControllerOptions",
+    "DMPPolicy",
     "DSPolicy",
     "Deadlines",
     "InvalidPoseError",

@@ -29,6 +29,7 @@ from enum import StrEnum
 
 import numpy as np
 
+from shared.control.dmp_policy import DMPPolicy
 from shared.control.frame import TargetFrame
 from shared.control.policy import DSPolicy, OutsidePolicy, PolicyOutput, limit_speed
 from shared.robots.catalogue import RobotSpec
@@ -105,7 +106,7 @@ class _Pending:
     """A tick that passed the safety rules and waits for its model velocity."""
 
     observation: Observation
-    policy: DSPolicy
+    policy: DSPolicy | DMPPolicy
     x_local: np.ndarray
     J: np.ndarray
     distance: float
@@ -125,7 +126,7 @@ class Controller:
         self.kinematics = kinematics or Kinematics(spec)
         self.limits = JointLimits.of(spec, self.options.velocity_scale)
         self.home = np.asarray(spec.home, dtype=float)
-        self.policy: DSPolicy | None = None
+        self.policy: DSPolicy | DMPPolicy | None = None
         self.model_error = ""
         self.mode = Mode.IDLE
         self.detail = "starting"
@@ -139,7 +140,7 @@ class Controller:
 
     # -- model --------------------------------------------------------------------------
 
-    def set_policy(self, policy: DSPolicy) -> None:
+    def set_policy(self, policy: DSPolicy | DMPPolicy) -> None:
         """Use this model from the next tick on (call between ticks)."""
         self.policy = policy
         self.model_error = ""
@@ -219,6 +220,8 @@ class Controller:
             return self._hold(
                 obs, Mode.CONVERGED, f"within {limit * 1e3:.1f} mm", now_ns, distance=distance
             )
+        # A time-indexed policy (a DMP) begins a motion when the arm sets off from rest.
+        policy.begin(obs.target, x_local, restart=self.mode in (Mode.IDLE, Mode.CONVERGED))
         return _Pending(obs, policy, x_local, J, distance)
 
     def _finish(self, p: _Pending, out: PolicyOutput, row: int, now_ns: int) -> ControlOutput:

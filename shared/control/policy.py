@@ -122,6 +122,9 @@ class DSPolicy:
             V[fallback] = self.fallback_velocity(X[fallback])
         return PolicyOutput(V, inside, confident, fallback, stalled)
 
+    def begin(self, frame, x_local: np.ndarray, restart: bool) -> None:
+        """Before a driving tick: nothing to do, a learned flow has no clock (a DMP does)."""
+
     def fallback_velocity(self, X_local: np.ndarray) -> np.ndarray:
         """The attractor component's linear system, x_dot = A* (x - x*), at (n, 3) points."""
         return (np.asarray(X_local, dtype=float) - self.goal) @ self.A_fallback.T

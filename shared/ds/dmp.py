@@ -22,9 +22,26 @@ a state-space dependency holds.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import json
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
+
+from shared.ds.model_file import ModelFileError
+
+FORMAT = "attractor.dmp"
+FORMAT_VERSION = 1
+PARAMETERS = (
+    "n_basis",
+    "stiffness",
+    "damping",
+    "alpha_s",
+    "width_overlap",
+    "regularization",
+    "int_dt",
+)
 
 ArrayLike = np.ndarray | Sequence[float]
 GoalSchedule = Callable[[float], ArrayLike]
@@ -279,6 +296,11 @@ class DMP:
         """Move the goal online (x0 and the phase are kept)."""
         self._state["g"] = np.asarray(goal, dtype=float).reshape(1, -1).copy()
 
+    def set_start(self, x0: ArrayLike) -> None:
+        """Re-express the start x0 (the goal and the phase are kept): the closed loop runs
+        in a target's frame, so a start fixed in the world moves in it when the target does."""
+        self._state["x0"] = np.asarray(x0, dtype=float).reshape(1, -1).copy()
+
     def step(self, dt: float, x: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Advance the closed-loop run by dt; returns the commanded (position, velocity).
 
@@ -296,3 +318,108 @@ class DMP:
     def phase_(self) -> float:
         """The current phase of the closed-loop run."""
         return float(self.phase(self._state["t"], self._state["tau"]))
+
+    # ------------------------------------------------------------------ file
+    def to_dict(self) -> dict:
+        """The DMP file's content: plain JSON, every parameter and learned array."""
+        self._check_fitted()
+        return {
+            "format": FORMAT,
+            "format_version": FORMAT_VERSION,
+            "equations": "Hoffmann et al. 2009 / Pastor et al. 2009 (paper Table VI, A-I-3..5)",
+            **{name: getattr(self, name) for name in PARAMETERS},
+            "n_dims": int(self.n_dims_),
+            "tau": self.tau_,
+            "x0": self.x0_.tolist(),
+            "goal": self.goal_.tolist(),
+            "centers": self.centers_.tolist(),
+            "widths": self.widths_.tolist(),
+            "weights": self.weights_.tolist(),
+            "fit_error": self.fit_error_,
+        }
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+
+    @classmethod
+    def from_dict(cls, data: Any) -> DMP:
+        """The DMP a file's data describe; ModelFileError naming the first bad field."""
+        if not isinstance(data, Mapping):
+            raise ModelFileError("holds JSON that is not an object (a DMP)")
+        if data.get("format") != FORMAT:
+            raise ModelFileError(f"not an Attractor DMP file (format {data.get('format')!r})")
+        if data.get("format_version") != FORMAT_VERSION:
+            raise ModelFileError(
+                f"DMP format version {data.get('format_version')!r}; this reads {FORMAT_VERSION}"
+            )
+        params = {}
+        for name in PARAMETERS:
+            value = data.get(name)
+            if name == "damping" and value is None:
+                params[name] = None
+                continue
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ModelFileError(f"{name}: must be a number, got {value!r}")
+            params[name] = int(value) if name == "n_basis" else float(value)
+        dmp = cls(**params)
+        d = data.get("n_dims")
+        if type(d) is not int or d < 1:
+            raise ModelFileError(f"n_dims: must be an integer >= 1, got {d!r}")
+        b = params["n_basis"]
+        dmp.n_dims_ = d
+        dmp.tau_ = float(_field(data, "tau", ()))
+        if not dmp.tau_ > 0:
+            raise ModelFileError(f"tau: must be positive, got {dmp.tau_}")
+        dmp.x0_ = _field(data, "x0", (d,))
+        dmp.goal_ = _field(data, "goal", (d,))
+        dmp.centers_ = _field(data, "centers", (b,))
+        dmp.widths_ = _field(data, "widths", (b,))
+        dmp.weights_ = _field(data, "weights", (b, d))
+        dmp.fit_error_ = float(_field(data, "fit_error", ()))
+        return dmp
+
+
+def _field(data: Mapping, name: str, shape: tuple[int, ...]) -> np.ndarray:
+    if name not in data:
+        raise ModelFileError(f"{name}: missing")
+    try:
+        array = np.array(data[name], dtype=float)
+    except (TypeError, ValueError):
+        raise ModelFileError(f"{name}: not an array of numbers") from None
+    if array.shape != shape:
+        raise ModelFileError(f"{name}: expected shape {shape}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ModelFileError(f"{name}: has NaN or infinite values")
+    return array
+
+
+def load_dmp(path: str | Path) -> DMP:
+    """The DMP in a file; ModelFileError naming the file and the problem."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8-sig"))
+    except FileNotFoundError:
+        raise ModelFileError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise ModelFileError(f"{path}: is a folder, not a DMP file") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise ModelFileError(f"{path}: cannot be read ({error})") from None
+    except json.JSONDecodeError as error:
+        raise ModelFileError(f"{path}, line {error.lineno}: not JSON ({error.msg})") from None
+    try:
+        return DMP.from_dict(data)
+    except ModelFileError as error:
+        raise ModelFileError(f"{path}: {error}") from None
+
+
+def fit_dmp(demos: Sequence, demo: int | None = None, **params: Any) -> DMP:
+    """A DMP from demonstrations (shared.ds.Demonstration): from demos[demo] alone (the
+    paper's comparison) or, with None, from all of them pooled (Sec. V-G4). Its goal is
+    the mean of the demonstrations' end points, the attractor a learned model takes."""
+    demos = list(demos)
+    if demo is not None and not 0 <= demo < len(demos):
+        raise ValueError(f"no demonstration {demo}: there are {len(demos)} (0 to {len(demos) - 1})")
+    chosen = demos if demo is None else [demos[demo]]
+    dmp = DMP(**params).fit([d.x for d in chosen], [d.t for d in chosen])
+    dmp.goal_ = np.mean([d.x[-1] for d in demos], axis=0)
+    return dmp

@@ -181,6 +181,18 @@ class Stack:
             )
         )
 
+    def jump_target_halfway(self, q0: np.ndarray, start: np.ndarray, target: np.ndarray) -> int:
+        """From rest, displace the arm to q0 (hand at `start`) and move the target to
+        `target` once the hand is halfway to the goal; returns the jump's wall time (ns)."""
+        self.wait_status(lambda s: s.state == "converged", time.time_ns())
+        seen = len(self.trace.states)
+        self.displace_to(q0)
+        self._first_state_near(q0, seen)
+        self.wait_pose_near(self.goal, 0.5 * np.linalg.norm(start - self.goal))
+        jumped = time.time_ns()
+        self.set_target(target)
+        return jumped
+
     # -- watching --------------------------------------------------------------------
 
     def wait_status(self, predicate, after_ns: int, timeout_s: float = 30.0) -> ControllerStatus:

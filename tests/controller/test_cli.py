@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
-
 import numpy as np
 
 from shared.ds import Demonstration, FitOptions, fit
-from tests.bus.procs import REPO, bus_env, free_port
+from tests.controller.startup import assert_start_up_error
 
 
 def test_bad_start_up_input_exits_2_with_one_line(tmp_path) -> None:
@@ -47,21 +44,8 @@ def test_bad_start_up_input_exits_2_with_one_line(tmp_path) -> None:
             "0.5",
         ],
     }
-    env = bus_env(f"tcp/127.0.0.1:{free_port()}")
     for expected, args in cases.items():
-        run = subprocess.run(
-            [sys.executable, "-m", "cli", "controller", *args],
-            cwd=REPO,
-            env=env,
-            capture_output=True,
-            text=True,
-            timeout=60,
-        )
-        out = run.stdout + run.stderr
-        assert run.returncode == 2, f"{expected}: exit {run.returncode}\n{out}"
-        errors = [line for line in out.splitlines() if " ERROR " in line]
-        assert len(errors) == 1 and expected in errors[0], out
-        assert "Traceback" not in out
+        assert_start_up_error(args, expected)
 
 
 def test_flags_after_a_robot_are_its_own_and_before_any_robot_everyones() -> None:

@@ -35,17 +35,10 @@ def test_target_jump_mid_motion_converges_to_the_new_target(lockstep) -> None:
     stack, task, _ = lockstep
     q0 = task.starts(1, seed=7)[0]
     first = task.target
+    # A reachable new target: where a posture near the goal's puts the goal.
+    moved = task.kinematics.fk(task.q_goal + 0.15) - task.goal
     try:
-        stack.wait_status(lambda s: s.state == "converged", time.time_ns())
-        seen = len(stack.trace.states)
-        stack.displace_to(q0)
-        stack._first_state_near(q0, seen)
-        halfway = 0.5 * np.linalg.norm(task.kinematics.fk(q0) - stack.goal)
-        stack.wait_pose_near(stack.goal, halfway)
-        jumped = time.time_ns()
-        # A reachable new target: where a posture near the goal's puts the goal.
-        moved = task.kinematics.fk(task.q_goal + 0.15) - task.goal
-        stack.set_target(first + moved)
+        jumped = stack.jump_target_halfway(q0, task.kinematics.fk(q0), first + moved)
         status = stack.wait_status(lambda s: s.state == "converged", jumped)
         assert np.linalg.norm(position(stack.trace.poses[-1]) - stack.goal) < REACH_ERROR
         assert status.distance_to_target < REACH_ERROR

@@ -31,4 +31,7 @@ SECTIONS: list[Section] = [
     Section("generalisation", "bench.tasks_generalisation"),  # Fig. 21-II (item 2)
     Section("shifts", "bench.tasks_shifts"),  # Fig. 21-I (item 3)
     Section("perturbations", "bench.tasks_perturbations"),  # push, slowed robot (item 4)
+    # System 5 on the KATANA (item 5), the DMP baseline in the loop on the iCub (item 6)
+    Section("system5_katana", "bench.tasks_system5", ("katana_brick",), top_level=True),
+    Section("dmp", "bench.tasks_dmp", ("icub_pingpong",), top_level=True),
 ]

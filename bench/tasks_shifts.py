@@ -11,11 +11,14 @@ goal there is within the arm's reach.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 
 from bench.tasks_context import TaskContext
 from bench.tasks_figures import shifts_figure
-from bench.tasks_stack import REACH_M
+from bench.tasks_stack import REACH_M, Reproduction
 from shared.robots.ik import IKOptions, solve_position
 
 SHIFT_M = 0.04
@@ -23,18 +26,25 @@ MIN_HOLD_S = 2.0
 TAIL_S = 6.0  # after the last jump, at most, to reach position 4
 
 
-def shift_offsets(ctx: TaskContext) -> np.ndarray:
-    """(4, 3): the target's offsets for positions 1-4 (world frame)."""
+def shift_offsets(
+    ctx: TaskContext,
+    starts: np.ndarray | None = None,
+    goal_of: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> np.ndarray:
+    """(4, 3): the target's offsets for positions 1-4 (world frame). Default: from the
+    taught demonstrations' starts and the trained model's goal for a target position."""
     stack = ctx.stack
-    starts = np.array([ctx.demo_world(k)[0] for k in range(len(ctx.demos))])
-    approach = np.mean(starts, axis=0) - stack.goal()
+    if starts is None:
+        starts = np.array([ctx.demo_world(k)[0] for k in range(len(ctx.demos))])
+    goal_of = goal_of or stack.goal
+    approach = np.mean(starts, axis=0) - goal_of(stack.target)
     away = -np.array([approach[0], approach[1], 0.0])
     away /= max(np.linalg.norm(away), 1e-9)
     side = np.cross([0.0, 0.0, 1.0], away)
     seed = stack.latest_posture()  # at rest at the goal
     for size in SHIFT_M * 0.75 ** np.arange(6):
         offsets = np.array([np.zeros(3), size * away, size * (away + side), size * (away - side)])
-        goals = [stack.goal(stack.target + o) for o in offsets]
+        goals = [goal_of(stack.target + o) for o in offsets]
         if all(_reachable(stack, g, seed) for g in goals):
             return offsets
     return offsets
@@ -48,15 +58,32 @@ def _reachable(stack, point: np.ndarray, seed: np.ndarray) -> bool:
     return solution.error <= 1e-3
 
 
-def run(ctx: TaskContext, quick: bool) -> dict:
+@dataclass
+class ShiftRun:
+    """One run through the four positions: the path, when each jump came, and the time
+    from each jump (positions 2-4) to within REACH_M of that position's goal (None: not
+    before the next jump)."""
+
+    rep: Reproduction
+    goals: np.ndarray  # (4, 3), world
+    onsets: np.ndarray  # (4,) s from the arm's start
+    times: list[float | None]
+
+
+def play_shifts(
+    ctx: TaskContext,
+    q0: np.ndarray,
+    targets: np.ndarray,
+    goals: np.ndarray,
+    reach_s: float,
+    start_controller: Callable[[], None] | None = None,
+) -> ShiftRun:
+    """From q0, the target through `targets` (4, 3): the first jump half way through a
+    reach of `reach_s`, the next ones max(MIN_HOLD_S, reach_s) apart; `start_controller`
+    (default the stack's) starts the loop again once the tracker runs."""
     stack = ctx.stack
-    unperturbed = ctx.shared["learning"][0] if "learning" in ctx.shared else None
-    reach_s = (unperturbed.time_to_target_s if unperturbed else None) or 3.0
     hold = max(MIN_HOLD_S, reach_s)
     onsets = np.array([0.0, 0.5 * reach_s, 0.5 * reach_s + hold, 0.5 * reach_s + 2 * hold])
-    targets = stack.target + shift_offsets(ctx)
-    goals = np.array([stack.goal(p) for p in targets])
-    q0 = ctx.demo_start_posture(0)
     stack.wait_rest()
     held_ns = stack.pause()
     # The arm starts about one tick after the held one (exactly: see `late` below).
@@ -73,7 +100,7 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         rep = stack.reproduce(
             q0,
             settled=False,
-            resumed_by=stack.start_controller,
+            resumed_by=start_controller or stack.start_controller,
             timeout_s=onsets[-1] + TAIL_S,
             min_duration_s=onsets[-1],
             goal_at=lambda t: goals[np.searchsorted(onsets, t, side="right") - 1],
@@ -87,12 +114,23 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         end = onsets[i + 1] if i < 3 else np.inf
         t = rep.time_to(goals[i], REACH_M, after_s=onsets[i])
         times.append(round(t - onsets[i], 3) if t is not None and t < end else None)
-    shifts_figure(ctx.figure_path("shifts"), ctx.task, rep, goals, list(onsets))
+    return ShiftRun(rep, goals, onsets, times)
+
+
+def run(ctx: TaskContext, quick: bool) -> dict:
+    stack = ctx.stack
+    unperturbed = ctx.shared["learning"][0] if "learning" in ctx.shared else None
+    reach_s = (unperturbed.time_to_target_s if unperturbed else None) or 3.0
+    targets = stack.target + shift_offsets(ctx)
+    goals = np.array([stack.goal(p) for p in targets])
+    played = play_shifts(ctx, ctx.demo_start_posture(0), targets, goals, reach_s)
+    rep, times = played.rep, played.times
+    shifts_figure(ctx.figure_path("shifts"), ctx.task, rep, goals, list(played.onsets))
     return {
         "shifts": {
             "reached_all": all(t is not None for t in times) and rep.reached,
             "times_s": times,
-            "onsets_s": [round(float(t), 3) for t in onsets],
+            "onsets_s": [round(float(t), 3) for t in played.onsets],
             "targets": targets.round(4).tolist(),
             "final_error_mm": round(rep.final_error_m * 1e3, 2),
         }

@@ -81,6 +81,13 @@ def system5_katana(
     mapped_demos = [
         Demonstration(t=d.t / time_scale, x=mapping.points(d.x), label=d.label) for d in demos
     ]
-    return System5Katana(
-        map_model(model, mapping), model, mapping, mapped_demos, np.asarray(object_position)
-    )
+    mapped = map_model(model, mapping)
+    # The fit's confidence threshold (-10 in System 5's own units) rejects the first samples
+    # of most demonstrations (3 components over 10 demonstrations 12 units long: their log
+    # density falls to -40 there), so the controller would start every one of them on the
+    # fallback's straight line. The demonstrations are the model's data: the threshold
+    # goes 1 nat below the lowest log density along them (region C still bounds the model).
+    lowest = float(mapped.likelihood(np.concatenate([d.x for d in mapped_demos])).min())
+    threshold = min(mapped.options.confidence_threshold, lowest - 1.0)
+    mapped.options = mapped.options.with_overrides({"confidence_threshold": threshold})
+    return System5Katana(mapped, model, mapping, mapped_demos, np.asarray(object_position))

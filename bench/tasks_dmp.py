@@ -15,6 +15,9 @@ trained model (`TASK@production`). Each runs, on the same stack:
   (in the target's frame); the right side is within RIGHT_SIDE_DEG of it. Only the first
   jump comes mid-motion; the arm has come to rest before the later ones (a DMP then
   begins a new motion);
+- side shifts (the paper's spatial perturbation, Figs. 25-26): one jump across the
+  demonstrations' arrival direction, SIDE_FRACTION of their extent, SIDE_AT of the way
+  through the reach, to either side; reached, time, arrival side;
 - a push half way and the slowed robot (velocity limits halved), as the perturbations
   section does.
 "How far from the demonstrated path": the largest distance from a point of the run's path
@@ -32,8 +35,8 @@ from bench.provenance import log
 from bench.tasks_context import TaskContext
 from bench.tasks_generalisation import object_boxes, plane_of, reachable_starts
 from bench.tasks_perturbations import PUSH_N, PUSH_S, VELOCITY_SCALE
-from bench.tasks_shifts import ShiftRun, play_shifts, shift_offsets
-from bench.tasks_stack import Reproduction
+from bench.tasks_shifts import ShiftRun, _reachable, play_shifts, shift_offsets
+from bench.tasks_stack import Reproduction, StackError
 from shared.control import TargetFrame
 from shared.eval.robot_runs import deviation, near_boxes, plane_grid
 from shared.eval.trajectory_metrics import approach_direction
@@ -43,7 +46,10 @@ QUICK_GRID = 3
 TIMEOUT_S = 20.0  # of simulation time per run
 ARRIVAL_RADIUS_M = 0.03
 RIGHT_SIDE_DEG = 45.0
+SIDE_FRACTION = 0.25  # of the demonstrations' extent (as `bench dmp`'s spatial perturbation)
+SIDE_AT = 0.2  # the sideways jump comes this far through the unperturbed reach
 OBJECT_MARGIN_M = 0.03
+SETTLE_S = 10.0  # wall seconds for the arm to come to rest before a run
 REST = "dmp_rest_posture"  # ctx.shared: the arm at rest at the goal, where stuck runs go back to
 
 
@@ -80,11 +86,23 @@ def demo_arrival(ctx: TaskContext, attractor: np.ndarray) -> np.ndarray:
     return u / np.linalg.norm(u)
 
 
+def _settle(ctx: TaskContext) -> None:
+    """Until the arm rests at the goal; an arm that sticks elsewhere (a start the model
+    cannot bring in, a goal left on the wrong side) is put back at its resting posture."""
+    try:
+        ctx.stack.wait_rest(timeout_s=SETTLE_S)
+    except StackError:
+        log(f"  dmp: the arm did not come to rest in {SETTLE_S:g} s; put back at the goal")
+        ctx.stack.displace_to(ctx.shared[REST])
+        ctx.stack.wait_rest()
+
+
 def _run(
     ctx: TaskContext, method: Method, q0: np.ndarray, timeout_s: float = TIMEOUT_S, **options
 ) -> Reproduction:
-    """One run from q0; a run that did not come to rest (a start from which the arm sticks)
-    is followed by putting the arm back at its resting posture at the goal."""
+    """One run from q0, from rest; a run that did not come to rest (a start from which the
+    arm sticks) is followed by putting the arm back at its resting posture at the goal."""
+    _settle(ctx)
     goal = method.goal(ctx)
     rep = ctx.stack.reproduce(q0, timeout_s=timeout_s, goal_at=lambda t: goal, **options)
     if not rep.converged:
@@ -123,13 +141,14 @@ def generalisation(ctx: TaskContext, methods: list[Method], quick: bool) -> tupl
 
 
 def arrivals(ctx: TaskContext, played: ShiftRun, targets: np.ndarray, method: Method) -> list:
-    """Per new position (2-4): the arrival direction's angle to the demonstrations'."""
+    """Per new position (2, 3, ...): the arrival direction's angle to the demonstrations'."""
     reference = demo_arrival(ctx, method.attractor)
     demos = np.concatenate([d.x for d in ctx.demos])  # target's frame
     rep, rotation = played.rep, ctx.stack.frame.rotation
     out = []
-    for i in range(1, 4):
-        end = played.onsets[i + 1] if i < 3 else np.inf
+    last = len(targets) - 1
+    for i in range(1, last + 1):
+        end = played.onsets[i + 1] if i < last else np.inf
         keep = (rep.t >= played.onsets[i]) & (rep.t < end)
         local = (rep.x[keep] - targets[i]) @ rotation
         u = approach_direction(local, method.attractor, ARRIVAL_RADIUS_M)
@@ -155,6 +174,7 @@ def shifts(ctx: TaskContext, methods: list[Method], unperturbed: dict) -> tuple[
     for method in methods:
         reach_s = unperturbed[method.name].time_to_target_s or 3.0
         goals = np.array([method.goal(ctx, p) for p in targets])
+        _settle(ctx)
         played = play_shifts(
             ctx,
             ctx.demo_start_posture(0),
@@ -174,6 +194,57 @@ def shifts(ctx: TaskContext, methods: list[Method], unperturbed: dict) -> tuple[
             "final_error_mm": round(played.rep.final_error_m * 1e3, 2),
         }
     return out, played_runs
+
+
+def side_offsets(ctx: TaskContext, ours: Method) -> dict[str, np.ndarray]:
+    """The target's jumps across the demonstrations' arrival direction (horizontal), both
+    ways, SIDE_FRACTION of the demonstrations' extent, shrunk until both goals are reachable."""
+    stack = ctx.stack
+    approach = stack.frame.rotation @ demo_arrival(ctx, ours.attractor)
+    side = np.cross(approach, [0.0, 0.0, 1.0])
+    side /= np.linalg.norm(side)
+    X = np.concatenate([d.x for d in ctx.demos])
+    size = SIDE_FRACTION * float((X.max(axis=0) - X.min(axis=0)).max())
+    seed = stack.latest_posture()
+    for scale in 0.75 ** np.arange(6):
+        offsets = {"left": scale * size * side, "right": -scale * size * side}
+        goals = [ours.goal(ctx, stack.target + o) for o in offsets.values()]
+        if all(_reachable(stack, g, seed) for g in goals):
+            break
+    return offsets
+
+
+def side_shifts(ctx: TaskContext, methods: list[Method], unperturbed: dict) -> tuple[dict, dict]:
+    """The paper's spatial perturbation: one sideways jump early in the motion."""
+    stack = ctx.stack
+    out: dict = {"at_fraction_of_reach": SIDE_AT}
+    runs: dict = {}
+    for key, offset in side_offsets(ctx, methods[0]).items():
+        targets = np.array([stack.target, stack.target + offset])
+        out[key] = {"offset_m": offset.round(4).tolist()}
+        runs[key] = {}
+        for method in methods:
+            reach_s = unperturbed[method.name].time_to_target_s or 3.0
+            _settle(ctx)
+            played = play_shifts(
+                ctx,
+                ctx.demo_start_posture(0),
+                targets,
+                np.array([method.goal(ctx, p) for p in targets]),
+                reach_s,
+                start_controller=lambda m=method: m.start(ctx),
+                first_at=SIDE_AT,
+            )
+            runs[key][method.name] = played
+            arrival = arrivals(ctx, played, targets, method)[0]
+            out[key][method.name] = {
+                "reached": played.times[0] is not None,
+                "time_s": played.times[0],
+                "arrival_deg": arrival["arrival_deg"],
+                "right_side": arrival["right_side"],
+                "deviation_from_demos_m": arrival["deviation_from_demos_m"],
+            }
+    return out, runs
 
 
 def perturbations(ctx: TaskContext, methods: list[Method], unperturbed: dict) -> dict:
@@ -225,12 +296,24 @@ def run(ctx: TaskContext, quick: bool) -> dict:
             unperturbed[method.name] = _run(ctx, method, ctx.demo_start_posture(0))
         general, general_paths = generalisation(ctx, methods, quick)
         shifted, shift_runs = shifts(ctx, methods, unperturbed)
+        sideways, side_runs = side_shifts(ctx, methods, unperturbed)
         perturbed = perturbations(ctx, methods, unperturbed)
     finally:
         ctx.restore()
     from bench.tasks_dmp_figures import generalisation_figure, shifts_figure
 
-    shifts_figure(ctx.figure_path("dmp_shifts"), ctx, shift_runs, np.array(shifted["targets"]))
+    shifts_figure(
+        ctx.figure_path("dmp_shifts"),
+        ctx,
+        shift_runs,
+        f"{ctx.task}: ours (red) and DMP (blue) while the target jumps through 1-4",
+    )
+    shifts_figure(
+        ctx.figure_path("dmp_side_shifts"),
+        ctx,
+        {f"{m} {side}": runs[m] for side, runs in side_runs.items() for m in runs},
+        f"{ctx.task}: the target jumps sideways (1 -> 2) early in the motion, both ways",
+    )
     generalisation_figure(ctx.figure_path("dmp_generalisation"), ctx, general_paths)
     return {
         "task": ctx.task,
@@ -248,6 +331,7 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         },
         "generalisation": general,
         "shifts": shifted,
+        "side_shifts": sideways,
         **perturbed,
         "arrival_radius_m": ARRIVAL_RADIUS_M,
         "right_side_deg": RIGHT_SIDE_DEG,

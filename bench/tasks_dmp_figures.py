@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from bench.tasks_figures import _pyplot, _save
 
 COLOURS = {"ours": "tab:red", "dmp": "tab:blue"}
@@ -25,18 +23,21 @@ def _views(plt, ctx, title: str):
     return fig, axes
 
 
-def shifts_figure(path: Path, ctx, runs: dict, targets: np.ndarray) -> None:
-    """Ours and the DMP while the target jumps through four positions (top and side views),
-    each goal numbered; the demonstrations (grey) show the side the hand should come from."""
+def shifts_figure(path: Path, ctx, runs: dict, title: str) -> None:
+    """Ours and the DMP while the target jumps (top and side views), each goal numbered;
+    the demonstrations (grey) show the side the hand should come from. `runs`: label ->
+    ShiftRun, the label starting with the method's name."""
     plt = _pyplot()
-    fig, axes = _views(plt, ctx, f"{ctx.task}: ours (red) and DMP (blue) while the target jumps")
-    for name, played in runs.items():
+    fig, axes = _views(plt, ctx, title)
+    for n, (name, played) in enumerate(runs.items()):
         x = played.rep.x
+        colour = COLOURS[name.split()[0]]
+        style = "-" if n % 4 < 2 else "--"
         for ax, (i, j) in zip(axes, ((0, 1), (1, 2)), strict=True):
-            ax.plot(x[:, i], x[:, j], color=COLOURS[name], lw=1.2, label=name)
+            ax.plot(x[:, i], x[:, j], style, color=colour, lw=1.2, label=name)
             for k, goal in enumerate(played.goals, start=1):
-                ax.scatter(goal[i], goal[j], marker="*", color=COLOURS[name], s=70, zorder=5)
-                if name == "ours":
+                ax.scatter(goal[i], goal[j], marker="*", color=colour, s=70, zorder=5)
+                if name.startswith("ours"):
                     ax.annotate(str(k), (goal[i], goal[j]), fontsize=8, xytext=(3, 3),
                                 textcoords="offset points")  # fmt: skip
     axes[0].legend(fontsize=8, loc="best")

@@ -60,13 +60,13 @@ def _reachable(stack, point: np.ndarray, seed: np.ndarray) -> bool:
 
 @dataclass
 class ShiftRun:
-    """One run through the four positions: the path, when each jump came, and the time
-    from each jump (positions 2-4) to within REACH_M of that position's goal (None: not
+    """One run through the positions: the path, when each jump came, and the time from
+    each jump (positions 2, 3, ...) to within REACH_M of that position's goal (None: not
     before the next jump)."""
 
     rep: Reproduction
-    goals: np.ndarray  # (4, 3), world
-    onsets: np.ndarray  # (4,) s from the arm's start
+    goals: np.ndarray  # (n, 3), world
+    onsets: np.ndarray  # (n,) s from the arm's start
     times: list[float | None]
 
 
@@ -77,13 +77,14 @@ def play_shifts(
     goals: np.ndarray,
     reach_s: float,
     start_controller: Callable[[], None] | None = None,
+    first_at: float = 0.5,
 ) -> ShiftRun:
-    """From q0, the target through `targets` (4, 3): the first jump half way through a
-    reach of `reach_s`, the next ones max(MIN_HOLD_S, reach_s) apart; `start_controller`
-    (default the stack's) starts the loop again once the tracker runs."""
+    """From q0, the target through `targets` (n, 3): the first jump `first_at` of the way
+    through a reach of `reach_s`, the next ones max(MIN_HOLD_S, reach_s) apart;
+    `start_controller` (default the stack's) starts the loop again once the tracker runs."""
     stack = ctx.stack
     hold = max(MIN_HOLD_S, reach_s)
-    onsets = np.array([0.0, 0.5 * reach_s, 0.5 * reach_s + hold, 0.5 * reach_s + 2 * hold])
+    onsets = np.array([0.0, *(first_at * reach_s + hold * np.arange(len(targets) - 1))])
     stack.wait_rest()
     held_ns = stack.pause()
     # The arm starts about one tick after the held one (exactly: see `late` below).
@@ -110,8 +111,9 @@ def play_shifts(
     late = t0 - rep.stamp0_ns / 1e9  # the jumps' times from the arm's actual start
     onsets[1:] += late
     times = []
-    for i in range(1, 4):
-        end = onsets[i + 1] if i < 3 else np.inf
+    last = len(targets) - 1
+    for i in range(1, last + 1):
+        end = onsets[i + 1] if i < last else np.inf
         t = rep.time_to(goals[i], REACH_M, after_s=onsets[i])
         times.append(round(t - onsets[i], 3) if t is not None and t < end else None)
     return ShiftRun(rep, goals, onsets, times)

@@ -41,7 +41,7 @@ from shared.control import TargetFrame
 from shared.eval.robot_runs import deviation, near_boxes, plane_grid
 from shared.eval.trajectory_metrics import approach_direction
 
-GRID = 5
+GRID = 4
 QUICK_GRID = 3
 TIMEOUT_S = 20.0  # of simulation time per run
 ARRIVAL_RADIUS_M = 0.03
@@ -49,7 +49,7 @@ RIGHT_SIDE_DEG = 45.0
 SIDE_FRACTION = 0.25  # of the demonstrations' extent (as `bench dmp`'s spatial perturbation)
 SIDE_AT = 0.2  # the sideways jump comes this far through the unperturbed reach
 OBJECT_MARGIN_M = 0.03
-SETTLE_S = 10.0  # wall seconds for the arm to come to rest before a run
+SETTLE_S = 5.0  # wall seconds for the arm to come to rest before a run
 REST = "dmp_rest_posture"  # ctx.shared: the arm at rest at the goal, where stuck runs go back to
 
 

@@ -33,12 +33,12 @@ import numpy as np
 
 from bench.provenance import log
 from bench.tasks_context import TaskContext
-from bench.tasks_generalisation import object_boxes, plane_of, reachable_starts
-from bench.tasks_perturbations import PUSH_N, PUSH_S, VELOCITY_SCALE
+from bench.tasks_generalisation import plane_of, reachable_starts
+from bench.tasks_perturbations import PUSH_S, UP, VELOCITY_SCALE, push_force
 from bench.tasks_shifts import ShiftRun, _reachable, play_shifts, shift_offsets
-from bench.tasks_stack import Reproduction, StackError
+from bench.tasks_stack import Reproduction
 from shared.control import TargetFrame
-from shared.eval.robot_runs import deviation, near_boxes, plane_grid
+from shared.eval.robot_runs import box_distance, deviation, object_boxes, plane_grid
 from shared.eval.trajectory_metrics import approach_direction
 
 GRID = 4
@@ -49,8 +49,6 @@ RIGHT_SIDE_DEG = 45.0
 SIDE_FRACTION = 0.25  # of the demonstrations' extent (as `bench dmp`'s spatial perturbation)
 SIDE_AT = 0.2  # the sideways jump comes this far through the unperturbed reach
 OBJECT_MARGIN_M = 0.03
-SETTLE_S = 5.0  # wall seconds for the arm to come to rest before a run
-REST = "dmp_rest_posture"  # ctx.shared: the arm at rest at the goal, where stuck runs go back to
 
 
 @dataclass(frozen=True)
@@ -86,28 +84,13 @@ def demo_arrival(ctx: TaskContext, attractor: np.ndarray) -> np.ndarray:
     return u / np.linalg.norm(u)
 
 
-def _settle(ctx: TaskContext) -> None:
-    """Until the arm rests at the goal; an arm that sticks elsewhere (a start the model
-    cannot bring in, a goal left on the wrong side) is put back at its resting posture."""
-    try:
-        ctx.stack.wait_rest(timeout_s=SETTLE_S)
-    except StackError:
-        log(f"  dmp: the arm did not come to rest in {SETTLE_S:g} s; put back at the goal")
-        ctx.stack.displace_to(ctx.shared[REST])
-        ctx.stack.wait_rest()
-
-
 def _run(
     ctx: TaskContext, method: Method, q0: np.ndarray, timeout_s: float = TIMEOUT_S, **options
 ) -> Reproduction:
-    """One run from q0, from rest; a run that did not come to rest (a start from which the
-    arm sticks) is followed by putting the arm back at its resting posture at the goal."""
-    _settle(ctx)
+    """One run from q0, from rest (an arm left stuck goes back to the goal first:
+    TaskStack.settle)."""
     goal = method.goal(ctx)
-    rep = ctx.stack.reproduce(q0, timeout_s=timeout_s, goal_at=lambda t: goal, **options)
-    if not rep.converged:
-        ctx.stack.displace_to(ctx.shared[REST])
-    return rep
+    return ctx.stack.reproduce(q0, timeout_s=timeout_s, goal_at=lambda t: goal, **options)
 
 
 def generalisation(ctx: TaskContext, methods: list[Method], quick: bool) -> tuple[dict, dict]:
@@ -118,7 +101,7 @@ def generalisation(ctx: TaskContext, methods: list[Method], quick: bool) -> tupl
     lower, upper, height = plane_of(demo_starts)
     n = QUICK_GRID if quick else GRID
     grid = plane_grid(lower, upper, height, n)
-    clear = grid[~near_boxes(grid, object_boxes(stack.task), OBJECT_MARGIN_M)]
+    clear = grid[box_distance(grid, object_boxes(stack.task.objects)) > OBJECT_MARGIN_M]
     starts, postures = reachable_starts(ctx, clear, seeds, demo_starts)
     log(f"  dmp: {len(starts)} reachable starts of a {n} x {n} grid")
     demos = _demo_points(ctx)
@@ -174,7 +157,6 @@ def shifts(ctx: TaskContext, methods: list[Method], unperturbed: dict) -> tuple[
     for method in methods:
         reach_s = unperturbed[method.name].time_to_target_s or 3.0
         goals = np.array([method.goal(ctx, p) for p in targets])
-        _settle(ctx)
         played = play_shifts(
             ctx,
             ctx.demo_start_posture(0),
@@ -225,7 +207,6 @@ def side_shifts(ctx: TaskContext, methods: list[Method], unperturbed: dict) -> t
         runs[key] = {}
         for method in methods:
             reach_s = unperturbed[method.name].time_to_target_s or 3.0
-            _settle(ctx)
             played = play_shifts(
                 ctx,
                 ctx.demo_start_posture(0),
@@ -258,7 +239,7 @@ def perturbations(ctx: TaskContext, methods: list[Method], unperturbed: dict) ->
 
         def push_half_way(s, stamp0, x, m=method, d=start_distance, at=pushed_at) -> None:
             if not at and np.linalg.norm(x - m.goal(ctx)) < 0.5 * d:
-                s.push(PUSH_N, PUSH_S)
+                s.push(tuple(push_force(s) * UP), PUSH_S)
                 at.append((s.trace.poses[-1][0] - stamp0) / 1e9)
 
         method.start(ctx)
@@ -287,8 +268,9 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         Method("dmp", ("--policy", "dmp", "--model-file", str(dmp_file)), dmp.goal_),
     ]
     demos = _demo_points(ctx)
-    ctx.stack.wait_rest()
-    ctx.shared[REST] = ctx.stack.latest_posture()
+    ctx.stack.settle()
+    if ctx.stack.rest_posture is None:  # where a stuck arm is put back (no learning run)
+        ctx.stack.rest_posture = ctx.stack.latest_posture()
     try:
         unperturbed = {}
         for method in methods:

@@ -76,6 +76,8 @@ def run(ctx: TaskContext, quick: bool) -> dict:
     stack.start_tracker("--scenario", "static", "--position", position)
     model = ("--model-file", str(model_file))
     stack.start_controller(model=model)
+    stack.settle()  # at rest at System 5's goal: where an arm left stuck goes back to
+    saved_rest, stack.rest_posture = stack.rest_posture, stack.latest_posture()
     try:
         runs = []
         for demo in demos[:QUICK_STARTS] if quick else demos:
@@ -101,6 +103,7 @@ def run(ctx: TaskContext, quick: bool) -> dict:
             start_controller=lambda: stack.start_controller(model=model),
         )
     finally:
+        stack.rest_posture = saved_rest
         ctx.restore()
     _figure(ctx.figure_path("system5"), runs, demos[: len(runs)], goal)
     shifts_figure(

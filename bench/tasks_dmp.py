@@ -165,6 +165,7 @@ def shifts(ctx: TaskContext, methods: list[Method], unperturbed: dict) -> tuple[
             reach_s,
             start_controller=lambda m=method: m.start(ctx),
         )
+        ctx.ensure_loop()  # the target still again, the trained model's controller
         played_runs[method.name] = played
         side = arrivals(ctx, played, targets, method)
         out[method.name] = {
@@ -216,6 +217,7 @@ def side_shifts(ctx: TaskContext, methods: list[Method], unperturbed: dict) -> t
                 start_controller=lambda m=method: m.start(ctx),
                 first_at=SIDE_AT,
             )
+            ctx.ensure_loop()
             runs[key][method.name] = played
             arrival = arrivals(ctx, played, targets, method)[0]
             out[key][method.name] = {
@@ -281,7 +283,7 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         sideways, side_runs = side_shifts(ctx, methods, unperturbed)
         perturbed = perturbations(ctx, methods, unperturbed)
     finally:
-        ctx.restore()
+        ctx.ensure_loop()
     from bench.tasks_dmp_figures import generalisation_figure, shifts_figure
 
     shifts_figure(

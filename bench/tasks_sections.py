@@ -29,8 +29,9 @@ class Section:
 SECTIONS: list[Section] = [
     Section("learning", "bench.tasks_learning"),  # Table IV's robot rows (item 1)
     Section("generalisation", "bench.tasks_generalisation"),  # Fig. 21-II (item 2)
-    Section("shifts", "bench.tasks_shifts"),  # Fig. 21-I (item 3)
+    # These two change the loop (a slowed controller, a moving target), so they come last.
     Section("perturbations", "bench.tasks_perturbations"),  # push, slowed robot (item 4)
+    Section("shifts", "bench.tasks_shifts"),  # Fig. 21-I (item 3)
     # System 5 on the KATANA (item 5), the DMP baseline in the loop on the iCub (item 6)
     Section("system5_katana", "bench.tasks_system5", ("katana_brick",), top_level=True),
     Section("dmp", "bench.tasks_dmp", ("icub_pingpong",), top_level=True),

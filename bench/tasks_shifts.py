@@ -98,7 +98,7 @@ def play_shifts(
     """From q0, the target through `targets` (n, 3): the first jump `first_at` of the way
     through a reach of `reach_s`, the next ones max(MIN_HOLD_S, reach_s) apart;
     `start_controller` (default the stack's) starts the loop again once the tracker runs.
-    The tracker is put back (holding the target still) afterwards."""
+    The tracker is left at the last position (`ctx.ensure_loop()` puts the loop back)."""
     stack = ctx.stack
     hold = max(MIN_HOLD_S, reach_s)
     onsets = np.array([0.0, *(first_at * reach_s + hold * np.arange(len(targets) - 1))])
@@ -114,17 +114,14 @@ def play_shifts(
         "--times",
         ",".join(f"{t:.6f}" for t in [0.0, *(t0 + onsets[1:])]),
     )
-    try:
-        rep = stack.reproduce(
-            q0,
-            settled=False,
-            resumed_by=start_controller or stack.start_controller,
-            timeout_s=onsets[-1] + TAIL_S,
-            min_duration_s=onsets[-1],
-            goal_at=lambda t: goals[np.searchsorted(onsets, t, side="right") - 1],
-        )
-    finally:
-        ctx.restore()
+    rep = stack.reproduce(
+        q0,
+        settled=False,
+        resumed_by=start_controller or stack.start_controller,
+        timeout_s=onsets[-1] + TAIL_S,
+        min_duration_s=onsets[-1],
+        goal_at=lambda t: goals[np.searchsorted(onsets, t, side="right") - 1],
+    )
     late = t0 - rep.stamp0_ns / 1e9  # the jumps' times from the arm's actual start
     onsets[1:] += late
     times = []

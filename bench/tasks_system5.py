@@ -104,7 +104,7 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         )
     finally:
         stack.rest_posture = saved_rest
-        ctx.restore()
+        ctx.ensure_loop()
     _figure(ctx.figure_path("system5"), runs, demos[: len(runs)], goal)
     shifts_figure(
         ctx.figure_path("system5_shifts"),

@@ -8,12 +8,21 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import pytest
 
 from tests.controller.arms import velocity_limits
 from tests.controller.stack import position
 
 REACH_ERROR = 0.005  # m
+
+
+def test_reaches_the_goal_from_the_simulators_home(lockstep) -> None:
+    # What a user sees first: a freshly started simulator (the arm at its catalogue home)
+    # and a controller started with the task's model.
+    stack, task, _ = lockstep
+    assert np.allclose(stack.trace.states[0].position, task.spec.home, atol=0.01)
+    status = stack.wait_status(lambda s: s.state == "converged", 0)
+    assert status.distance_to_target < REACH_ERROR
+    stack.wait_pose_near(task.goal, REACH_ERROR)  # poses arrive on their own key
 
 
 def test_reaches_from_ten_starts_within_joint_limits(lockstep, record_property) -> None:
@@ -50,15 +59,8 @@ def test_target_jump_mid_motion_converges_to_the_new_target(lockstep) -> None:
     assert np.linalg.norm(position(stack.trace.poses[-1]) - task.goal) < REACH_ERROR
 
 
-def test_push_recovers_and_still_reaches(lockstep, request) -> None:
+def test_push_recovers_and_still_reaches(lockstep) -> None:
     stack, task, _ = lockstep
-    if max(j.effort for j in task.spec.joints) > 1e4:
-        request.applymarker(
-            pytest.mark.xfail(
-                strict=True,
-                reason=f"{task.spec.name}'s catalogue efforts (5e4 N m) hold against any push",
-            )
-        )
     stack.wait_status(lambda s: s.state == "converged", time.time_ns())
     seen = len(stack.trace.poses)
     pushed = time.time_ns()
@@ -69,18 +71,13 @@ def test_push_recovers_and_still_reaches(lockstep, request) -> None:
     assert distances[-1] < REACH_ERROR
 
 
-def test_slowed_robot_is_slower_on_the_same_path(lockstep, request) -> None:
-    stack, task, _ = lockstep
-    if task.spec.name in ("katana", "icub"):
-        request.applymarker(
-            pytest.mark.xfail(
-                strict=False,
-                reason="with the paper's tasks the slowed path has strayed 1.8 cm (iCub) and "
-                "13 cm (KATANA) from the unslowed one on some runs; cause not found yet "
-                "(it held within 1 cm on all three arms with the synthetic reaches)",
-            )
-        )
-    q0 = task.paths[0][0]  # a demonstration's start: the model's own streamline from there
+def test_slowed_robot_is_slower_on_the_same_path(lockstep, record_property) -> None:
+    stack, task, model = lockstep
+    # From where the model's own streamline is well conditioned: near the demonstrations'
+    # starts a 1 mm difference can become centimetres of path (see well_conditioned_start).
+    q0, sensitivity = task.well_conditioned_start(model)
+    record_property("streamline_sensitivity_mm", round(sensitivity * 1e3, 2))
+    assert sensitivity < 0.005, f"no well-conditioned start: {sensitivity:.4f} m per mm"
     normal = stack.reach(q0)
     limits = velocity_limits(task.spec)
     # Limits at a third of what the unslowed reach needs on a typical tick: they bind for
@@ -95,6 +92,7 @@ def test_slowed_robot_is_slower_on_the_same_path(lockstep, request) -> None:
     most = 0.2 * np.linalg.norm(normal.start - task.goal)  # the main motion, not the final creep
     assert slowed.time_to(most) > 1.5 * normal.time_to(most)
     gap = np.linalg.norm(slowed.path[:, None] - normal.path[None], axis=2).min(axis=1)
+    record_property("slowed_path_gap_mm", round(float(gap.max()) * 1e3, 2))
     assert gap.max() < 0.01, f"slowed path strays {gap.max():.4f} m from the unslowed one"
     assert slowed.error < REACH_ERROR
 

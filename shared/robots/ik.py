@@ -101,6 +101,91 @@ def ik_step(
     return scale_to_limits(q_dot, limits.velocity)
 
 
+def damped_pinv_batch(J: np.ndarray, options: IKOptions = IKOptions()) -> np.ndarray:
+    """`damped_pinv` of each of the stacked Jacobians J (N, m, n): (N, n, m)."""
+    Jt = np.swapaxes(J, -1, -2)
+    JJt = J @ Jt
+    w = np.sqrt(np.maximum(np.linalg.det(JJt), 0.0))
+    ratio = np.minimum(w / options.manipulability_threshold, 1.0)
+    damping2 = (1.0 - ratio) ** 2 * options.damping_max**2
+    eye = np.eye(J.shape[-2])
+    # One LAPACK solve per robot, as damped_pinv does, so the results agree to rounding.
+    return Jt @ np.linalg.solve(
+        JJt + damping2[:, None, None] * eye, np.broadcast_to(eye, JJt.shape)
+    )
+
+
+def scale_to_limits_batch(q_dot: np.ndarray, velocity_limit: np.ndarray) -> np.ndarray:
+    """`scale_to_limits` of each row of q_dot (N, n): each robot's vector keeps its direction."""
+    ratio = np.max(np.abs(q_dot) / velocity_limit, axis=-1, keepdims=True)
+    return np.where(ratio > 1.0, q_dot / np.maximum(ratio, 1.0), q_dot)
+
+
+def _clamping_pass(
+    J: np.ndarray,
+    v: np.ndarray,
+    q: np.ndarray,
+    posture: np.ndarray,
+    q_dot: np.ndarray,
+    free: np.ndarray,
+    limits: JointLimits,
+    dt: float,
+    options: IKOptions,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One pass of `ik_step`'s clamping loop for N robots: (allowed q_dot, newly clamped)."""
+    n = J.shape[-1]
+    J_free = J * free[:, None, :]
+    J_pinv = damped_pinv_batch(J_free, options)
+    null = (np.eye(n) - J_pinv @ J_free) * free[:, :, None]
+    held = q_dot * ~free  # the clamped joints keep their (clamped) velocity
+    task = v - np.einsum("nij,nj->ni", J, held)
+    wanted = np.einsum("nij,nj->ni", J_pinv, task) + np.einsum("nij,nj->ni", null, posture * free)
+    wanted = np.where(free, wanted, q_dot)
+    allowed = avoid_position_limits(q, wanted, limits, dt, options.limit_margin)
+    return allowed, free & (allowed != wanted)
+
+
+def ik_step_batch(
+    J: np.ndarray,
+    v: np.ndarray,
+    q: np.ndarray,
+    q_home: np.ndarray,
+    limits: JointLimits,
+    dt: float,
+    options: IKOptions = IKOptions(),
+) -> np.ndarray:
+    """`ik_step` for N robots of one kind at once: J (N, 3, dof), v (N, 3), q and q_home
+    (N, dof) -> (N, dof) joint velocities, equal to `ik_step` robot by robot.
+
+    The clamping loop runs on masks: each pass solves again only the robots that clamped
+    a joint in the previous one (the others have reached their fixed point and keep it).
+    """
+    J, v, q = (np.asarray(a, dtype=float) for a in (J, v, q))
+    N, n = q.shape
+    free = np.ones((N, n), dtype=bool)
+    q_dot = np.zeros((N, n))
+    posture = options.null_gain * (np.broadcast_to(q_home, q.shape) - q)
+    active = np.arange(N)  # robots whose clamping loop has not reached its fixed point
+    for _ in range(n):
+        allowed, clamped = _clamping_pass(
+            J[active],
+            v[active],
+            q[active],
+            posture[active],
+            q_dot[active],
+            free[active],
+            limits,
+            dt,
+            options,
+        )
+        q_dot[active] = allowed
+        free[active] &= ~clamped
+        active = active[clamped.any(axis=1)]
+        if active.size == 0:
+            break
+    return scale_to_limits_batch(q_dot, limits.velocity)
+
+
 # For the offline solve, each iteration is a whole step: a strong pull toward home or a
 # large step leaves the linearisation and can throw the solution far from the target.
 SOLVE_OPTIONS = IKOptions(null_gain=0.05, limit_margin=0.02)

@@ -17,7 +17,8 @@ stopping away from its goal (a spurious attractor) -> the same rule, until withi
 `stall_release` of the goal.
 
 No bus here: inputs are arrays (`Observation`), outputs are arrays (`ControlOutput`).
-`step_batch` evaluates every robot that shares a model in one GMR call.
+`step_batch` evaluates every robot that shares a model in one GMR call, and solves the IK
+of every robot of one kind (same limits, period and IK options) in one `ik_step_batch`.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import numpy as np
 from shared.control.frame import TargetFrame
 from shared.control.policy import DSPolicy, OutsidePolicy, PolicyOutput, limit_speed
 from shared.robots.catalogue import RobotSpec
-from shared.robots.ik import IKOptions, JointLimits, ik_step
+from shared.robots.ik import IKOptions, JointLimits, ik_step_batch
 from shared.robots.kinematics import Kinematics
 
 
@@ -111,6 +112,17 @@ class _Pending:
     distance: float
 
 
+@dataclass(frozen=True)
+class _Drive:
+    """A tick that will drive the arm: its Cartesian velocity, waiting for the IK."""
+
+    pending: _Pending
+    velocity: np.ndarray  # (3,) target frame, model or fallback, before the speed limits
+    mode: Mode
+    detail: str
+    facts: dict[str, object]
+
+
 class Controller:
     """One robot's loop state: its kinematics, limits, model and safety mode."""
 
@@ -125,6 +137,14 @@ class Controller:
         self.kinematics = kinematics or Kinematics(spec)
         self.limits = JointLimits.of(spec, self.options.velocity_scale)
         self.home = np.asarray(spec.home, dtype=float)
+        # Robots with equal keys can share one ik_step_batch (the home posture is per row).
+        self.ik_group = (
+            self.limits.lower.tobytes(),
+            self.limits.upper.tobytes(),
+            self.limits.velocity.tobytes(),
+            self.options.period_s,
+            self.options.ik,
+        )
         self.policy: DSPolicy | None = None
         self.model_error = ""
         self.mode = Mode.IDLE
@@ -221,7 +241,10 @@ class Controller:
             )
         return _Pending(obs, policy, x_local, J, distance)
 
-    def _finish(self, p: _Pending, out: PolicyOutput, row: int, now_ns: int) -> ControlOutput:
+    def _decide(
+        self, p: _Pending, out: PolicyOutput, row: int, now_ns: int
+    ) -> ControlOutput | _Drive:
+        """Hold (outside, or a stall under the stop rule) or drive with which velocity."""
         o = self.options
         inside, confident = bool(out.inside[row]), bool(out.confident[row])
         facts = {"distance": p.distance, "inside": inside, "confident": confident}
@@ -239,22 +262,23 @@ class Controller:
             velocity, fallback = p.policy.fallback_velocity(p.x_local[None])[0], True
         if not (inside and confident) and not fallback:
             return self._hold(p.observation, Mode.OUTSIDE, f"{why}; stopped", now_ns, **facts)
-        v_local = limit_speed(velocity, o.speed_factor, o.max_speed)
-        v_world = p.observation.target.velocity_to_world(v_local)
-        q_dot = ik_step(p.J, v_world, p.observation.q, self.home, self.limits, o.period_s, o.ik)
-        if not np.all(np.isfinite(q_dot)):
-            return self._hold(p.observation, Mode.ERROR, "non-finite joint velocity", now_ns)
-        mode, detail = (
-            (Mode.FALLBACK, f"{why}; attractor's linear system") if fallback else (Mode.RUNNING, "")
-        )
+        if fallback:
+            return _Drive(p, velocity, Mode.FALLBACK, f"{why}; attractor's linear system", facts)
+        return _Drive(p, velocity, Mode.RUNNING, "", facts)
+
+    def _drive(self, d: _Drive, q_dot: np.ndarray, finite: bool, now_ns: int) -> ControlOutput:
+        if not finite:
+            return self._hold(
+                d.pending.observation, Mode.ERROR, "non-finite joint velocity", now_ns
+            )
         return self._emit(
             ControlOutput(
                 velocities=q_dot,
-                state_stamp_ns=p.observation.state_stamp_ns,
-                mode=mode,
-                detail=detail,
-                model=p.policy.label,
-                **facts,
+                state_stamp_ns=d.pending.observation.state_stamp_ns,
+                mode=d.mode,
+                detail=d.detail,
+                model=d.pending.policy.label,
+                **d.facts,
             ),
             now_ns,
         )
@@ -263,7 +287,8 @@ class Controller:
 def step_batch(
     controllers: Sequence[Controller], observations: Sequence[Observation], now_ns: int = 0
 ) -> list[ControlOutput]:
-    """One tick of several robots; those that share a model share one GMR evaluation."""
+    """One tick of several robots; those that share a model share one GMR evaluation, those
+    of one kind one IK solve."""
     outputs: dict[int, ControlOutput] = {}
     pending: dict[int, list[tuple[int, _Pending]]] = defaultdict(list)
     for i, (controller, observation) in enumerate(zip(controllers, observations, strict=True)):
@@ -272,13 +297,54 @@ def step_batch(
             pending[id(result.policy)].append((i, result))
         else:
             outputs[i] = result
+    drives: list[tuple[int, _Drive]] = []
     for items in pending.values():
         X = np.stack([p.x_local for _, p in items])
         strict = np.array([controllers[i].mode in OUTSIDE_MODES for i, _ in items])
         out = items[0][1].policy.evaluate(X, strict)
         for row, (i, p) in enumerate(items):
-            outputs[i] = controllers[i]._finish(p, out, row, now_ns)
+            decided = controllers[i]._decide(p, out, row, now_ns)
+            if isinstance(decided, _Drive):
+                drives.append((i, decided))
+            else:
+                outputs[i] = decided
+    if drives:
+        q_dot = _joint_velocities([controllers[i] for i, _ in drives], [d for _, d in drives])
+        finite = [bool(np.isfinite(row).all()) for row in q_dot]
+        for row, (i, d) in enumerate(drives):
+            outputs[i] = controllers[i]._drive(d, q_dot[row], finite[row], now_ns)
     return [outputs[i] for i in range(len(controllers))]
+
+
+def _joint_velocities(
+    controllers: Sequence[Controller], drives: Sequence[_Drive]
+) -> list[np.ndarray]:
+    """The drives' Cartesian velocities, speed-limited and in the world frame, through the
+    IK: one (dof,) array per drive, solved in one batch per kind of robot."""
+    speed_factor = np.array([[c.options.speed_factor] for c in controllers])
+    max_speed = np.array([[c.options.max_speed] for c in controllers])
+    v_local = limit_speed(np.stack([d.velocity for d in drives]), speed_factor, max_speed)
+    # velocity_to_world of each row, with each robot's own target rotation.
+    rotation = np.stack([d.pending.observation.target.rotation for d in drives])
+    v_world = np.einsum("nij,nj->ni", rotation, v_local)
+    groups: dict[tuple, list[int]] = defaultdict(list)
+    for row, c in enumerate(controllers):
+        groups[c.ik_group].append(row)
+    q_dot: list[np.ndarray] = [np.empty(0)] * len(drives)
+    for rows in groups.values():
+        first = controllers[rows[0]]
+        solved = ik_step_batch(
+            np.stack([drives[r].pending.J for r in rows]),
+            v_world[rows],
+            np.stack([drives[r].pending.observation.q for r in rows]),
+            np.stack([controllers[r].home for r in rows]),
+            first.limits,
+            first.options.period_s,
+            first.options.ik,
+        )
+        for r, row_q_dot in zip(rows, solved, strict=True):
+            q_dot[r] = row_q_dot
+    return q_dot
 
 
 def _check_positions(q: np.ndarray | None, dof: int) -> str:

@@ -127,8 +127,11 @@ class DSPolicy:
         return (np.asarray(X_local, dtype=float) - self.goal) @ self.A_fallback.T
 
 
-def limit_speed(V: np.ndarray, speed_factor: float, max_speed: float) -> np.ndarray:
-    """Scale velocities (n, 3) by the factor, then clamp each one's norm, keeping direction."""
+def limit_speed(
+    V: np.ndarray, speed_factor: float | np.ndarray, max_speed: float | np.ndarray
+) -> np.ndarray:
+    """Scale velocities (n, 3) by the factor, then clamp each one's norm, keeping direction.
+    The factor and the limit may be (n, 1) columns: one per velocity (per robot)."""
     V = np.asarray(V, dtype=float) * speed_factor
     speed = np.linalg.norm(V, axis=-1, keepdims=True)
     return V * np.minimum(1.0, max_speed / np.maximum(speed, 1e-300))

@@ -15,6 +15,7 @@ from shared.control import (
     TargetFrame,
     step_batch,
 )
+from shared.robots import Kinematics, get_robot
 from tests.control.conftest import OFFSET_ATTRACTOR
 from tests.control.reaching import DEMO_START, posture_at, run_plant
 
@@ -232,3 +233,38 @@ def test_a_model_that_stalls_away_from_its_goal_hands_over(
     # The fallback drives until within stall_release, then the model finishes.
     handover = modes.index(Mode.RUNNING)
     assert run.outputs[handover].distance <= 0.03 < run.outputs[handover - 1].distance
+
+
+def test_a_mixed_batch_equals_one_by_one(iiwa, iiwa_kinematics, reach_model) -> None:
+    """Two kinds of arm, slowed and sped-up robots, each its own rotated target, one joint
+    pressed on its limit: the batched speed limits and IK group the robots correctly."""
+    xarm = get_robot("xarm6")
+    xarm_kinematics = Kinematics(xarm)
+    rotated = [
+        TargetFrame(TARGET.position, Rotation.from_euler("z", a).as_matrix())
+        for a in (0.0, 0.3, -0.4, 0.2, 0.0)
+    ]
+    arms = [
+        (iiwa, iiwa_kinematics, {}),
+        (iiwa, iiwa_kinematics, {"velocity_scale": 0.4}),
+        (xarm, xarm_kinematics, {"speed_factor": 2.0, "max_speed": 0.5}),
+        (iiwa, iiwa_kinematics, {}),
+        (xarm, xarm_kinematics, {}),
+    ]
+    observations = []
+    for i, ((spec, kinematics, _), frame) in enumerate(zip(arms, rotated, strict=True)):
+        q = posture_at(kinematics, frame.to_world(STARTS[i % len(STARTS)]))
+        if i == 3:
+            q[3] = spec.joints[3].lower + 0.05  # on the limit less the margin
+        observations.append(Observation(q=q, state_stamp_ns=i, target=frame))
+
+    def build() -> list[Controller]:
+        return [controller_for(s, k, reach_model, **o) for s, k, o in arms]
+
+    batch = step_batch(build(), observations)
+    for single, observation, out in zip(build(), observations, batch, strict=True):
+        alone = single.step(observation)
+        assert (out.mode, out.detail, out.distance) == (alone.mode, alone.detail, alone.distance)
+        assert out.mode in (Mode.RUNNING, Mode.FALLBACK)  # driving: through the IK
+        np.testing.assert_allclose(out.velocities, alone.velocities, rtol=0, atol=1e-9)
+        assert out.velocities.shape == observation.q.shape

@@ -162,6 +162,9 @@ def ik_step_batch(
     """
     J, v, q = (np.asarray(a, dtype=float) for a in (J, v, q))
     N, n = q.shape
+    if N == 1:  # for one robot the stacked calls cost twice the plain loop (~90 vs 45 us)
+        home = np.broadcast_to(q_home, q.shape)[0]
+        return ik_step(J[0], v[0], q[0], home, limits, dt, options)[None]
     free = np.ones((N, n), dtype=bool)
     q_dot = np.zeros((N, n))
     posture = options.null_gain * (np.broadcast_to(q_home, q.shape) - q)

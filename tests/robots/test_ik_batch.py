@@ -70,16 +70,15 @@ def test_the_cases_the_batch_is_checked_on_occur() -> None:
     assert np.isclose(np.max(np.abs(q_dot) / limits.velocity, axis=1), 1.0).any()  # scaled
 
 
-def test_one_robot_and_an_empty_batch() -> None:
+def test_an_empty_batch() -> None:
     spec = get_robot("katana")
-    limits = JointLimits.of(spec)
-    q = np.array(spec.home)[None]
-    J = Kinematics(spec).jacobian(q[0])[None]
-    v = np.array([[0.05, 0.0, -0.02]])
-    np.testing.assert_allclose(
-        ik_step_batch(J, v, q, q[0], limits, DT)[0], ik_step(J[0], v[0], q[0], q[0], limits, DT)
-    )
+    q_home = np.array(spec.home)
     empty = ik_step_batch(
-        np.zeros((0, 3, spec.dof)), np.zeros((0, 3)), np.zeros((0, spec.dof)), q[0], limits, DT
+        np.zeros((0, 3, spec.dof)),
+        np.zeros((0, 3)),
+        np.zeros((0, spec.dof)),
+        q_home,
+        JointLimits.of(spec),
+        DT,
     )
     assert empty.shape == (0, spec.dof)

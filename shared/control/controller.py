@@ -299,7 +299,7 @@ def step_batch(
             outputs[i] = result
     drives: list[tuple[int, _Drive]] = []
     for items in pending.values():
-        X = np.stack([p.x_local for _, p in items])
+        X = np.array([p.x_local for _, p in items])
         strict = np.array([controllers[i].mode in OUTSIDE_MODES for i, _ in items])
         out = items[0][1].policy.evaluate(X, strict)
         for row, (i, p) in enumerate(items):
@@ -321,11 +321,12 @@ def _joint_velocities(
 ) -> list[np.ndarray]:
     """The drives' Cartesian velocities, speed-limited and in the world frame, through the
     IK: one (dof,) array per drive, solved in one batch per kind of robot."""
+    # np.array, not np.stack, on these lists of equal-shaped rows: a third of the cost.
     speed_factor = np.array([[c.options.speed_factor] for c in controllers])
     max_speed = np.array([[c.options.max_speed] for c in controllers])
-    v_local = limit_speed(np.stack([d.velocity for d in drives]), speed_factor, max_speed)
+    v_local = limit_speed(np.array([d.velocity for d in drives]), speed_factor, max_speed)
     # velocity_to_world of each row, with each robot's own target rotation.
-    rotation = np.stack([d.pending.observation.target.rotation for d in drives])
+    rotation = np.array([d.pending.observation.target.rotation for d in drives])
     v_world = np.einsum("nij,nj->ni", rotation, v_local)
     groups: dict[tuple, list[int]] = defaultdict(list)
     for row, c in enumerate(controllers):
@@ -334,10 +335,10 @@ def _joint_velocities(
     for rows in groups.values():
         first = controllers[rows[0]]
         solved = ik_step_batch(
-            np.stack([drives[r].pending.J for r in rows]),
+            np.array([drives[r].pending.J for r in rows]),
             v_world[rows],
-            np.stack([drives[r].pending.observation.q for r in rows]),
-            np.stack([controllers[r].home for r in rows]),
+            np.array([drives[r].pending.observation.q for r in rows]),
+            np.array([controllers[r].home for r in rows]),
             first.limits,
             first.options.period_s,
             first.options.ik,
@@ -352,7 +353,7 @@ def _check_positions(q: np.ndarray | None, dof: int) -> str:
         return "no positions"
     if q.shape != (dof,):
         return f"{q.size} positions for {dof} joints"
-    if not np.all(np.isfinite(q)):
+    if not np.isfinite(q).all():
         return "non-finite position"
     return ""
 

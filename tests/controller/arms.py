@@ -16,6 +16,7 @@ from shared.robots.reach import joint_path
 from shared.robots.tasks import Task, get_task
 
 TASK_OF_ARM = {"katana": "katana_brick", "hoap3": "hoap3_box", "icub": "icub_pingpong"}
+FLOOR_CLEARANCE = 0.05  # m: a margin for the gripper, which hangs below the hand point
 START_NOISE = 0.15  # rad, added to each start posture taken from a demonstration
 
 
@@ -59,21 +60,40 @@ class ArmTask:
         assert model.report.passed, model.report.summary()
         return model
 
-    def starts(self, n: int, seed: int = 0) -> list[np.ndarray]:
+    def starts(self, n: int, seed: int = 0, model: StableDS | None = None) -> list[np.ndarray]:
         """`n` postures: the demonstrations' joint paths at their start and a third of the
-        way along, each perturbed by up to START_NOISE, in a seeded random order."""
+        way along, each perturbed by up to START_NOISE, in a seeded random order.
+
+        With `model`, a start whose streamline takes the hand within FLOOR_CLEARANCE of the
+        floor is replaced by another draw: the learned flow knows nothing of obstacles (nor
+        did the paper's), and a hand driven into the floor stalls there in the simulator.
+        """
         rng = np.random.default_rng(seed)
         lower, upper = limits(self.spec)
         along = [q for Q in self.paths for q in (Q[0], Q[len(Q) // 3])]
+
+        def perturbed(k: int) -> np.ndarray:
+            noise = rng.uniform(-START_NOISE, START_NOISE, self.spec.dof)
+            return np.clip(along[k % len(along)] + noise, lower + 0.06, upper - 0.06)
+
         picks = rng.permutation(len(along) * (n // len(along) + 1))[:n]
-        return [
-            np.clip(
-                along[k % len(along)] + rng.uniform(-START_NOISE, START_NOISE, self.spec.dof),
-                lower + 0.06,
-                upper - 0.06,
-            )
-            for k in picks
-        ]
+        starts = [perturbed(k) for k in picks]
+        if model is None:
+            return starts
+        clear = [q for q in starts if self.clear_of_floor(model, q)]
+        for _ in range(20 * n):
+            if len(clear) == n:
+                return clear
+            q = perturbed(int(rng.integers(len(along))))
+            if self.clear_of_floor(model, q):
+                clear.append(q)
+        raise AssertionError(f"fewer than {n} starts clear of the floor")
+
+    def clear_of_floor(self, model: StableDS, q: np.ndarray) -> bool:
+        """Whether the model's streamline from posture q keeps the hand FLOOR_CLEARANCE
+        above the floor (z = 0, world)."""
+        local = model.rollout(self.frame.to_local(self.kinematics.fk(q)), dt=0.01, steps=800)
+        return bool(self.frame.to_world(local)[:, 2].min() > FLOOR_CLEARANCE)
 
     def well_conditioned_start(self, model: StableDS) -> tuple[np.ndarray, float]:
         """Of the postures a third of the way along each demonstration, the one where the

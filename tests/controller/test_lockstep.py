@@ -26,10 +26,10 @@ def test_reaches_the_goal_from_the_simulators_home(lockstep) -> None:
 
 
 def test_reaches_from_ten_starts_within_joint_limits(lockstep, record_property) -> None:
-    stack, task, _ = lockstep
+    stack, task, model = lockstep
     limits = velocity_limits(task.spec)
     errors = []
-    for q0 in task.starts(10):
+    for q0 in task.starts(10, model=model):
         reach = stack.reach(q0)
         errors.append(round(reach.error * 1e3, 2))
         assert reach.error < REACH_ERROR, f"start {q0}: final error {reach.error:.4f} m"

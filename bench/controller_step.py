@@ -13,9 +13,9 @@ import timeit
 
 import numpy as np
 
+from bench.harness.arms import ArmTask
 from shared.control import Controller, ControllerOptions, DSPolicy, Observation, step_batch
 from shared.robots.ik import JointLimits, ik_step, ik_step_batch
-from tests.controller.arms import ArmTask
 
 
 def per_call(fn, number: int = 2000, repeat: int = 5) -> float:

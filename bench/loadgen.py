@@ -116,7 +116,7 @@ class LoadTask:
 
     @classmethod
     def of_arm(cls, arm: str) -> LoadTask:
-        from tests.controller.arms import ArmTask
+        from bench.harness.arms import ArmTask
 
         task = ArmTask.of(arm)
         return cls(

@@ -17,11 +17,11 @@ import time
 def main(argv: list[str] | None = None) -> int:
     from pyinstrument import Profiler
 
+    from bench.harness.arms import ArmTask
     from bench.task_model import task_model
     from shared.control import Controller, ControllerOptions, DSPolicy, Observation, step_batch
     from shared.ds import load_model
     from shared.robots.icub import cache_dir
-    from tests.controller.arms import ArmTask
 
     parser = argparse.ArgumentParser(prog="python -m bench.profile_tick", description=__doc__)
     parser.add_argument("--robots", type=int, default=100)

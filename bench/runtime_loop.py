@@ -77,6 +77,9 @@ def machine(load_before: tuple[float, float, float]) -> dict:
 def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> dict:
     from bench import bus as bus_bench
     from bench import trainer as trainer_bench
+    from bench.harness.arms import ArmTask
+    from bench.harness.procs import Procs, bus_env, free_port
+    from bench.harness.stack import Stack
     from bench.loadgen import LoadTask
     from bench.loop_bench import run_loop
     from bench.scaling import max_robots, max_robots_within_period, measure_point
@@ -85,9 +88,6 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
     from shared.bus.session import Bus
     from shared.bus.settings import BusSettings
     from shared.robots.icub import cache_dir
-    from tests.bus.procs import Procs, bus_env, free_port
-    from tests.controller.arms import ArmTask
-    from tests.controller.stack import Stack
 
     load_before = os.getloadavg()
     started = time.monotonic()

@@ -1,5 +1,5 @@
 """The model the loop benches drive with: the paper's task of an arm, learned in the
-target's frame as the controller's tests learn it (`tests.controller.arms`).
+target's frame as the controller's tests learn it (`bench.harness.arms`).
 
 Fitting the iCub's task takes 15-30 s here, more than the whole `--quick` budget, so the
 fitted model is kept in the cache directory under a key made of the fitting code, the
@@ -14,7 +14,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 # What the fitted model depends on: the learning core, the task generator, the recipe.
-SOURCES = ("shared/ds", "shared/robots", "tests/controller/arms.py", "bench/task_model.py")
+SOURCES = ("shared/ds", "shared/robots", "bench/harness/arms.py", "bench/task_model.py")
 
 
 def source_key(arm: str) -> str:
@@ -29,7 +29,7 @@ def source_key(arm: str) -> str:
 
 def task_model(arm: str, cache: Path) -> tuple[Path, float | None]:
     """The model file and the seconds its fit took now (None: it came from the cache)."""
-    from tests.controller.arms import ArmTask
+    from bench.harness.arms import ArmTask
 
     path = cache / "bench" / f"{arm}-task-model-{source_key(arm)}.json"
     if path.exists():

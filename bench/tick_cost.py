@@ -25,12 +25,12 @@ def measure(
 ) -> dict[str, dict]:
     from gmr import GMM
 
+    from bench.harness.arms import ArmTask
     from shared.bus.messages import Header, JointState
     from shared.control import Controller, ControllerOptions, DSPolicy, Observation
     from shared.control.conversions import command_message, joint_positions
     from shared.ds import load_model
     from shared.robots.ik import JointLimits, ik_step
-    from tests.controller.arms import ArmTask
 
     task = ArmTask.of(arm)
     model = load_model(model_path)

@@ -5,10 +5,10 @@ from pathlib import Path
 
 import pytest
 
+from bench.harness.procs import Procs, bus_env, free_port
 from shared.bus.lifecycle import wait_for_services
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
-from tests.bus.procs import Procs, bus_env, free_port
 
 
 @pytest.fixture

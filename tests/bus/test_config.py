@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import json
 
+from bench.harness.procs import free_port
 from shared.bus.messages import SimClock
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
 from shared.bus.zenoh_config import zenoh_config
-from tests.bus.procs import free_port
 
 
 def _get(config, key):

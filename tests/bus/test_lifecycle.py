@@ -7,8 +7,8 @@ import time
 
 import pytest
 
+from bench.harness.procs import stop
 from shared.bus.lifecycle import alive_services, wait_for_services
-from tests.bus.procs import stop
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])

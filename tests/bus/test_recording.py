@@ -9,6 +9,7 @@ import time
 import pytest
 from mcap.reader import make_reader
 
+from bench.harness.procs import stop
 from shared.bus.lifecycle import wait_for_services
 from shared.bus.mcap_log import LogWriter, read_log
 from shared.bus.messages import (
@@ -20,7 +21,6 @@ from shared.bus.messages import (
     SimClock,
     Vector3,
 )
-from tests.bus.procs import stop
 
 
 def _start_recorder(procs, env, bus, out, *extra):

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
+from bench.harness.arms import ArmTask
 from shared.ds import StableDS
 from tests.bus.conftest import bus, endpoint, env, procs  # noqa: F401 - shared fixtures
-from tests.controller.arms import ArmTask
 
 ARMS = ("katana", "hoap3", "icub")
 
@@ -29,10 +29,10 @@ def arm_models(tmp_path_factory) -> Iterator[dict[str, tuple[ArmTask, StableDS, 
 @pytest.fixture(scope="module", params=ARMS)
 def lockstep(request, tmp_path_factory, arm_models):
     """Hub, simulator and controller in lock-step for one arm, shared by a module's tests."""
+    from bench.harness.procs import Procs, bus_env, free_port
+    from bench.harness.stack import Stack
     from shared.bus.session import Bus
     from shared.bus.settings import BusSettings
-    from tests.bus.procs import Procs, bus_env, free_port
-    from tests.controller.stack import Stack
 
     name = request.param
     task, model, path = arm_models[name]

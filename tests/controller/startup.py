@@ -5,7 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from tests.bus.procs import REPO, bus_env, free_port
+from bench.harness.procs import REPO, bus_env, free_port
 
 
 def assert_start_up_error(args: list[str], expected: str) -> None:

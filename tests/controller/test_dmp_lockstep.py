@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bench.harness.arms import ArmTask
+from bench.harness.procs import bus_env, free_port
+from bench.harness.stack import position
 from shared.ds import Demonstration
 from shared.ds.dmp import fit_dmp
-from tests.bus.procs import bus_env, free_port
-from tests.controller.arms import ArmTask
-from tests.controller.stack import position
 from tests.controller.startup import assert_start_up_error
 
 REACH_ERROR = 0.005  # m
@@ -29,10 +29,10 @@ def icub_dmp(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def dmp_stack(tmp_path_factory, icub_dmp):
+    from bench.harness.procs import Procs
+    from bench.harness.stack import Stack
     from shared.bus.session import Bus
     from shared.bus.settings import BusSettings
-    from tests.bus.procs import Procs
-    from tests.controller.stack import Stack
 
     task, dmp, path = icub_dmp
     processes = Procs(tmp_path_factory.mktemp("dmp-lockstep"))

@@ -9,8 +9,8 @@ import time
 
 import numpy as np
 
-from tests.controller.arms import velocity_limits
-from tests.controller.stack import position
+from bench.harness.arms import velocity_limits
+from bench.harness.stack import position
 
 REACH_ERROR = 0.005  # m
 

@@ -13,11 +13,11 @@ import time
 
 import pytest
 
+from bench.harness.procs import Procs, bus_env, free_port
+from bench.harness.stack import Stack
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
 from shared.distribution import ModelAnnouncer, ServedModel, serve_models
-from tests.bus.procs import Procs, bus_env, free_port
-from tests.controller.stack import Stack
 
 PERIOD_NS = 20_000_000
 

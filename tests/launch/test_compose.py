@@ -7,11 +7,11 @@ import argparse
 import pytest
 import yaml
 
+from bench.harness.procs import REPO
 from cli.main import build_parser
 from shared.bus.options import env_name
 from shared.bus.settings import BusSettings
 from shared.launch.services import StackOptions, stack_services
-from tests.bus.procs import REPO
 
 COMPOSE = yaml.safe_load((REPO / "compose.yaml").read_text())
 SERVICES = {n: s for n, s in COMPOSE["services"].items() if n != "zenoh"}

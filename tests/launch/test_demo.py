@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from bench.harness.procs import Procs, bus_env, free_port
 from shared.bus.mcap_log import read_log
-from tests.bus.procs import Procs, bus_env, free_port
 
 ROBOTS = ["katana", "hoap3", "icub"]
 _RUNS: dict[str, tuple[dict, str]] = {}

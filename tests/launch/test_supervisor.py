@@ -10,9 +10,9 @@ import time
 
 import psutil
 
+from bench.harness.procs import REPO, bus_env
 from shared.launch.services import ServiceSpec
 from shared.launch.supervisor import ServiceStartError, Supervisor
-from tests.bus.procs import REPO, bus_env
 
 
 def _supervisor(out: io.StringIO, grace_s: float = 0.5) -> Supervisor:

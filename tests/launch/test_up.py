@@ -6,8 +6,8 @@ import signal
 import time
 from pathlib import Path
 
+from bench.harness.procs import Procs, bus_env, free_port
 from shared.launch.processes import ProcessTree
-from tests.bus.procs import Procs, bus_env, free_port
 
 
 def test_ctrl_c_on_up_leaves_no_process_behind(procs: Procs, tmp_path: Path):

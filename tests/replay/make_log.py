@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bench.harness.procs import REPO, free_port
 from shared.bus.lifecycle import alive_services
 from shared.bus.settings import BusSettings
 from shared.ds import Demonstration, FitOptions, fit
@@ -25,7 +26,6 @@ from shared.launch.services import ServiceSpec
 from shared.launch.stack import Stack, child_env, open_launcher_bus
 from shared.launch.supervisor import Supervisor
 from shared.robots.tasks import get_task
-from tests.bus.procs import REPO, free_port
 
 DATA = REPO / "tests" / "data"
 LOG = DATA / "replay_katana_lockstep.mcap"

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.bus.procs import REPO, bus_env, free_port
+from bench.harness.procs import REPO, bus_env, free_port
 
 BROKEN_ROBOT = """
 import sys

@@ -8,10 +8,10 @@ import time
 
 import numpy as np
 
+from bench.harness.procs import stop
 from shared.bus.lifecycle import wait_for_services
 from shared.bus.messages import Perturbation, SimClock, Vector3
 from shared.robots.catalogue import get_robot
-from tests.bus.procs import stop
 from tests.sim.commander import Commander, nan_command
 
 

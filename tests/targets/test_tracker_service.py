@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench.harness.procs import stop
 from shared.bus.lifecycle import wait_for_services
-from tests.bus.procs import stop
 from tests.sim.commander import Commander
 from tests.sim.test_bad_input import assert_one_clear_line, run
 

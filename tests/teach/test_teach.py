@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from bench.harness.procs import REPO
 from shared.bus.lifecycle import wait_for_services
 from shared.ds import FitOptions, fit
 from shared.ds.demos import Demonstration, load_demos
@@ -22,7 +23,6 @@ from shared.ds.region import RegionOptions
 from shared.robots.demo_paths import PathNoise
 from shared.robots.tasks import get_task
 from shared.teach.paths import resample
-from tests.bus.procs import REPO
 
 DEMOS = 3
 DT = 0.02

@@ -6,8 +6,8 @@ from collections.abc import Iterator
 
 import pytest
 
+from bench.harness.procs import Procs, bus_env, free_port
 from tests.bus.conftest import bus, endpoint, env, hub, procs  # noqa: F401 - pytest fixtures
-from tests.bus.procs import Procs, bus_env, free_port
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import httpx
 
-from tests.bus.procs import Procs, free_port
+from bench.harness.procs import Procs, free_port
 
 
 class Trainer:

@@ -7,7 +7,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from tests.bus.procs import REPO, free_port
+from bench.harness.procs import REPO, free_port
 from tests.trainer.service import Trainer, wait_for_job
 from tests.trainer.small import demos_json, quick_options_json, slow_options_json, sshape
 

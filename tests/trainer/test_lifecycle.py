@@ -6,10 +6,10 @@ from __future__ import annotations
 import json
 import signal
 
+from bench.harness.procs import stop
 from shared.bus.messages import ModelEvent
 from shared.distribution import fetch_model, fetch_model_bytes, fetch_served
 from shared.ds import fit, loads_model
-from tests.bus.procs import stop
 from tests.trainer.service import Trainer, wait_for_job
 from tests.trainer.small import demos_csv, demos_json, quick_options, quick_options_json, sshape
 

@@ -17,11 +17,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from bench.harness.procs import Procs, stop
 from shared.bus.messages import Perturbation
 from shared.bus.session import Bus
 from shared.robots.catalogue import get_robot
 from shared.viewer.browser import find_chromium, screenshot
-from tests.bus.procs import Procs, stop
 from tests.viewer.conftest import record_joint_states
 
 SIZE = (960, 640)

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from bench.harness.procs import Procs, bus_env
 from shared.viewer.meshcat_server import MeshcatServer
-from tests.bus.procs import Procs, bus_env
 
 
 def listening_addresses(port: int) -> set[str]:

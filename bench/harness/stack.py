@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bench.harness.procs import Procs
 from shared.bus.lifecycle import wait_for_services
 from shared.bus.messages import (
     ControllerStatus,
@@ -25,7 +26,6 @@ from shared.bus.messages import (
     Vector3,
 )
 from shared.bus.session import Bus
-from tests.bus.procs import Procs
 
 
 @dataclass

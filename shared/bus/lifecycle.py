@@ -126,6 +126,27 @@ class ServiceContext:
             self._token = declare_alive(self.bus, self.service, self.instance)
 
 
+CLOSE_DEADLINE_S = 3.0  # within the launcher's 5 s grace before SIGKILL
+
+
+def _exit_if_close_hangs(service: str, seconds: float = CLOSE_DEADLINE_S) -> threading.Timer:
+    """Arm a watchdog for the session's close: once the body has returned nothing is left
+    to save, and Zenoh's close has been seen to hang (the hub, as its peers drop at once),
+    which would keep the process past its stop deadline until it is killed."""
+
+    def give_up() -> None:
+        log.warning(
+            "%s: Zenoh session close took over %.0f s; exiting without it", service, seconds
+        )
+        logging.shutdown()
+        os._exit(0)
+
+    timer = threading.Timer(seconds, give_up)
+    timer.daemon = True
+    timer.start()
+    return timer  # cancelled once the close returns
+
+
 def run_service(
     service: str,
     body: Callable[[ServiceContext], None],
@@ -148,16 +169,22 @@ def run_service(
         reason = " ".join(str(exc).split(" at /")[0].split())  # one line (JSON5 errors span many)
         log.error("%s could not open its Zenoh session: %s", service, reason)
         return 2  # the environment (README: exit 2), not a failure while running
+    watchdog: threading.Timer | None = None
     try:
         with bus:
             ctx = ServiceContext(bus, stop, service, instance)
             if ready_at_start:
                 ctx.ready()
-            body(ctx)
+            try:
+                body(ctx)
+            finally:
+                watchdog = _exit_if_close_hangs(service)
     except Exception:
         log.exception("%s failed", service)
         return 1
     finally:
+        if watchdog is not None:
+            watchdog.cancel()
         # The session is closed. The interpreter's teardown garbage-collects everything that
         # PyBullet, pinocchio, meshcat or trimesh loaded: seconds on a loaded machine, past
         # the exit deadline. Frozen objects are left out of those collections.

@@ -61,6 +61,7 @@ class ControllerOptions:
     resume_distance: float = 0.004  # m: a converged arm moves again beyond this
     stale_periods: float = 3.0
     stall_release: float = 0.03  # m: after a model stall, the fallback drives this close
+    # (or to half the stall's distance, for a stall closer than this)
     velocity_scale: float = 1.0  # on the robot's joint velocity limits (< 1: a slowed robot)
     ik: IKOptions = field(default_factory=IKOptions)
 
@@ -156,6 +157,7 @@ class Controller:
         self.events: list[str] = []  # mode changes since the caller last drained them
         self._converged = False
         self._stalled = False  # the model stalled: fallback (or hold) until stall_release
+        self._release = 0.0  # m: where the fallback hands back to the model after a stall
         self._last_invalid: tuple[int, int, int] | None = None
 
     # -- model --------------------------------------------------------------------------
@@ -254,9 +256,12 @@ class Controller:
         why = _why_outside(inside, confident)
         velocity, fallback = out.velocity[row], bool(out.fallback[row])
         if out.stalled[row] and not self._stalled:
+            # Released closer than the stall itself: a stall inside stall_release would
+            # otherwise be released at once and reported again on every tick.
             self._stalled = True
+            self._release = min(o.stall_release, 0.5 * p.distance)
             self.events.append(f"model stalls {p.distance * 1e3:.0f} mm from the goal")
-        if self._stalled and p.distance <= o.stall_release:
+        if self._stalled and p.distance <= self._release:
             self._stalled = False
         if self._stalled and not fallback:  # the model would hold the arm where it stalls
             why = "the model stalls here (a spurious attractor)"

@@ -235,6 +235,21 @@ def test_a_model_that_stalls_away_from_its_goal_hands_over(
     assert run.outputs[handover].distance <= 0.03 < run.outputs[handover - 1].distance
 
 
+def test_a_stall_inside_stall_release_is_reported_once_and_still_converges(
+    iiwa, iiwa_kinematics, reach_model
+) -> None:
+    # 20 mm from the goal: farther than the stall radius (10 mm), closer than the release
+    # (30 mm). The fallback hands back at half the stall's distance, not at once.
+    controller = Controller(iiwa, ControllerOptions(), iiwa_kinematics)
+    controller.set_policy(DSPolicy(reach_model, "reach@1", stall_speed=10.0))
+    goal = controller.policy.goal
+    q0 = posture_at(iiwa_kinematics, TARGET.to_world(goal + np.array([0.0, 0.02, 0.0])))
+    run = run_plant(controller, q0, TARGET, ticks=1000)
+    stalls = [e for e in controller.events if e.startswith("model stalls")]
+    assert len(stalls) == 1, controller.events
+    assert run.outputs[-1].mode == Mode.CONVERGED
+
+
 def test_a_mixed_batch_equals_one_by_one(iiwa, iiwa_kinematics, reach_model) -> None:
     """Two kinds of arm, slowed and sped-up robots, each its own rotated target, one joint
     pressed on its limit: the batched speed limits and IK group the robots correctly."""

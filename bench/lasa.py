@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -64,6 +66,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="any FitOptions field for our fit, e.g. k_selection=segments",
     )
     p.add_argument("--no-gmr", action="store_true", help="skip the plain GMR baseline")
+    p.add_argument(
+        "--jobs",
+        type=integer(ge=1),
+        default=1,
+        help="shapes run in this many processes at once, one BLAS thread each (default 1)",
+    )
     p.add_argument("--json", metavar="PATH", help="write the aggregated result as JSON")
     p.add_argument("--out-dir", default="out/lasa", help="per-shape JSON and figures")
     p.add_argument("--no-figure", action="store_true", help="skip the grid figure")
@@ -199,6 +207,27 @@ def run_shape(name: str, repetitions: int, options, with_gmr: bool) -> ShapeResu
         "runs": methods,
     }
     return ShapeResult(shape, train, test, drawn)
+
+
+def run_shapes(names: list[str], repetitions: int, options, with_gmr: bool, jobs: int):
+    """`run_shape` on each name, in order; with jobs > 1 in that many processes at once."""
+    if jobs == 1:
+        for i, name in enumerate(names):
+            log(f"[{i + 1}/{len(names)}] {name}: {repetitions} repetition(s)")
+            yield run_shape(name, repetitions, options, with_gmr)
+        return
+    log(f"{len(names)} shape(s) x {repetitions} repetition(s) in {jobs} processes")
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(jobs, mp_context=context, initializer=_one_blas_thread) as pool:
+        n = len(names)
+        yield from pool.map(run_shape, names, [repetitions] * n, [options] * n, [with_gmr] * n)
+
+
+def _one_blas_thread() -> None:
+    # Processes side by side on few cores: BLAS threads would only contend (see fit_gmr).
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
 
 
 # ---------------------------------------------------------------------------- output
@@ -356,11 +385,9 @@ def run(args: argparse.Namespace) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     shapes = []
-    for i, name in enumerate(names):
-        log(f"[{i + 1}/{len(names)}] {name}: {repetitions} repetition(s)")
-        shape = run_shape(name, repetitions, options, not args.no_gmr)
+    for shape in run_shapes(names, repetitions, options, not args.no_gmr, args.jobs):
         shapes.append(shape)
-        (out_dir / f"{name}.json").write_text(json.dumps(shape.summary, indent=1))
+        (out_dir / f"{shape.summary['shape']}.json").write_text(json.dumps(shape.summary, indent=1))
     summaries = [s.summary for s in shapes]
     single = [s for s in summaries if s["shape"] in lasa.SINGLE_SHAPES]
     aggregates = {}

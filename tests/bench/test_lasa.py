@@ -33,3 +33,20 @@ def test_a_bad_fit_option_stops_before_any_fit(capsys):
     args = ["bench", "lasa", "--shapes", "line", "--fit-option", "k_selection=halves"]
     assert main([*args, "--no-figure"]) == 2
     assert capsys.readouterr().err.startswith("error: --fit-option: k_selection")
+
+
+def test_shapes_in_two_processes_give_the_results_of_one(tmp_path):
+    def run(jobs: int) -> dict:
+        path = tmp_path / f"r{jobs}.json"
+        args = ["bench", "lasa", "--shapes", "line,sine", "--repetitions", "1", "--no-gmr"]
+        assert main([*args, "--jobs", str(jobs), "--out-dir", str(tmp_path / f"o{jobs}"),
+                     "--json", str(path)]) == 0  # fmt: skip
+        return json.loads(path.read_text())
+
+    one, two = run(1), run(2)
+    assert [s["shape"] for s in two["shapes"]] == ["Line", "Sine"]
+    assert (tmp_path / "o2" / "lasa_grid.png").stat().st_size > 0
+    for a, b in zip(one["shapes"], two["shapes"], strict=True):
+        ours_a, ours_b = a["runs"]["ours"][0], b["runs"]["ours"][0]
+        assert ours_a["k"] == ours_b["k"]
+        assert ours_a["test"]["rmse"] == ours_b["test"]["rmse"]

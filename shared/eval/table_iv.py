@@ -87,58 +87,39 @@ def score(model, system, n_tests: int, seed: int) -> tuple[dict[str, float], lis
     return metrics, pairs
 
 
-# The paper's Table IV, theoretical systems (clean and noisy columns).
+def _paper_row(dim: int, n_demos: int, K: int, metrics: tuple, noisy: tuple | None = None) -> dict:
+    """One printed row of Table IV; `metrics` and `noisy` in METRIC_NAMES order."""
+    row = {
+        "dim": dim,
+        "n_demos": n_demos,
+        "K": K,
+        "metrics": dict(zip(METRIC_NAMES, metrics, strict=True)),
+    }
+    if noisy is not None:
+        row["noisy"] = dict(zip(METRIC_NAMES, noisy, strict=True))
+    return row
+
+
+# The paper's Table IV, theoretical systems (clean and noisy columns):
+# _paper_row(dim, demonstrations, K, (MPP, APP, CPP, MPV, APV, CPV), noisy=(...)).
+# fmt: off
 PAPER_TABLE_IV: dict[str, dict] = {
-    "system1": {
-        "dim": 2,
-        "n_demos": 6,
-        "K": 7,
-        "metrics": {"MPP": 0.08, "APP": 0.006, "CPP": 4.24, "MPV": 0.69, "APV": 0.003, "CPV": 3.43},
-        "noisy": {"MPP": 0.60, "APP": 0.08, "CPP": 12.01, "MPV": 1.10, "APV": 0.019, "CPV": 7.11},
-    },
-    "system2": {
-        "dim": 2,
-        "n_demos": 6,
-        "K": 2,
-        "metrics": {"MPP": 0.01, "APP": 0.008, "CPP": 5.93, "MPV": 0.02, "APV": 0.001, "CPV": 1.02},
-        "noisy": {"MPP": 0.09, "APP": 0.03, "CPP": 14.50, "MPV": 0.08, "APV": 0.003, "CPV": 2.02},
-    },
-    "system3": {
-        "dim": 2,
-        "n_demos": 6,
-        "K": 6,
-        "metrics": {"MPP": 0.03, "APP": 0.007, "CPP": 5.33, "MPV": 0.17, "APV": 0.008, "CPV": 5.85},
-        "noisy": {"MPP": 0.11, "APP": 0.03, "CPP": 14.21, "MPV": 0.22, "APV": 0.01, "CPV": 12.01},
-    },
-    "system4": {
-        "dim": 2,
-        "n_demos": 6,
-        "K": 13,
-        "metrics": {"MPP": 0.01, "APP": 0.004, "CPP": 2.05, "MPV": 0.06, "APV": 0.003, "CPV": 2.41},
-        "noisy": {"MPP": 0.22, "APP": 0.01, "CPP": 11.2, "MPV": 0.21, "APV": 0.007, "CPV": 5.41},
-    },
-    "system5": {
-        "dim": 3,
-        "n_demos": 10,
-        "K": 12,
-        "metrics": {"MPP": 0.07, "APP": 0.01, "CPP": 6.12, "MPV": 0.21, "APV": 0.006, "CPV": 6.51},
-        "noisy": {"MPP": 0.12, "APP": 0.10, "CPP": 16.53, "MPV": 0.31, "APV": 0.013, "CPV": 18.04},
-    },
+    "system1": _paper_row(2, 6, 7, (0.08, 0.006, 4.24, 0.69, 0.003, 3.43),
+                          noisy=(0.60, 0.08, 12.01, 1.10, 0.019, 7.11)),
+    "system2": _paper_row(2, 6, 2, (0.01, 0.008, 5.93, 0.02, 0.001, 1.02),
+                          noisy=(0.09, 0.03, 14.50, 0.08, 0.003, 2.02)),
+    "system3": _paper_row(2, 6, 6, (0.03, 0.007, 5.33, 0.17, 0.008, 5.85),
+                          noisy=(0.11, 0.03, 14.21, 0.22, 0.01, 12.01)),
+    "system4": _paper_row(2, 6, 13, (0.01, 0.004, 2.05, 0.06, 0.003, 2.41),
+                          noisy=(0.22, 0.01, 11.2, 0.21, 0.007, 5.41)),
+    "system5": _paper_row(3, 10, 12, (0.07, 0.01, 6.12, 0.21, 0.006, 6.51),
+                          noisy=(0.12, 0.10, 16.53, 0.31, 0.013, 18.04)),
 }
+# fmt: on
 
 # The paper's Table IV, robot rows (printed in the noise columns; 3-D end-effector
 # positions, R = the number of demonstrations). The table states no unit.
 PAPER_TABLE_IV_ROBOTS: dict[str, dict] = {
-    "katana_brick": {
-        "dim": 3,
-        "n_demos": 4,
-        "K": 4,
-        "metrics": {"MPP": 0.34, "APP": 0.21, "CPP": 20.08, "MPV": 0.17, "APV": 0.10, "CPV": 13.52},
-    },
-    "hoap3_box": {
-        "dim": 3,
-        "n_demos": 4,
-        "K": 5,
-        "metrics": {"MPP": 0.42, "APP": 0.33, "CPP": 26.02, "MPV": 0.21, "APV": 0.18, "CPV": 15.60},
-    },
+    "katana_brick": _paper_row(3, 4, 4, (0.34, 0.21, 20.08, 0.17, 0.10, 13.52)),
+    "hoap3_box": _paper_row(3, 4, 5, (0.42, 0.33, 26.02, 0.21, 0.18, 15.60)),
 }

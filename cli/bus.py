@@ -81,14 +81,14 @@ def _replay_handler(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     from services.recorder.main import add_arguments as add_recorder_arguments
-    from shared.bus.options import add_bus_arguments, env_default, key_expressions
+    from shared.bus.options import add_bus_arguments, add_env_argument, key_expressions
 
     bus = subparsers.add_parser(
         "bus", help="run the bus hub (tcp/127.0.0.1:7447) that other processes connect to"
     )
-    bus.add_argument(
+    add_env_argument(
+        bus,
         "--listen",
-        default=env_default("--listen"),
         help="hub endpoint (ATTRACTOR_LISTEN; default the first of --zenoh-connect, "
         "tcp/127.0.0.1:7447)",
     )
@@ -106,32 +106,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     rep = subparsers.add_parser("replay", help="replay an MCAP log on the bus")
     rep.add_argument("log", metavar="LOG.mcap", help="recording to replay")
     speed = rep.add_mutually_exclusive_group()
-    speed.add_argument(
+    add_env_argument(
+        speed,
         "--rate",
         type=number(gt=0, le=1e6),
-        default=env_default("--rate", "1.0"),
+        default="1.0",
         help="speed factor on the recorded timing (ATTRACTOR_RATE; 1.0)",
     )
     speed.add_argument("--max", action=Switch, help="as fast as possible, in order (ATTRACTOR_MAX)")
-    rep.add_argument(
+    add_env_argument(
+        rep,
         "--topics",
         nargs="+",
         type=key_expressions,
-        # A string default goes through `type` too: one list, where the flags give lists.
-        default=env_default("--topics"),
         metavar="KEYEXPR",
         help="replay only keys matching these key expressions (ATTRACTOR_TOPICS, comma-separated)",
     )
-    rep.add_argument(
+    add_env_argument(
+        rep,
         "--settle",
         type=number(ge=0, le=3600),
-        default=env_default("--settle", "2.0"),
+        default="2.0",
         help="wait up to this long for subscribers before starting, s (ATTRACTOR_SETTLE)",
     )
-    rep.add_argument(
-        "--json",
-        default=env_default("--json"),
-        help="write the replay's counts as JSON (ATTRACTOR_JSON)",
-    )
+    add_env_argument(rep, "--json", help="write the replay's counts as JSON (ATTRACTOR_JSON)")
     add_bus_arguments(rep)
     rep.set_defaults(handler=_replay_handler)

@@ -8,59 +8,63 @@ from pathlib import Path
 
 def add_stack_arguments(parser: argparse.ArgumentParser, *, scenario: str | None) -> None:
     """The stack's choices, shared by `up` and `demo`; each also `ATTRACTOR_<FLAG>`."""
-    from shared.bus.options import add_bus_arguments, env_default
+    from shared.bus.options import add_bus_arguments, add_env_argument
+    from shared.cli.parser import Switch
 
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--robot",
-        default=env_default("--robot", "katana"),
+        default="katana",
         help="robot to simulate and control (ATTRACTOR_ROBOT; katana)",
     )
-    parser.add_argument("--task", default=env_default("--task"), help="task (ATTRACTOR_TASK)")
+    add_env_argument(parser, "--task", help="task (ATTRACTOR_TASK)")
     if scenario is not None:  # the demo's tracker has its own
-        parser.add_argument(
+        add_env_argument(
+            parser,
             "--scenario",
-            default=env_default("--scenario", scenario),
+            default=scenario,
             help=f"tracker scenario (ATTRACTOR_SCENARIO; {scenario})",
         )
-    parser.add_argument(
-        "--target",
-        default=env_default("--target", "target"),
-        help="target name (ATTRACTOR_TARGET; target)",
+    add_env_argument(
+        parser, "--target", default="target", help="target name (ATTRACTOR_TARGET; target)"
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--record",
         type=Path,
-        default=env_default("--record"),
         metavar="PATH",
         help="MCAP file the recorder writes (ATTRACTOR_RECORD; default recordings/...)",
     )
     parser.add_argument(
         "--lockstep",
-        action="store_true",
-        default=env_default("--lockstep", "") not in ("", "0", "false"),
+        action=Switch,
         help="simulator and controller in lock-step (ATTRACTOR_LOCKSTEP)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--trainer-host",
-        default=env_default("--trainer-host", "127.0.0.1"),
+        default="127.0.0.1",
         help="trainer's HTTP host (ATTRACTOR_TRAINER_HOST; 127.0.0.1)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--trainer-port",
         type=int,
-        default=env_default("--trainer-port", "8000"),
+        default="8000",
         help="trainer's HTTP port (ATTRACTOR_TRAINER_PORT; 8000)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--data-dir",
         type=Path,
-        default=env_default("--data-dir", "data/trainer"),
+        default="data/trainer",
         help="trainer's data directory (ATTRACTOR_DATA_DIR; data/trainer)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--grace",
         type=float,
-        default=env_default("--grace", "5.0"),
+        default="5.0",
         help="seconds between SIGTERM and SIGKILL when stopping (ATTRACTOR_GRACE; 5)",
     )
     add_bus_arguments(parser)
@@ -151,7 +155,7 @@ def _alive_handler(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from shared.bus.options import add_bus_arguments, env_default
+    from shared.bus.options import add_bus_arguments, add_env_argument
 
     alive = subparsers.add_parser(
         "alive", help="list live services (liveliness tokens); exit 1 if a named one is not"
@@ -160,10 +164,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     alive.add_argument(
         "--here", action="store_true", help="only instances on this host (a health check)"
     )
-    alive.add_argument(
+    add_env_argument(
+        alive,
         "--timeout",
         type=float,
-        default=env_default("--timeout", "2.0"),
+        default="2.0",
         help="seconds to collect tokens (ATTRACTOR_TIMEOUT; 2)",
     )
     add_bus_arguments(alive)
@@ -174,9 +179,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_stack_arguments(up, scenario="shifts")
     up.add_argument("--no-viewer", action="store_true", help="do not start the viewer")
-    up.add_argument(
+    add_env_argument(
+        up,
         "--without",
-        default=env_default("--without", ""),
+        default="",
         metavar="SERVICE,...",
         help="services not to start, e.g. controller,tracker to leave the arm to "
         "`attractor demo` (ATTRACTOR_WITHOUT)",
@@ -190,17 +196,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     add_stack_arguments(demo, scenario=None)
     demo.add_argument("--headless", action="store_true", help="no viewer")
-    demo.add_argument(
+    add_env_argument(
+        demo,
         "--shift",
-        default=env_default("--shift"),
         metavar="DX,DY,DZ",
         help="how the target moves once the motion has started, m (ATTRACTOR_SHIFT; default "
         "3 cm away from the side the demonstrations come from)",
     )
-    demo.add_argument(
+    add_env_argument(
+        demo,
         "--shift-after",
         type=float,
-        default=env_default("--shift-after", "1.0"),
+        default="1.0",
         help="seconds after the target appears that it moves (ATTRACTOR_SHIFT_AFTER; 1)",
     )
     demo.add_argument("--json", metavar="SUMMARY", help="write the summary as JSON")

@@ -18,7 +18,7 @@ log = logging.getLogger("cli.teach")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from shared.bus.options import add_bus_arguments, env_default
+    from shared.bus.options import add_bus_arguments, add_env_argument
 
     teach = subparsers.add_parser(
         "teach", help="drive a simulated arm along Cartesian paths and record it (MCAP)"
@@ -26,7 +26,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     source = teach.add_mutually_exclusive_group(required=True)
     source.add_argument("--paths", help="CSV demo,t,x1,x2,x3: end-effector paths, world frame")
     source.add_argument("--task", help="a built-in task's demonstrations (katana_brick, ...)")
-    teach.add_argument("--robot", default=env_default("--robot"), help="catalogue robot name")
+    add_env_argument(teach, "--robot", help="catalogue robot name")
     teach.add_argument("--out", required=True, help="recording to write (MCAP)")
     teach.add_argument("--target", default="target", help="target frame name (target)")
     teach.add_argument(

@@ -15,7 +15,14 @@ import logging
 from collections.abc import Sequence
 from pathlib import Path
 
-from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+from shared.bus.options import (
+    add_bus_arguments,
+    add_env_argument,
+    env_default,
+    settings_from_args,
+    setup_logging,
+)
+from shared.cli.parser import OnOff, Switch
 
 log = logging.getLogger("services.controller")
 
@@ -46,123 +53,120 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="robot to control, repeatable; KIND:NAME for a catalogue robot under a bus name "
         "of its own (ATTRACTOR_ROBOT, comma-separated)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--model-file",
         action=PerRobot,
-        default=env_default("--model-file"),
         help="model JSON to drive with (ATTRACTOR_MODEL_FILE)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--model",
         action=PerRobot,
-        default=env_default("--model"),
         help="NAME@ALIAS or NAME@VERSION from the trainer, over the bus; follows the alias "
         "(or @latest) as it moves (ATTRACTOR_MODEL)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--target",
         action=PerRobot,
-        default=env_default("--target", "target"),
+        default="target",
         help="target whose pose to reach, targets/NAME/pose (ATTRACTOR_TARGET; target)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--policy",
         choices=["ds", "dmp"],
-        default=env_default("--policy", "ds"),
+        default="ds",
         help="what the model files hold: ds, a learned stable DS (attractor fit, the "
         "trainer); dmp, the DMP baseline (attractor dmp-fit), read from --model-file only "
         "(ATTRACTOR_POLICY; ds)",
     )
-    parser.add_argument(
-        "--rate", type=float, default=env_default("--rate", "50"), help="loop rate, Hz (50)"
-    )
+    add_env_argument(parser, "--rate", type=float, default="50", help="loop rate, Hz (50)")
     parser.add_argument(
         "--lockstep",
-        action="store_true",
-        default=env_default("--lockstep", "0").lower() in ("1", "true", "yes"),
+        action=Switch,
         help="answer each joint state at once (the simulator's lock-step mode)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--timer",
         choices=["deadline", "sleep"],
-        default=env_default("--timer", "deadline"),
+        default="deadline",
         help="absolute deadlines t0 + k / rate, or a plain time.sleep(1 / rate) after each "
         "tick (the baseline a user would write; it drifts) (ATTRACTOR_TIMER; deadline)",
     )
     parser.add_argument(
         "--batch",
-        action=argparse.BooleanOptionalAction,
-        default=env_default("--batch", "1").lower() in ("1", "true", "yes"),
+        action=OnOff,
+        default=True,
         help="robots sharing a model share one GMR evaluation per tick; --no-batch steps "
         "them one by one (ATTRACTOR_BATCH; on)",
     )
     parser.add_argument(
         "--wait-for-model",
-        action="store_true",
-        default=env_default("--wait-for-model", "0").lower() in ("1", "true", "yes"),
+        action=Switch,
         help="with --model NAME@ALIAS: if the alias is not set yet, hold and load the model "
         "when its ModelEvent comes, instead of exiting 2 (ATTRACTOR_WAIT_FOR_MODEL; "
         "a fresh stack: attractor up)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--outside",
         choices=["stop", "fallback"],
-        default=env_default("--outside", "fallback"),
+        default="fallback",
         help="out of region C or below the confidence threshold: hold, or drive with the "
         "attractor's globally stable linear system (ATTRACTOR_OUTSIDE; fallback)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--speed-factor",
         type=float,
-        default=env_default("--speed-factor", "1.0"),
+        default="1.0",
         help="scales the model's velocity (1.0)",
     )
-    parser.add_argument(
-        "--max-speed",
-        type=float,
-        default=env_default("--max-speed", "0.3"),
-        help="Cartesian speed clamp, m/s (0.3)",
+    add_env_argument(
+        parser, "--max-speed", type=float, default="0.3", help="Cartesian speed clamp, m/s (0.3)"
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--tolerance",
         type=float,
-        default=env_default("--tolerance", "0.002"),
+        default="0.002",
         help="converged within this distance of the target, m; moves again beyond twice it",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--velocity-scale",
         type=float,
-        default=env_default("--velocity-scale", "1.0"),
+        default="1.0",
         help="factor on the joint velocity limits (below 1: a slowed robot) (1.0)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--confidence-threshold",
         type=float,
-        default=env_default("--confidence-threshold"),
         help="confidence map threshold (Eq. 18; default: the model's own)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--spacing",
         type=float,
-        default=env_default("--spacing", "1.5"),
+        default="1.5",
         help="robot i sits i * SPACING m along y from its catalogue base, as in the "
         "simulator (1.5)",
     )
-    parser.add_argument(
-        "--status-rate",
-        type=float,
-        default=env_default("--status-rate", "4"),
-        help="status messages per second (4)",
+    add_env_argument(
+        parser, "--status-rate", type=float, default="4", help="status messages per second (4)"
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--fetch-timeout",
         type=float,
-        default=env_default("--fetch-timeout", "3"),
+        default="3",
         help="wait this long for the trainer's answer to a model query, s (3)",
     )
-    parser.add_argument(
-        "--duration", type=float, default=env_default("--duration"), help="stop after, s"
-    )
+    add_env_argument(parser, "--duration", type=float, help="stop after, s")
     parser.add_argument("--json", default=None, help="write the final status as JSON on exit")
     add_bus_arguments(parser)
 

@@ -12,6 +12,7 @@ from pathlib import Path
 from shared.bus.defaults import DEFAULT_CHUNK_BYTES, DEFAULT_FLUSH_INTERVAL_S
 from shared.bus.options import (
     add_bus_arguments,
+    add_env_argument,
     env_default,
     key_expressions,
     settings_from_args,
@@ -43,36 +44,34 @@ def add_arguments(parser: argparse.ArgumentParser, *, out_required: bool) -> Non
         action=Switch,
         help="replace an existing recording at --out (ATTRACTOR_FORCE)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--topics",
         type=key_expressions,
-        default=env_default("--topics"),
         help="comma-separated key expressions (ATTRACTOR_TOPICS; default PREFIX/**)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--duration",
         type=number(gt=0),
-        default=env_default("--duration"),
         help="stop after this many seconds (ATTRACTOR_DURATION; default: until SIGTERM)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--chunk-bytes",
         type=integer(ge=1, le=2**31),
-        default=env_default("--chunk-bytes", str(DEFAULT_CHUNK_BYTES)),
+        default=str(DEFAULT_CHUNK_BYTES),
         help="MCAP chunk size before compression (ATTRACTOR_CHUNK_BYTES)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--flush-interval",
         type=number(gt=0, le=3600),
-        default=env_default("--flush-interval", str(DEFAULT_FLUSH_INTERVAL_S)),
+        default=str(DEFAULT_FLUSH_INTERVAL_S),
         help="close a chunk at least this often, s: what a crash can lose "
         "(ATTRACTOR_FLUSH_INTERVAL)",
     )
-    parser.add_argument(
-        "--json",
-        default=env_default("--json"),
-        help="write the recording's counts as JSON (ATTRACTOR_JSON)",
-    )
+    add_env_argument(parser, "--json", help="write the recording's counts as JSON (ATTRACTOR_JSON)")
     add_bus_arguments(parser)
 
 

@@ -18,7 +18,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+from shared.bus.options import (
+    add_bus_arguments,
+    add_env_argument,
+    env_default,
+    settings_from_args,
+    setup_logging,
+)
+from shared.cli.parser import Switch
 
 if TYPE_CHECKING:
     from shared.bus.lifecycle import ServiceContext
@@ -45,51 +52,54 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="robot to simulate, repeatable or comma-separated (ATTRACTOR_ROBOT; the task's "
         "robot with --task, else kuka_iiwa)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--task",
-        default=env_default("--task"),
         help="add a task's objects: katana_brick, hoap3_box, icub_pingpong (ATTRACTOR_TASK)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--scene",
-        default=env_default("--scene"),
         help="YAML/JSON file with more objects: {objects: [{name, shape, size, position, "
         "orientation, colour, mass}]} (ATTRACTOR_SCENE)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--spacing",
         type=float,
-        default=env_default("--spacing", "1.5"),
+        default="1.5",
         help="robot i is placed i * SPACING m along y from its catalogue base (1.5)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--rate",
         type=int,
-        default=env_default("--rate", "50"),
+        default="50",
         help=f"state rate, Hz, up to {MAX_RATE_HZ} (physics runs at 240 Hz) (ATTRACTOR_RATE; 50)",
     )
     parser.add_argument(
         "--lockstep",
-        action="store_true",
-        default=env_default("--lockstep", "0").lower() in ("1", "true", "yes"),
+        action=Switch,
         help="advance one period per answered state, as fast as possible (ATTRACTOR_LOCKSTEP)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--lockstep-timeout",
         type=float,
-        default=env_default("--lockstep-timeout", "1.0"),
+        default="1.0",
         help="wall seconds to wait for a commander's answer before it counts as holding (1.0)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--command-timeout",
         type=float,
-        default=env_default("--command-timeout", "0.1"),
+        default="0.1",
         help="hold a robot whose last command is this old, s (simulation time in lock-step)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--duration",
         type=float,
-        default=env_default("--duration"),
         help="stop after this many seconds of simulation time (in real time, about as many "
         "wall seconds; default: until SIGTERM) (ATTRACTOR_DURATION)",
     )

@@ -16,7 +16,12 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+from shared.bus.options import (
+    add_bus_arguments,
+    add_env_argument,
+    settings_from_args,
+    setup_logging,
+)
 
 if TYPE_CHECKING:
     import numpy as np
@@ -55,18 +60,20 @@ def parse_value(text: str, kind: str) -> object:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--scenario",
-        default=env_default("--scenario", "static"),
+        default="static",
         help="static | shifts | line | circle | random-walk, or a YAML/JSON scenario file "
         "(ATTRACTOR_SCENARIO; static)",
     )
-    parser.add_argument("--target", default=env_default("--target", "target"), help="target name")
-    parser.add_argument("--rate", type=float, default=env_default("--rate", "50"), help="Hz (50)")
-    parser.add_argument(
+    add_env_argument(parser, "--target", default="target", help="target name")
+    add_env_argument(parser, "--rate", type=float, default="50", help="Hz (50)")
+    add_env_argument(
+        parser,
         "--clock",
         choices=["wall", "sim"],
-        default=env_default("--clock", "wall"),
+        default="wall",
         help="scenario time from the wall clock, or from the simulator's sim/clock (lock-step)",
     )
     group = parser.add_argument_group("scenario options (override the kind's defaults)")
@@ -74,19 +81,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         hint = {"vec": "X,Y,Z", "vecs": "X,Y,Z;X,Y,Z;...", "floats": "T1,T2,..."}.get(kind, "")
         group.add_argument(flag, default=None, metavar=hint or None, help=f"scenario {name}")
     cam = parser.add_argument_group("camera source")
-    cam.add_argument(
+    add_env_argument(
+        cam,
         "--source",
         choices=["scenario", "camera"],
-        default=env_default("--source", "scenario"),
+        default="scenario",
         help="scripted positions, or a simulated camera finding the ball (scenario)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--task",
-        default=env_default("--task"),
         help="a task: scenarios centre on its target; the camera builds its objects",
     )
-    cam.add_argument("--scene", default=env_default("--scene"), help="scene file (as simulator)")
-    cam.add_argument("--ball", default=env_default("--ball", "ball"), help="ball object (ball)")
+    add_env_argument(cam, "--scene", help="scene file (as simulator)")
+    add_env_argument(cam, "--ball", default="ball", help="ball object (ball)")
     cam.add_argument("--camera-position", default=None, metavar="X,Y,Z", help="default: 1 m off")
     cam.add_argument("--camera-target", default=None, metavar="X,Y,Z", help="default: the ball")
     cam.add_argument("--camera-fov", type=float, default=60.0, help="vertical, degrees (60)")
@@ -94,7 +102,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     cam.add_argument("--noise", type=float, default=0.0, help="measurement noise std, m (0)")
     cam.add_argument("--latency", type=float, default=0.0, help="measurement latency, s (0)")
     cam.add_argument("--noise-seed", type=int, default=0, help="seed of the noise (0)")
-    parser.add_argument("--duration", type=float, default=env_default("--duration"))
+    add_env_argument(parser, "--duration", type=float)
     parser.add_argument("--json", default=None, help="write the run's counts as JSON on exit")
     add_bus_arguments(parser)
 

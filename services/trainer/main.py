@@ -10,7 +10,12 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+from shared.bus.options import (
+    add_bus_arguments,
+    add_env_argument,
+    settings_from_args,
+    setup_logging,
+)
 
 if TYPE_CHECKING:
     from shared.bus.lifecycle import ServiceContext
@@ -21,54 +26,61 @@ DEFAULT_PORT = 8000
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--host",
-        default=env_default("--host", "127.0.0.1"),
+        default="127.0.0.1",
         help="address to bind (ATTRACTOR_HOST; 127.0.0.1: this machine only)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--port",
         type=int,
-        default=env_default("--port", str(DEFAULT_PORT)),
+        default=str(DEFAULT_PORT),
         help=f"HTTP port (ATTRACTOR_PORT; {DEFAULT_PORT})",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--data-dir",
-        default=env_default("--data-dir", "trainer-data"),
+        default="trainer-data",
         help="registry and artifacts (ATTRACTOR_DATA_DIR; ./trainer-data)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--executor",
-        default=env_default("--executor", "process"),
+        default="process",
         help="'process' (a local pool) or dask://HOST:PORT (ATTRACTOR_EXECUTOR; process)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--workers",
         type=int,
-        default=env_default("--workers"),
         help="local pool size (ATTRACTOR_WORKERS; the number of cores)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--max-queued",
         type=int,
-        default=env_default("--max-queued", "16"),
+        default="16",
         help="jobs waiting for a worker before new ones get 429 (ATTRACTOR_MAX_QUEUED; 16)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--max-upload-mb",
         type=float,
-        default=env_default("--max-upload-mb", "50"),
+        default="50",
         help="largest request body, MB (ATTRACTOR_MAX_UPLOAD_MB; 50)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--max-samples",
         type=int,
-        default=env_default("--max-samples", "1000000"),
+        default="1000000",
         help="most samples in one dataset (ATTRACTOR_MAX_SAMPLES; 1000000)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--token",
-        default=env_default("--token"),
         help="require 'Authorization: Bearer TOKEN' on every mutating endpoint (ATTRACTOR_TOKEN)",
     )
     add_bus_arguments(parser)

@@ -15,7 +15,12 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from shared.bus.options import add_bus_arguments, env_default, settings_from_args, setup_logging
+from shared.bus.options import (
+    add_bus_arguments,
+    add_env_argument,
+    settings_from_args,
+    setup_logging,
+)
 
 log = logging.getLogger("services.viewer")
 
@@ -43,40 +48,43 @@ class ViewerStats:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--rate",
         type=float,
-        default=env_default("--rate", "20"),
+        default="20",
         help="scene updates per second, 10-30 (ATTRACTOR_RATE; 20)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--host",
-        default=env_default("--host", "127.0.0.1"),
+        default="127.0.0.1",
         help="interface the web page is served on (ATTRACTOR_HOST; 127.0.0.1)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--log",
-        default=env_default("--log"),
         metavar="REC.mcap",
         help="play this recording instead of the live bus (ATTRACTOR_LOG)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--model-file",
-        default=env_default("--model-file"),
         help="draw this model's field instead of fetching what the controller reports "
         "(ATTRACTOR_MODEL_FILE)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--demos",
-        default=env_default("--demos"),
         metavar="DEMOS.csv",
         help="demonstrations of the model, in its coordinates (ATTRACTOR_DEMOS; the model "
         "file holds none)",
     )
-    parser.add_argument(
+    add_env_argument(
+        parser,
         "--trail-seconds",
         type=float,
-        default=env_default("--trail-seconds", "5"),
+        default="5",
         help="how much of the end effector's past to draw, s (ATTRACTOR_TRAIL_SECONDS; 5)",
     )
     parser.add_argument(

@@ -28,6 +28,18 @@ def env_default(flag: str, default: Any = None) -> Any:
     return os.environ.get(env_name(flag)) or default
 
 
+def add_env_argument(
+    parser: argparse.ArgumentParser | argparse._ArgumentGroup,
+    flag: str,
+    *,
+    default: Any = None,
+    **kwargs: Any,
+) -> argparse.Action:
+    """`parser.add_argument(flag, **kwargs)` with the default `env_default(flag, default)`:
+    the flag is named once, so its variable cannot drift from it."""
+    return parser.add_argument(flag, default=env_default(flag, default), **kwargs)
+
+
 def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("bus")
     group.add_argument("--prefix", default=None, help="key prefix (ATTRACTOR_PREFIX; attractor)")

@@ -82,3 +82,12 @@ class Switch(argparse.Action):
 
     def __call__(self, parser, namespace, values, option_string=None) -> None:
         setattr(namespace, self.dest, True)
+
+
+class OnOff(argparse.BooleanOptionalAction):
+    """`--batch` / `--no-batch`: as given; otherwise `ATTRACTOR_BATCH` when set (read as
+    `Switch` reads it), else `default`."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, default: bool = False, **kw):
+        default = env_default(option_strings[0], default)
+        super().__init__(option_strings, dest, default=default, type=switch_value, **kw)

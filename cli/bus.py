@@ -29,12 +29,6 @@ def _bus_handler(args: argparse.Namespace) -> int:
     return run_service("bus", body, settings, hub=listen)
 
 
-def _recorder_handler(args: argparse.Namespace) -> int:
-    from services.recorder.main import run
-
-    return run(args)
-
-
 def _replay_handler(args: argparse.Namespace) -> int:
     import logging
     from dataclasses import asdict
@@ -81,6 +75,7 @@ def _replay_handler(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     from services.recorder.main import add_arguments as add_recorder_arguments
+    from services.recorder.main import run as recorder_run
     from shared.bus.options import add_bus_arguments, add_env_argument, key_expressions
 
     bus = subparsers.add_parser(
@@ -97,11 +92,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     rec = subparsers.add_parser("record", help="record the bus into an MCAP log until Ctrl-C")
     add_recorder_arguments(rec, out_required=True)
-    rec.set_defaults(handler=_recorder_handler)
+    rec.set_defaults(handler=recorder_run)
 
     service = subparsers.add_parser("recorder", help="the recorder service")
     add_recorder_arguments(service, out_required=False)
-    service.set_defaults(handler=_recorder_handler)
+    service.set_defaults(handler=recorder_run)
 
     rep = subparsers.add_parser("replay", help="replay an MCAP log on the bus")
     rep.add_argument("log", metavar="LOG.mcap", help="recording to replay")

@@ -5,14 +5,8 @@ from __future__ import annotations
 import argparse
 
 
-def _controller_handler(args: argparse.Namespace) -> int:
-    from services.controller.main import run
-
-    return run(args)
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from services.controller.main import add_arguments
+    from services.controller.main import add_arguments, run
 
     controller = subparsers.add_parser(
         "controller",
@@ -20,4 +14,4 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(--robot NAME --model-file PATH | --model NAME@ALIAS)",
     )
     add_arguments(controller)
-    controller.set_defaults(handler=_controller_handler)
+    controller.set_defaults(handler=run)

@@ -103,12 +103,12 @@ def _up_handler(args: argparse.Namespace) -> int:
 
 
 def _demo_handler(args: argparse.Namespace) -> int:
-    import json
     import logging
     import time
 
     from cli.main import command_names
     from shared.bus.options import settings_from_args, setup_logging
+    from shared.cli.paths import write_json
     from shared.launch.demo import DemoError, DemoOptions, format_summary, run_demo
 
     setup_logging(args.log_level)
@@ -127,7 +127,7 @@ def _demo_handler(args: argparse.Namespace) -> int:
         return 1
     print("\n" + format_summary(summary), flush=True)
     if args.json:
-        Path(args.json).write_text(json.dumps(summary.model_dump(), indent=2))
+        write_json(args.json, summary.model_dump())
     return 0 if summary.reached else 1
 
 

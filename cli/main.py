@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from cli import bench, bus, controller, dmp, launch, learning, robots, sim, teach, trainer, viewer
-from shared.cli.boundary import run_handler
+from shared.cli.boundary import parse_and_run
 from shared.cli.parser import Parser
 
 COMMAND_MODULES = [
@@ -49,11 +49,7 @@ def command_names() -> set[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    try:
-        args = build_parser().parse_args(argv)
-    except SystemExit as done:  # --help, or a parse error already printed as one line
-        return int(done.code or 0)
-    return run_handler(args.handler, args)
+    return parse_and_run(build_parser(), lambda args: args.handler(args), argv)
 
 
 if __name__ == "__main__":

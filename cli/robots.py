@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from pathlib import Path
+
+from shared.cli.paths import write_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
     for entry in entries:
         print(_table(entry))
     if args.json:
-        Path(args.json).write_text(json.dumps(entries, indent=2) + "\n")
+        write_json(args.json, entries)
     return 0
 
 

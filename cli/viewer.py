@@ -5,17 +5,11 @@ from __future__ import annotations
 import argparse
 
 
-def _handler(args: argparse.Namespace) -> int:
-    from services.viewer.main import run
-
-    return run(args)
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from services.viewer.main import add_arguments
+    from services.viewer.main import add_arguments, run
 
     viewer = subparsers.add_parser(
         "viewer", help="the live scene in a browser (Meshcat); prints its URL"
     )
     add_arguments(viewer)
-    viewer.set_defaults(handler=_handler)
+    viewer.set_defaults(handler=run)

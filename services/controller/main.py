@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import logging
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,7 +21,9 @@ from shared.bus.options import (
     settings_from_args,
     setup_logging,
 )
-from shared.cli.parser import OnOff, Switch
+from shared.cli.boundary import parse_and_run
+from shared.cli.parser import OnOff, Parser, Switch
+from shared.cli.paths import write_json
 
 log = logging.getLogger("services.controller")
 
@@ -345,14 +346,14 @@ def run(args: argparse.Namespace) -> int:
 
     code = run_service("controller", body, settings_from_args(args), ready_at_start=False)
     if args.json and "status" in outcome:
-        Path(args.json).write_text(json.dumps(outcome["status"], indent=2))
+        write_json(args.json, outcome["status"])
     return code or int(outcome["code"])
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="python -m services.controller",
         description="Drive robots to their targets with learned stable dynamical systems.",
     )
     add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return parse_and_run(parser, run, argv)

@@ -18,7 +18,7 @@ from shared.bus.options import (
     settings_from_args,
     setup_logging,
 )
-from shared.cli.boundary import run_handler
+from shared.cli.boundary import parse_and_run
 from shared.cli.parser import Parser, Switch
 from shared.cli.paths import check_files, write_json
 from shared.cli.values import integer, number
@@ -112,8 +112,4 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m services.recorder", description="Record the bus into an MCAP log."
     )
     add_arguments(parser, out_required=False)
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as done:  # --help, or a parse error already printed as one line
-        return int(done.code or 0)
-    return run_handler(run, args)
+    return parse_and_run(parser, run, argv)

@@ -8,7 +8,6 @@ answer to the last state (shared.sim.lockstep) and stamps are simulation time.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import os
 import queue
@@ -25,7 +24,9 @@ from shared.bus.options import (
     settings_from_args,
     setup_logging,
 )
-from shared.cli.parser import Switch
+from shared.cli.boundary import parse_and_run
+from shared.cli.parser import Parser, Switch
+from shared.cli.paths import write_json
 
 if TYPE_CHECKING:
     from shared.bus.lifecycle import ServiceContext
@@ -379,13 +380,13 @@ def run(args: argparse.Namespace) -> int:
     finally:
         world.close()
     if args.json and stats:
-        Path(args.json).write_text(json.dumps(stats, indent=2))
+        write_json(args.json, stats)
     return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="python -m services.simulator", description="Simulate robots on the bus (PyBullet)."
     )
     add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return parse_and_run(parser, run, argv)

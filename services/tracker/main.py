@@ -9,7 +9,6 @@ scenario time, or the camera's estimate of the ball. It is published on
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -22,6 +21,9 @@ from shared.bus.options import (
     settings_from_args,
     setup_logging,
 )
+from shared.cli.boundary import parse_and_run
+from shared.cli.parser import Parser
+from shared.cli.paths import write_json
 
 if TYPE_CHECKING:
     import numpy as np
@@ -304,13 +306,13 @@ def run(args: argparse.Namespace) -> int:
         if source is not None:
             source.close()
     if args.json and stats:
-        Path(args.json).write_text(json.dumps(stats, indent=2))
+        write_json(args.json, stats)
     return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="python -m services.tracker", description="Publish target poses on the bus."
     )
     add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return parse_and_run(parser, run, argv)

@@ -16,6 +16,8 @@ from shared.bus.options import (
     settings_from_args,
     setup_logging,
 )
+from shared.cli.boundary import parse_and_run
+from shared.cli.parser import Parser
 
 if TYPE_CHECKING:
     from shared.bus.lifecycle import ServiceContext
@@ -175,9 +177,9 @@ def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="python -m services.trainer",
         description="The trainer: a REST API that fits, versions and publishes models.",
     )
     add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return parse_and_run(parser, run, argv)

@@ -7,7 +7,6 @@ One thread (this one) talks to Meshcat; bus callbacks or the log player only fil
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import threading
 import time
@@ -21,6 +20,9 @@ from shared.bus.options import (
     settings_from_args,
     setup_logging,
 )
+from shared.cli.boundary import parse_and_run
+from shared.cli.parser import Parser
+from shared.cli.paths import write_json
 
 log = logging.getLogger("services.viewer")
 
@@ -315,14 +317,14 @@ def run(args: argparse.Namespace) -> int:
         code = run_service("viewer", body, settings_from_args(args), ready_at_start=False)
         code = 1 if "error" in result else code
     if args.json and result:
-        Path(args.json).write_text(json.dumps(result, indent=2))
+        write_json(args.json, result)
     return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="python -m services.viewer",
         description="The live scene in Meshcat: robots, targets, trails, the learned field.",
     )
     add_arguments(parser)
-    return run(parser.parse_args(argv))
+    return parse_and_run(parser, run, argv)

@@ -11,7 +11,7 @@ import argparse
 import os
 import signal
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 EXIT_OK, EXIT_NO_MODEL, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -36,6 +36,20 @@ def run_handler(handler: Callable[[argparse.Namespace], int | None], args) -> in
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def parse_and_run(
+    parser: argparse.ArgumentParser,
+    handler: Callable[[argparse.Namespace], int | None],
+    argv: Sequence[str] | None = None,
+) -> int:
+    """`handler` on `parser`'s reading of `argv`, inside `run_handler`: what `attractor` and
+    each `python -m services.NAME` do. --help, or a parse error, exits before any work."""
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as done:  # --help, or a parse error already printed as one line
+        return int(done.code or 0)
+    return run_handler(handler, args)
 
 
 def describe(error: BaseException) -> str:

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.provenance import code_version, compact_png, log
+from bench.provenance import code_version, log, save_png
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer
 
@@ -360,9 +360,7 @@ def overlay_figure(draws: list[Overlay], path: Path) -> None:
                  " pooled (green dashed); demonstrations grey; targets (1) black, (2) green",
                  fontsize=10)  # fmt: skip
     fig.tight_layout()
-    fig.savefig(path, dpi=65)
-    plt.close(fig)
-    compact_png(path)
+    save_png(fig, path, dpi=65)
 
 
 def run(args: argparse.Namespace) -> int:

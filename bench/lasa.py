@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.provenance import code_version, compact_png, log
+from bench.provenance import code_version, log, save_png
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer
 
@@ -320,9 +320,7 @@ def grid_figure(shapes: list[ShapeResult], path: Path) -> None:
             fontsize=9,
         )
     fig.tight_layout()
-    fig.savefig(path, dpi=60)
-    plt.close(fig)
-    compact_png(path)
+    save_png(fig, path, dpi=60)
 
 
 def run(args: argparse.Namespace) -> int:

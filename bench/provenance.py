@@ -22,6 +22,16 @@ def compact_png(path: Path, colors: int = 64) -> None:
     small.save(path, optimize=True)
 
 
+def save_png(fig, path: Path, dpi: int, colors: int = 64) -> None:
+    """Write `fig` as a PNG (its folder created), close it, and shrink the file."""
+    import matplotlib.pyplot as plt
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    compact_png(path, colors)
+
+
 def code_version() -> dict:
     """The commit the bench ran on, and whether the learning core had uncommitted changes."""
 

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -22,6 +21,7 @@ import numpy as np
 
 from bench.provenance import log
 from bench.report import fmt
+from bench.spread import timings
 from shared.cli.paths import check_files
 
 BUDGETS = {  # seconds, from the learning-core issue
@@ -274,10 +274,4 @@ def _bic_pipeline(data: np.ndarray):
 
 
 def _median(fn: Callable[[], object], repeats: int, inner: int = 1) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(inner):
-            fn()
-        times.append((time.perf_counter() - start) / inner)
-    return float(np.median(times))
+    return float(np.median(timings(fn, repeats, inner)))

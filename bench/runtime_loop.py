@@ -177,30 +177,27 @@ def _ms(seconds: float | None) -> float | None:
     return None if seconds is None else seconds * 1e3
 
 
+def _timer_figures(ticks: dict) -> dict:
+    """One timer's tick statistics (seconds) in milliseconds."""
+    return {
+        "lateness_p50_ms": _ms(ticks.get("lateness_p50_s")),
+        "lateness_p99_ms": _ms(ticks.get("lateness_p99_s")),
+        "lateness_max_ms": _ms(ticks.get("lateness_max_s")),
+        "compute_p50_ms": _ms(ticks.get("compute_p50_s")),
+        "compute_p99_ms": _ms(ticks.get("compute_p99_s")),
+        "missed_ticks": ticks["missed"],
+        "ticks": ticks["ticks"],
+        "period_mean_ms": _ms(ticks.get("period_mean_s")),
+    }
+
+
 def _loop_section(runs: dict, ticks: dict, plan: Plan) -> dict:
-    ours, base = runs["deadline"]["ticks"], runs["sleep"]["ticks"]
     return {
         "arm": ARM,
         "seconds": plan.loop_s,
-        "lateness_p50_ms": _ms(ours.get("lateness_p50_s")),
-        "lateness_p99_ms": _ms(ours.get("lateness_p99_s")),
-        "lateness_max_ms": _ms(ours.get("lateness_max_s")),
-        "compute_p50_ms": _ms(ours.get("compute_p50_s")),
-        "compute_p99_ms": _ms(ours.get("compute_p99_s")),
-        "missed_ticks": ours["missed"],
-        "ticks": ours["ticks"],
-        "period_mean_ms": _ms(ours.get("period_mean_s")),
+        **_timer_figures(runs["deadline"]["ticks"]),
         "state_to_command_ms": runs["event"]["state_to_command_ms"],
-        "baseline_sleep_timer": {
-            "lateness_p50_ms": _ms(base.get("lateness_p50_s")),
-            "lateness_p99_ms": _ms(base.get("lateness_p99_s")),
-            "lateness_max_ms": _ms(base.get("lateness_max_s")),
-            "compute_p50_ms": _ms(base.get("compute_p50_s")),
-            "compute_p99_ms": _ms(base.get("compute_p99_s")),
-            "missed_ticks": base["missed"],
-            "ticks": base["ticks"],
-            "period_mean_ms": _ms(base.get("period_mean_s")),
-        },
+        "baseline_sleep_timer": _timer_figures(runs["sleep"]["ticks"]),
         "runs": runs,
         "tick_cost": ticks,
     }

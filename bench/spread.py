@@ -33,13 +33,18 @@ class Spread:
 def time_call(fn: Callable[[], object], repeats: int, inner: int) -> Spread:
     """Seconds per call of `fn`: `repeats` timings of `inner` calls each."""
     fn()  # first call outside the timing (imports, caches)
+    return Spread.of(timings(fn, repeats, inner))
+
+
+def timings(fn: Callable[[], object], repeats: int, inner: int = 1) -> list[float]:
+    """Seconds per call of `fn`, `repeats` times: each the mean over `inner` calls."""
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
         for _ in range(inner):
             fn()
         times.append((time.perf_counter() - start) / inner)
-    return Spread.of(times)
+    return times
 
 
 def percentiles(samples: Sequence[float], scale: float = 1.0) -> dict[str, float | int]:

@@ -21,7 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from bench.provenance import compact_png, log  # noqa: E402
+from bench.provenance import log, save_png  # noqa: E402
 from bench.systems_results import SystemRun, TwoAttractors  # noqa: E402
 from shared.ds.plot import draw_ellipses  # noqa: E402
 
@@ -54,9 +54,7 @@ def _stream(ax, f, system, color, density=1.0, lw=0.7):
 
 def _finish(fig, path: Path, written: list[str]) -> None:
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
-    compact_png(path, colors=256)  # a third of the size, same look for line art
+    save_png(fig, path, DPI, colors=256)  # a third of the size, same look for line art
     written.append(str(path))
     log(f"  wrote {path} ({path.stat().st_size // 1024} kB)")
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.provenance import compact_png
+from bench.provenance import save_png
 
 
 def _pyplot():
@@ -20,10 +20,7 @@ def _pyplot():
 
 
 def _save(fig, path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    _pyplot().close(fig)
-    compact_png(path)
+    save_png(fig, path, dpi=90)
 
 
 def _speed(t: np.ndarray, x: np.ndarray) -> np.ndarray:

@@ -273,3 +273,29 @@ def _numbered_columns(
     if sorted(found) != expected:
         raise DemoError(f"{path}: columns {prefix}1..{prefix}{len(found)} are not all present")
     return [found[i] for i in expected]
+
+
+def respace(demo: Demonstration, share: float) -> Demonstration:
+    """The same number of samples, spaced evenly in a blend of time and path length:
+    `share` 0 keeps the time stamps, 1 spaces the samples evenly along the path.
+
+    Sampled in time, a demonstration spends few samples where it is fast (far from the
+    target) and most where it is slow; EM then weighs the fast part little, and with noisy
+    velocities it is learned from a handful of samples there. Positions and velocities are
+    interpolated linearly; the first and last samples are kept.
+    """
+    if not 0 <= share <= 1:
+        raise ValueError(f"share must be in [0, 1], got {share}")
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(demo.x, axis=0), axis=1))])
+    span = demo.t[-1] - demo.t[0]
+    if share == 0 or arc[-1] == 0 or span <= 0:
+        return demo
+    u = share * arc / arc[-1] + (1 - share) * (demo.t - demo.t[0]) / span
+    t = np.interp(np.linspace(0.0, 1.0, len(demo.t)), u, demo.t)
+    t[0], t[-1] = demo.t[0], demo.t[-1]
+    v = demo.velocities
+
+    def at(values: np.ndarray) -> np.ndarray:
+        return np.stack([np.interp(t, demo.t, values[:, i]) for i in range(demo.dim)], axis=1)
+
+    return Demonstration(t=t, x=at(demo.x), v=at(v), label=demo.label)

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.cluster.hierarchy import fclusterdata
 
 from shared.ds.background import add_background
-from shared.ds.demos import DemoError, Demonstration, stack, validate
+from shared.ds.demos import DemoError, Demonstration, respace, stack, validate
 from shared.ds.gmm import table_iii_em
 from shared.ds.gmr import GMRDynamics
 from shared.ds.options import FitOptions, RegionOptions
@@ -123,11 +123,17 @@ class _Checks:
         self.dt_max = float(np.median([d.t[-1] - d.t[0] for d in self.demos])) / 50.0
 
     def training_data(
-        self, demos: list[Demonstration], groups: list[int], radius: float
+        self, demos: list[Demonstration], groups: list[int], radius: float, spacing: float = 0.0
     ) -> tuple[np.ndarray, int]:
-        """Joint (x, x_dot) samples of the demonstrations plus synthetic ones around each
-        attractor (within `radius` of the data's extent), and how many are synthetic."""
-        X, V = stack(demos)
+        """Joint (x, x_dot) samples of the demonstrations, respaced along their paths by
+        `spacing` (demos.respace), plus synthetic ones around each attractor (within
+        `radius` of the data's extent), and how many are synthetic.
+
+        The held-out K is chosen on the samples as given (spacing 0): respaced, Table IV's
+        clean System 2 asked for K = 7 against the paper's 2. The synthetic data always come
+        from the samples as given (they crowd near the target, where the copies are made).
+        """
+        X, V = stack([respace(d, spacing) for d in demos])
         radius = radius * float(np.ptp(X, axis=0).max())
         copies = self.options.synthetic_copies
         extra_X, extra_V = [], []
@@ -261,7 +267,8 @@ class _Search:
         seed = int(checks.rng.integers(2**31 - 1))
         # Table III, row 8: when a fit fails, retrain with more data around the target.
         radius = options.synthetic_radius * (1 + restart)
-        data, n_synthetic = checks.training_data(checks.demos, checks.groups, radius)
+        spacing = options.path_spacing
+        data, n_synthetic = checks.training_data(checks.demos, checks.groups, radius, spacing)
         em = table_iii_em(options, k, checks.fixed, seed).fit(data)
         m = len(checks.attractors)
         for background, quick_look in _background_variants(options, self.needs_far_field):

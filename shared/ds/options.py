@@ -82,6 +82,12 @@ class FitOptions(_Options):
         0.1, ge=0, description="of the data's largest extent; grows by this at each restart"
     )
     synthetic_copies: int = Field(6, ge=0)
+    path_spacing: float = Field(
+        0.0,
+        ge=0,
+        le=1,
+        description="EM's samples spaced by time (0) or evenly along each path (1), or between",
+    )
     tracking_tolerance: float | None = Field(
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"
     )

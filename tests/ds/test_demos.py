@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from shared.ds import DemoError, Demonstration, load_demos, save_demos
-from shared.ds.demos import subsample, validate
+from shared.ds.demos import respace, subsample, validate
 
 
 def write(tmp_path, text):
@@ -80,3 +80,23 @@ def test_subsample_keeps_the_end_point():
     np.testing.assert_array_equal(s.v[1], d.v[2])
     with pytest.raises(ValueError):
         subsample(d, 0)
+
+
+def test_respace_spaces_the_samples_evenly_along_the_path():
+    # x = 1 - exp(-t): fast at first, slow near the end, as a motion towards its target.
+    t = np.linspace(0.0, 5.0, 501)
+    x = np.stack([1 - np.exp(-t), np.zeros_like(t)], axis=1)
+    v = np.stack([np.exp(-t), np.zeros_like(t)], axis=1)
+    d = Demonstration(t=t, x=x, v=v, label=3)
+    even = respace(d, 1.0)
+    steps = np.diff(even.x[:, 0])
+    assert len(even.t) == len(t) and even.label == 3
+    np.testing.assert_allclose(steps, steps.mean(), rtol=0.02)
+    np.testing.assert_array_equal(even.x[[0, -1]], x[[0, -1]])
+    np.testing.assert_allclose(even.v[:, 0], np.exp(-even.t), atol=1e-4)  # v(t) still holds
+    half = respace(d, 0.5)  # between: more samples on the fast part than in time, fewer than even
+    first = [np.sum(s.x[:, 0] < 0.5) for s in (d, half, even)]
+    assert first[0] < first[1] < first[2]
+    assert respace(d, 0.0) is d
+    with pytest.raises(ValueError, match="share"):
+        respace(d, 1.5)

@@ -423,7 +423,14 @@ def _held_out_k(checks: _Checks, k_range: range, say: Progress) -> tuple[int | N
         return checks.training_data(subset, sub_groups, checks.options.synthetic_radius)[0]
 
     k_target, errors = held_out_k(
-        checks.demos, checks.groups, k_range, data_of, checks.fixed, checks.options, checks.rng
+        checks.demos,
+        checks.groups,
+        k_range,
+        data_of,
+        checks.fixed,
+        checks.options,
+        checks.rng,
+        checks.options.k_slack,
     )
     if k_target is not None:
         say(f"held-out demonstrations support K={k_target}")

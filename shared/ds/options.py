@@ -100,6 +100,12 @@ class FitOptions(_Options):
     select_k: bool = Field(
         True, description="go on past the first accepted K to the one held-out data supports"
     )
+    k_slack: float = Field(
+        0.12,
+        ge=0,
+        description="the smallest K whose held-out error is within this share of"
+        " the best is aimed for",
+    )
     k_selection: Literal["demos", "segments"] = Field(
         "demos", description='what is held out: whole "demos", or "segments" of each'
     )

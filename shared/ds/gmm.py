@@ -37,7 +37,6 @@ class GaussianMixtureEM:
         max_iter: int = 200,
         n_init: int = 1,
         random_state: int | np.random.RandomState | None = None,
-        init_mixture: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     ) -> None:
         self.n_components = n_components
         self.fixed_means = fixed_means
@@ -46,33 +45,24 @@ class GaussianMixtureEM:
         self.max_iter = max_iter
         self.n_init = n_init
         self.random_state = random_state
-        self.init_mixture = init_mixture
 
-    def fit(self, X: np.ndarray, sample_weight: np.ndarray | None = None) -> GaussianMixtureEM:
-        """EM on X; `sample_weight` (n,) counts each sample that many times (default 1)."""
+    def fit(self, X: np.ndarray) -> GaussianMixtureEM:
         X = np.asarray(X, dtype=float)
-        weight = np.ones(len(X)) if sample_weight is None else np.asarray(sample_weight, float)
-        if weight.shape != (len(X),) or np.any(weight < 0) or weight.sum() <= 0:
-            raise ValueError(f"sample_weight must be {len(X)} non-negative numbers, not all 0")
         fixed = self._fixed_means(X.shape[1])
         if self.n_components < max(1, len(fixed)):
             raise ValueError(f"n_components={self.n_components} is below the {len(fixed)} fixed")
         if X.shape[0] < self.n_components:
             raise ValueError(f"{X.shape[0]} samples cannot support {self.n_components} components")
         # EM runs on standardised data so that reg_covar and k-means see every feature alike.
-        if sample_weight is None:
-            self.center_, spread = X.mean(axis=0), X.std(axis=0)
-        else:  # as if each sample were repeated `weight` times
-            self.center_ = np.average(X, axis=0, weights=weight)
-            spread = np.sqrt(np.average((X - self.center_) ** 2, axis=0, weights=weight))
+        self.center_ = X.mean(axis=0)
+        spread = X.std(axis=0)
         self.scale_ = np.where(spread > 1e-12 * max(spread.max(), 1e-300), spread, 1.0)
         Xs = (X - self.center_) / self.scale_
         fixed_s = (fixed - self.center_) / self.scale_
         rng = check_random_state(self.random_state)
         best = None
-        for _ in range(1 if self.init_mixture is not None else self.n_init):
-            seed = rng.randint(np.iinfo(np.int32).max)
-            result = self._fit_once(Xs, fixed_s, weight / weight.mean(), seed)
+        for _ in range(self.n_init):
+            result = self._fit_once(Xs, fixed_s, rng.randint(np.iinfo(np.int32).max))
             if best is None or result[3] > best[3]:
                 best = result
         weights, means_s, covs_s, lower_bound, n_iter, converged = best
@@ -101,32 +91,21 @@ class GaussianMixtureEM:
             raise ValueError(f"fixed means have {fixed.shape[1]} features, data {n_features}")
         return fixed
 
-    def _fit_once(self, X: np.ndarray, fixed: np.ndarray, weight: np.ndarray, seed: int) -> tuple:
-        if self.init_mixture is None:
-            resp = self._initial_responsibilities(X, fixed, seed)
-            weights, means, covs = self._m_step(X, resp * weight[:, None], fixed)
-        else:
-            weights, means, covs = self._standardised_init()
+    def _fit_once(self, X: np.ndarray, fixed: np.ndarray, seed: int) -> tuple:
+        resp = self._initial_responsibilities(X, fixed, seed)
+        weights, means, covs = self._m_step(X, resp, fixed)
         lower_bound, converged, n_iter = -np.inf, False, 0
         while n_iter < self.max_iter:
             n_iter += 1
             log_joint = _log_joint(X, weights, means, covs)
             log_norm = logsumexp(log_joint, axis=1)
             resp = np.exp(log_joint - log_norm[:, None])
-            weights, means, covs = self._m_step(X, resp * weight[:, None], fixed)
-            previous, lower_bound = lower_bound, float(np.mean(weight * log_norm))
+            weights, means, covs = self._m_step(X, resp, fixed)
+            previous, lower_bound = lower_bound, float(log_norm.mean())
             if abs(lower_bound - previous) < self.tol:
                 converged = True
                 break
         return weights, means, covs, lower_bound, n_iter, converged
-
-    def _standardised_init(self) -> tuple:
-        """`init_mixture` (original units) in the standardised units EM runs in."""
-        weights, means, covs = (np.asarray(a, dtype=float) for a in self.init_mixture)
-        if len(weights) != self.n_components:
-            raise ValueError(f"init_mixture has {len(weights)} components, not {self.n_components}")
-        scale = np.outer(self.scale_, self.scale_)
-        return weights / weights.sum(), (means - self.center_) / self.scale_, covs / scale
 
     def _initial_responsibilities(self, X: np.ndarray, fixed: np.ndarray, seed: int) -> np.ndarray:
         """Hard k-means labels, with the centres nearest the fixed means replaced by them."""
@@ -149,7 +128,6 @@ class GaussianMixtureEM:
         return resp
 
     def _m_step(self, X: np.ndarray, resp: np.ndarray, fixed: np.ndarray) -> tuple:
-        """The M-step for responsibilities already multiplied by the sample weights (mean 1)."""
         n_samples, n_features = X.shape
         nk = resp.sum(axis=0) + 10 * np.finfo(float).eps
         means = resp.T @ X / nk[:, None]
@@ -169,7 +147,6 @@ def table_iii_em(
     fixed_means: np.ndarray,
     random_state: int,
     n_init: int | None = None,
-    init_mixture: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> GaussianMixtureEM:
     """The EM of the Table III loop and of the choice of K, set up from FitOptions."""
     return GaussianMixtureEM(
@@ -180,7 +157,6 @@ def table_iii_em(
         max_iter=options.max_iter,
         n_init=options.n_init if n_init is None else n_init,
         random_state=random_state,
-        init_mixture=init_mixture,
     )
 
 

@@ -28,7 +28,6 @@ from shared.ds.demos import DemoError, Demonstration, stack, validate
 from shared.ds.gmm import table_iii_em
 from shared.ds.gmr import GMRDynamics
 from shared.ds.options import FitOptions, RegionOptions
-from shared.ds.polish import held_out_errors, polish_em
 from shared.ds.region import verify_region
 from shared.ds.report import Attempt, TrainingReport
 from shared.ds.selection import held_out_k
@@ -288,61 +287,6 @@ class _Search:
             self.needs_far_field = True
         return candidate
 
-    def polish(self, weights: Sequence[float]) -> None:
-        """The accepted fit refitted with the synthetic data at lighter weights (polish.py):
-        held-out demonstrations order the weights; the first that beats the full weight
-        there and passes every check replaces the accepted fit."""
-        checks, accepted = self.checks, self.accepted
-        attempt, m = accepted.attempt, len(checks.attractors)
-        k, radius = attempt.k, attempt.synthetic_radius
-        weights_k, means, covs = (a[:k] for a in accepted.mixture)  # without the far field
-        start = (weights_k / weights_k.sum(), means, covs)
-
-        def data_of(subset: list[Demonstration], sub_groups: list[int]):
-            return checks.training_data(subset, sub_groups, radius)
-
-        errors = held_out_errors(
-            checks.demos,
-            checks.groups,
-            data_of,
-            checks.options,
-            start,
-            checks.fixed,
-            [1.0, *weights],
-        )
-        if errors is None:
-            return
-        self.say(
-            "held-out error per synthetic weight: "
-            + ", ".join(f"{w:g}: {e:.4g}" for w, e in zip([1.0, *weights], errors, strict=True))
-        )
-        data, n_synthetic = data_of(checks.demos, checks.groups)
-        for e, weight in sorted(zip(errors[1:], weights, strict=True)):
-            if e >= errors[0]:
-                break
-            t0 = time.perf_counter()
-            em = polish_em(checks.options, start, checks.fixed, data, n_synthetic, weight)
-            mixture = _with_background(
-                em, k, m, checks.extent_per_dim, checks.options, attempt.background
-            )
-            polished = checks.attempt(
-                mixture,
-                k,
-                restart=attempt.restart,
-                seed=attempt.seed,
-                log_likelihood=float(em.lower_bound_),
-                em_iterations=int(em.n_iter_),
-                synthetic_radius=radius,
-                n_synthetic=n_synthetic,
-                background=attempt.background,
-                synthetic_weight=weight,
-            )
-            polished.seconds = time.perf_counter() - t0
-            candidate = self._record(Candidate(polished, mixture, len(data)))
-            if polished.passed:
-                self.accepted = candidate
-                return
-
     def _record(self, candidate: Candidate) -> Candidate:
         self.attempts.append(candidate.attempt)
         self.say(candidate.attempt.summary())
@@ -380,8 +324,6 @@ def train(
     k_target, held_out = _held_out_k(checks, k_range, say)
     search = _Search(checks, say, on_attempt)
     search.run(k_range, k_target)
-    if search.accepted is not None and options.polish_weights:
-        search.polish(options.polish_weights)
 
     chosen = search.accepted or search.fallback or search.best
     attempt = chosen.attempt
@@ -423,14 +365,7 @@ def _held_out_k(checks: _Checks, k_range: range, say: Progress) -> tuple[int | N
         return checks.training_data(subset, sub_groups, checks.options.synthetic_radius)[0]
 
     k_target, errors = held_out_k(
-        checks.demos,
-        checks.groups,
-        k_range,
-        data_of,
-        checks.fixed,
-        checks.options,
-        checks.rng,
-        checks.options.k_slack,
+        checks.demos, checks.groups, k_range, data_of, checks.fixed, checks.options, checks.rng
     )
     if k_target is not None:
         say(f"held-out demonstrations support K={k_target}")

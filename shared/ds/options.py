@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from typing import Any, Literal, Self
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 
 class OptionsError(ValueError):
@@ -82,12 +82,6 @@ class FitOptions(_Options):
         0.1, ge=0, description="of the data's largest extent; grows by this at each restart"
     )
     synthetic_copies: int = Field(6, ge=0)
-    polish_weights: tuple[float, ...] = Field(
-        (),
-        description="refit the accepted mixture with each synthetic sample counting one of"
-        " these (each in (0, 1)); held-out demonstrations order them, the first better than"
-        " the full weight that passes every check is kept (empty: no polish)",
-    )
     tracking_tolerance: float | None = Field(
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"
     )
@@ -99,12 +93,6 @@ class FitOptions(_Options):
     )
     select_k: bool = Field(
         True, description="go on past the first accepted K to the one held-out data supports"
-    )
-    k_slack: float = Field(
-        0.12,
-        ge=0,
-        description="the smallest K whose held-out error is within this share of"
-        " the best is aimed for",
     )
     k_selection: Literal["demos", "segments"] = Field(
         "demos", description='what is held out: whole "demos", or "segments" of each'
@@ -128,21 +116,6 @@ class FitOptions(_Options):
     )
     confidence_threshold: float = Field(-10.0, description="of the confidence map (GMRDynamics)")
     random_state: int | None = Field(0, ge=0)
-
-    @field_validator("polish_weights", mode="before")
-    @classmethod
-    def _comma_separated(cls, value: Any) -> Any:
-        """ "0.3,0.1" from a KEY=VALUE flag; an empty text for none."""
-        if isinstance(value, str):
-            return tuple(part for part in value.split(",") if part.strip())
-        return value
-
-    @field_validator("polish_weights")
-    @classmethod
-    def _below_one(cls, value: tuple[float, ...]) -> tuple[float, ...]:
-        if any(not 0 < w < 1 for w in value):
-            raise ValueError(f"each polish weight must lie in (0, 1), got {value}")
-        return value
 
     @model_validator(mode="after")
     def _k_range(self) -> FitOptions:

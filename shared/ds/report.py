@@ -19,7 +19,6 @@ class Attempt:
     regions: list[dict] = field(default_factory=list)  # RegionReport.to_dict() per attractor
     path_deviation: list[float] = field(default_factory=list)  # per demonstration
     background: bool = False  # with the far-field component (background.py)
-    synthetic_weight: float = 1.0  # of each synthetic sample in EM (below 1: polish.py)
     off_path: bool = False  # passed stability and region, failed only the path tolerance
     passed: bool = False
     failure: str | None = None
@@ -41,8 +40,7 @@ class Attempt:
         region = f"  region converged {fractions}" if self.regions else ""
         return (
             f"K={self.k:2d} restart {self.restart} (synthetic r={self.synthetic_radius:.2f}"
-            f"{', far field' if self.background else ''}"
-            f"{f', weight {self.synthetic_weight:.2g}' if self.synthetic_weight != 1 else ''})"
+            f"{', far field' if self.background else ''})"
             f"  loglik {self.log_likelihood:9.3f}"
             f"  ({self.em_iterations} EM it){region}  {self.seconds:5.2f}s  {verdict}"
         )

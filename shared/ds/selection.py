@@ -67,11 +67,6 @@ def held_out_k(
     return min(k for k, e in errors.items() if e <= (1 + slack) * best), errors
 
 
-def held_out_folds(demos, groups, mode: str) -> list[tuple[list, list[int], list]]:
-    """The folds `held_out_k` measures on (see `_folds`), for other held-out comparisons."""
-    return _folds(demos, groups, mode)
-
-
 def _folds(demos, groups, mode: str) -> list[tuple[list, list[int], list]]:
     """(training demos, their groups, held-out demos) per fold.
 

@@ -51,30 +51,6 @@ def test_fixed_mean_stays_exactly_fixed_while_covariance_and_prior_adapt():
     assert 0.35 < em.weights_[-1] < 0.65
 
 
-def test_a_sample_weight_counts_as_repeating_the_sample_and_em_can_start_from_a_mixture():
-    X, *_ = three_blobs(900)
-    fixed = np.array([[0.3, -0.2]])
-    start = GaussianMixtureEM(3, fixed_means=fixed, random_state=0).fit(X[:300])
-    init = (start.weights_, start.means_, start.covariances_)
-    weight = np.where(np.arange(len(X)) < 200, 3.0, 1.0)
-    repeated = np.concatenate([X[:200], X[:200], X])
-    a = GaussianMixtureEM(3, fixed_means=fixed, init_mixture=init, tol=1e-9).fit(X, weight)
-    b = GaussianMixtureEM(3, fixed_means=fixed, init_mixture=init, tol=1e-9).fit(repeated)
-    for got, want in zip(
-        (a.weights_, a.means_, a.covariances_), (b.weights_, b.means_, b.covariances_)
-    ):
-        np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-9)
-    assert np.array_equal(a.means_[-1], fixed[0])
-    # From the mixture fitted on a third of the data, EM on all of it needs few steps.
-    cold = GaussianMixtureEM(3, fixed_means=fixed, random_state=5).fit(X)
-    warm = GaussianMixtureEM(3, fixed_means=fixed, init_mixture=init).fit(X)
-    assert warm.lower_bound_ >= cold.lower_bound_ - 1e-3
-    with pytest.raises(ValueError, match="sample_weight"):
-        GaussianMixtureEM(3).fit(X, -weight)
-    with pytest.raises(ValueError, match="init_mixture has 3 components, not 4"):
-        GaussianMixtureEM(4, init_mixture=init).fit(X)
-
-
 @pytest.mark.parametrize(
     "X",
     [

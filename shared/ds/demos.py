@@ -140,6 +140,25 @@ def subsample(demo: Demonstration, factor: int) -> Demonstration:
     return Demonstration(t=demo.t[idx], x=demo.x[idx], v=v, label=demo.label)
 
 
+def trim_rest(demo: Demonstration, fraction: float, min_share: float = 0.0) -> Demonstration:
+    """The demonstration from its first sample moving at `fraction` of its median speed on,
+    if the samples before it are more than `min_share` of all; otherwise unchanged.
+
+    A demonstration that starts at rest teaches the flow to stop where no attractor is:
+    LASA JShape's demonstrations spend their first 34-45 of 501 samples below 10 % of the
+    median speed, and the accurate fits that learn it stall just beyond the starts, so the
+    region check rejects them and the loop keeps a coarser or less accurate fit. At least
+    half the samples stay (half move at the median speed or faster).
+    """
+    speed = np.linalg.norm(demo.velocities, axis=1)
+    first = int(np.argmax(speed >= fraction * np.median(speed)))
+    if first <= min_share * len(speed):
+        return demo
+    # Velocities as they were at full length (a central difference at the new first sample).
+    v = demo.velocities[first:]
+    return Demonstration(t=demo.t[first:], x=demo.x[first:], v=v, label=demo.label)
+
+
 def data_hash(demos: Sequence[Demonstration]) -> str:
     """A SHA-256 of the demonstrations, stored in the model file to tie it to its data."""
     digest = hashlib.sha256()

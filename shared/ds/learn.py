@@ -24,7 +24,7 @@ import numpy as np
 from scipy.cluster.hierarchy import fclusterdata
 
 from shared.ds.background import add_background
-from shared.ds.demos import DemoError, Demonstration, stack, validate
+from shared.ds.demos import DemoError, Demonstration, stack, trim_rest, validate
 from shared.ds.gmm import table_iii_em
 from shared.ds.gmr import GMRDynamics
 from shared.ds.options import FitOptions, RegionOptions
@@ -312,6 +312,8 @@ def train(
     """Run the Table III loop; see the module docstring."""
     started = time.perf_counter()
     demos = validate(demos)
+    if options.rest_speed is not None:
+        demos = [trim_rest(d, options.rest_speed, options.rest_share) for d in demos]
     say = progress or (lambda message: None)
     attractors, groups = group_by_attractor(demos, options, targets, labels)
     rng = np.random.default_rng(options.random_state)

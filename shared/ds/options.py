@@ -82,6 +82,20 @@ class FitOptions(_Options):
         0.1, ge=0, description="of the data's largest extent; grows by this at each restart"
     )
     synthetic_copies: int = Field(6, ge=0)
+    rest_speed: float | None = Field(
+        0.1,
+        ge=0,
+        le=1,
+        description="drop each demonstration's first samples slower than this share of its"
+        " median speed: it started at rest (None: keep them)",
+    )
+    rest_share: float = Field(
+        0.06,
+        ge=0,
+        lt=1,
+        description="only where they are more than this share of its samples (LASA: JShape"
+        " alone, 34-45 of 501)",
+    )
     tracking_tolerance: float | None = Field(
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"
     )

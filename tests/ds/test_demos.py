@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from shared.ds import DemoError, Demonstration, load_demos, save_demos
-from shared.ds.demos import subsample, validate
+from shared.ds.demos import subsample, trim_rest, validate
 
 
 def write(tmp_path, text):
@@ -80,3 +80,24 @@ def test_subsample_keeps_the_end_point():
     np.testing.assert_array_equal(s.v[1], d.v[2])
     with pytest.raises(ValueError):
         subsample(d, 0)
+
+
+def test_trim_rest_drops_the_samples_before_the_motion_starts():
+    from shared.eval.lasa import load_split
+
+    d = load_split("JShape")[0][0]  # at rest for its first 39 samples
+    speed = np.linalg.norm(d.v, axis=1)
+    trimmed = trim_rest(Demonstration(t=d.t, x=d.x, label=3), 0.1)
+    first = len(d.t) - len(trimmed.t)
+    assert 30 < first < len(d.t) // 2
+    assert speed[first] >= 0.1 * np.median(speed) > speed[:first].max()
+    assert trimmed.label == 3
+    np.testing.assert_array_equal(trimmed.x, d.x[first:])
+    # The velocities of the full demonstration, not a one-sided difference at the new start.
+    full = np.gradient(d.x, d.t, axis=0)
+    np.testing.assert_array_equal(trimmed.velocities, full[first:])
+    moving = load_split("CShape")[0][0]  # moves from its first sample
+    assert len(trim_rest(moving, 0.1).t) == len(moving.t)
+    # A short rest is kept when it is no more than `min_share` of the samples.
+    assert trim_rest(d, 0.1, min_share=first / len(d.t)) is d
+    assert len(trim_rest(d, 0.1, min_share=0.05).t) == len(trimmed.t)

@@ -88,6 +88,20 @@ class FitOptions(_Options):
         le=1,
         description="EM's samples spaced by time (0) or evenly along each path (1), or between",
     )
+    rest_speed: float | None = Field(
+        None,
+        ge=0,
+        le=1,
+        description="drop each demonstration's first samples slower than this share of its"
+        " median speed: it started at rest (None: keep them; LASA JShape is better with 0.1)",
+    )
+    rest_share: float = Field(
+        0.06,
+        ge=0,
+        lt=1,
+        description="with rest_speed: only where those samples are more than this share of"
+        " the demonstration",
+    )
     tracking_tolerance: float | None = Field(
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"
     )

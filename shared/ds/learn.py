@@ -196,13 +196,22 @@ class _Checks:
             if not region.passed:
                 return f"region of attractor {i}: {region.failure}"
         # "C holds every training trajectory": the reproductions follow the paths too.
-        attempt.path_deviation = path_deviation(dynamics.velocity, self.demos, self.extent).tolist()
+        deviation = path_deviation(dynamics.velocity, self.demos, self.extent)
+        attempt.path_deviation = deviation.along.tolist()
+        attempt.path_detour = deviation.detour.tolist()
         tolerance = self.options.tracking_tolerance
         if tolerance is not None and attempt.mean_path_deviation > tolerance:
             attempt.off_path = True
             return (
                 f"reproductions stray {attempt.mean_path_deviation:.1%} of the extent from the"
                 f" demonstrations (tolerance {tolerance:.0%})"
+            )
+        detour, limit = float(np.mean(deviation.detour)), self.options.detour_tolerance
+        if limit is not None and detour > limit:
+            attempt.off_path = True
+            return (
+                f"reproductions detour {detour:.1%} of the extent from the demonstrations"
+                f" (tolerance {limit:.1%})"
             )
         return None
 
@@ -236,9 +245,12 @@ class _Search:
     accepted: Candidate | None = None  # the last that passed every check
     fallback: Candidate | None = None  # stable, region verified, off the paths: the closest
     needs_far_field: bool = False  # once C failed without the far field, later fits use it
+    base_seed: int | None = None  # with seed_per_attempt: the root of every attempt's stream
 
     def run(self, k_range: range, k_target: int | None) -> None:
         restarts = self.checks.options.restarts
+        if self.checks.options.seed_per_attempt:
+            self.base_seed = int(self.checks.rng.integers(2**31 - 1))
         for k in k_range:
             at_target = k_target is None or k >= k_target
             # Past the first accepted fit a failure on the way costs nothing: one try per K
@@ -258,6 +270,10 @@ class _Search:
         """One EM fit at K, then its far-field variants until one settles it; the last tried."""
         checks, options = self.checks, self.checks.options
         t0 = time.perf_counter()
+        if self.base_seed is not None:
+            # Its own stream per (K, restart): what an earlier K did (an extra restart, a
+            # rejection) does not change the draws of this one.
+            checks.rng = np.random.default_rng([self.base_seed, k, restart])
         seed = int(checks.rng.integers(2**31 - 1))
         # Table III, row 8: when a fit fails, retrain with more data around the target.
         radius = options.synthetic_radius * (1 + restart)

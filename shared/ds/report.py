@@ -18,6 +18,7 @@ class Attempt:
     stability: list[dict]  # AttractorStability.to_dict() per attractor
     regions: list[dict] = field(default_factory=list)  # RegionReport.to_dict() per attractor
     path_deviation: list[float] = field(default_factory=list)  # per demonstration
+    path_detour: list[float] = field(default_factory=list)  # per demonstration (tracking.py)
     background: bool = False  # with the far-field component (background.py)
     off_path: bool = False  # passed stability and region, failed only the path tolerance
     passed: bool = False

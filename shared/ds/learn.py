@@ -198,7 +198,9 @@ class _Checks:
         # "C holds every training trajectory": the reproductions follow the paths too.
         deviation = path_deviation(dynamics.velocity, self.demos, self.extent)
         attempt.path_deviation = deviation.along.tolist()
-        attempt.path_detour = deviation.detour.tolist()
+        limit = self.options.detour_tolerance
+        if limit is not None:
+            attempt.path_detour = deviation.detour.tolist()
         tolerance = self.options.tracking_tolerance
         if tolerance is not None and attempt.mean_path_deviation > tolerance:
             attempt.off_path = True
@@ -206,12 +208,11 @@ class _Checks:
                 f"reproductions stray {attempt.mean_path_deviation:.1%} of the extent from the"
                 f" demonstrations (tolerance {tolerance:.0%})"
             )
-        detour, limit = float(np.mean(deviation.detour)), self.options.detour_tolerance
-        if limit is not None and detour > limit:
-            attempt.off_path = True
+        if limit is not None and attempt.mean_path_detour > limit:
+            attempt.off_path = attempt.detour = True
             return (
-                f"reproductions detour {detour:.1%} of the extent from the demonstrations"
-                f" (tolerance {limit:.1%})"
+                f"reproductions detour {attempt.mean_path_detour:.1%} of the extent from the"
+                f" demonstrations (tolerance {limit:.1%})"
             )
         return None
 
@@ -226,11 +227,13 @@ class Candidate:
 
     @property
     def score(self) -> tuple:
-        """Orders failed attempts by how far they got: stable, share of C converged, on path."""
+        """Orders failed attempts by how far they got: stable, share of C converged, on path
+        (either way: along the demonstrations, and without a detour)."""
         attempt = self.attempt
         stable = all(s["locally_stable"] for s in attempt.stability)
         fraction = min((r["converged_fraction"] for r in attempt.regions), default=0.0)
-        return (attempt.passed, stable, fraction, -attempt.mean_path_deviation)
+        off_path = max(attempt.mean_path_deviation, attempt.mean_path_detour)
+        return (attempt.passed, stable, fraction, -off_path)
 
 
 @dataclass
@@ -245,18 +248,19 @@ class _Search:
     accepted: Candidate | None = None  # the last that passed every check
     fallback: Candidate | None = None  # stable, region verified, off the paths: the closest
     needs_far_field: bool = False  # once C failed without the far field, later fits use it
-    base_seed: int | None = None  # with seed_per_attempt: the root of every attempt's stream
+    detoured: bool = False  # some fit passed every check but the detour's
 
     def run(self, k_range: range, k_target: int | None) -> None:
         restarts = self.checks.options.restarts
-        if self.checks.options.seed_per_attempt:
-            self.base_seed = int(self.checks.rng.integers(2**31 - 1))
         for k in k_range:
             at_target = k_target is None or k >= k_target
             # Past the first accepted fit a failure on the way costs nothing: one try per K
             # is enough there. The K held-out data supports gets every restart: measured on
             # LASA, a single try failed there on 6 of 16 fits, which then kept a coarser K.
-            for restart in range(restarts if self.accepted is None or at_target else 1):
+            # A fit refused only for its detour counts as reached here, so that the Ks after
+            # it draw what they would have drawn without the detour check.
+            reached = self.accepted is not None or self.detoured
+            for restart in range(restarts if not reached or at_target else 1):
                 last = self._fit(k, restart)
                 if last.attempt.passed or last.attempt.off_path:
                     break  # more synthetic data does not bring a fit onto the paths
@@ -270,10 +274,6 @@ class _Search:
         """One EM fit at K, then its far-field variants until one settles it; the last tried."""
         checks, options = self.checks, self.checks.options
         t0 = time.perf_counter()
-        if self.base_seed is not None:
-            # Its own stream per (K, restart): what an earlier K did (an extra restart, a
-            # rejection) does not change the draws of this one.
-            checks.rng = np.random.default_rng([self.base_seed, k, restart])
         seed = int(checks.rng.integers(2**31 - 1))
         # Table III, row 8: when a fit fails, retrain with more data around the target.
         radius = options.synthetic_radius * (1 + restart)
@@ -305,6 +305,7 @@ class _Search:
 
     def _record(self, candidate: Candidate) -> Candidate:
         self.attempts.append(candidate.attempt)
+        self.detoured |= candidate.attempt.detour
         self.say(candidate.attempt.summary())
         if self.on_attempt is not None:
             self.on_attempt(candidate.attempt)

@@ -86,15 +86,10 @@ class FitOptions(_Options):
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"
     )
     detour_tolerance: float | None = Field(
-        None,
+        0.075,
         gt=0,
         description="mean distance of the reproductions to the demonstrations, per unit of"
         " their length, share of the extent: a detour past a corner (None: no check)",
-    )
-    seed_per_attempt: bool = Field(
-        False,
-        description="each (K, restart) draws from its own random stream, so that a change at"
-        " one K does not reshuffle the fits of the next",
     )
     speed_limit: float | None = Field(
         8.0,

@@ -21,6 +21,7 @@ class Attempt:
     path_detour: list[float] = field(default_factory=list)  # per demonstration (tracking.py)
     background: bool = False  # with the far-field component (background.py)
     off_path: bool = False  # passed stability and region, failed only the path tolerance
+    detour: bool = False  # off the path by its detour (tracking.py), not along it
     passed: bool = False
     failure: str | None = None
 
@@ -32,6 +33,11 @@ class Attempt:
             if self.path_deviation
             else 0.0
         )
+
+    @property
+    def mean_path_detour(self) -> float:
+        """Mean detour of the reproductions from the demonstrations (0 when not measured)."""
+        return float(sum(self.path_detour) / len(self.path_detour)) if self.path_detour else 0.0
 
     def summary(self) -> str:
         verdict = "PASS" if self.passed else f"fail: {self.failure}"

@@ -96,6 +96,24 @@ def test_the_held_out_k_gets_every_restart_before_a_coarser_k_is_kept(sshape):
     assert _settled_at_held_out_k(sshape[1].report, FitOptions().restarts)
 
 
+def test_a_fit_whose_reproductions_run_past_the_corner_is_not_kept():
+    """LASA LShape, seed 2: at 0916697 the loop kept K = 3 (test DTWD 9580), whose
+    reproductions run past the corner and back; the detour check sends it on to K = 5.
+    A fit refused only for its detour counts as reached for the restarts, so the Ks after it
+    draw what they drew without the check: the first fit at K = 4 is the same."""
+    from shared.eval import lasa
+
+    train, _ = lasa.load_split("LShape")
+    before = fit(train, FitOptions(random_state=2, detour_tolerance=None)).report
+    after = fit(train, FitOptions(random_state=2)).report
+    assert before.k < 5 and after.k == 5, (before.summary(), after.summary())
+    checked = [a for a in after.attempts if a.k in (2, 3) and a.path_detour]
+    assert checked and all("detour" in a.failure for a in checked)
+    first_at_4 = [next(a for a in r.attempts if a.k == 4) for r in (before, after)]
+    assert first_at_4[0].seed == first_at_4[1].seed
+    assert first_at_4[0].log_likelihood == first_at_4[1].log_likelihood
+
+
 def test_a_fit_that_extrapolates_far_faster_than_the_demonstrations_is_rejected():
     """LASA Angle, seed 5, at K = 10 (the K its held-out error once chose): without the check
     the loop kept a fit whose flow reached 630 mm/s 4-5 mm off the training paths (fastest

@@ -105,6 +105,12 @@ class FitOptions(_Options):
     tracking_tolerance: float | None = Field(
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"
     )
+    detour_tolerance: float | None = Field(
+        0.075,
+        gt=0,
+        description="mean distance of the reproductions to the demonstrations, per unit of"
+        " their length, share of the extent: a detour past a corner (None: no check)",
+    )
     speed_limit: float | None = Field(
         8.0,
         gt=0,

@@ -42,107 +42,98 @@ class JointLimits:
 
 
 def damped_pinv(J: np.ndarray, options: IKOptions = IKOptions()) -> np.ndarray:
-    """J# with damping that grows as the manipulability sqrt(det(J J^T)) falls."""
-    JJt = J @ J.T
-    w = np.sqrt(max(np.linalg.det(JJt), 0.0))
-    ratio = min(w / options.manipulability_threshold, 1.0)
-    damping2 = (1.0 - ratio) ** 2 * options.damping_max**2
-    return J.T @ np.linalg.solve(JJt + damping2 * np.eye(J.shape[0]), np.eye(J.shape[0]))
+    """J# of a Jacobian (m, n), or of each of stacked Jacobians (N, m, n), with damping that
+    grows as the manipulability sqrt(det(J J^T)) falls."""
+    Jt = J.mT
+    JJt = J @ Jt
+    w = np.sqrt(np.maximum(np.linalg.det(JJt), 0.0))
+    ratio = w / options.manipulability_threshold
+    if (ratio < 1.0).any():  # near a singularity (adding zero elsewhere costs a third)
+        damping2 = (1.0 - np.minimum(ratio, 1.0)) ** 2 * options.damping_max**2
+        JJt = JJt + damping2[..., None, None] * np.eye(J.shape[-2])
+    # inv is LAPACK's gesv on the identity, as solve(A, I) is (the same bits), with a
+    # third of solve's overhead per call, which is most of the cost for one robot.
+    return Jt @ np.linalg.inv(JJt)
 
 
 def scale_to_limits(q_dot: np.ndarray, velocity_limit: np.ndarray) -> np.ndarray:
-    """Scale the whole vector (not each joint) so that |q_dot_i| <= limit_i."""
-    ratio = np.max(np.abs(q_dot) / velocity_limit)
-    return q_dot / ratio if ratio > 1.0 else q_dot
-
-
-def avoid_position_limits(
-    q: np.ndarray, q_dot: np.ndarray, limits: JointLimits, dt: float, margin: float
-) -> np.ndarray:
-    """Stop each joint's motion toward a limit it would pass (less the margin) within dt."""
-    lower = limits.lower + margin
-    upper = limits.upper - margin
-    room_up = np.maximum(upper - q, 0.0) / dt
-    room_down = np.maximum(q - lower, 0.0) / dt
-    return np.clip(q_dot, -room_down, room_up)
-
-
-def ik_step(
-    J: np.ndarray,
-    v: np.ndarray,
-    q: np.ndarray,
-    q_home: np.ndarray,
-    limits: JointLimits,
-    dt: float,
-    options: IKOptions = IKOptions(),
-) -> np.ndarray:
-    """Joint velocities that realise the end-effector velocity `v` for one period `dt`.
-
-    A joint that would pass a position limit is clamped there and the task is solved
-    again by the other joints (a clamping loop, after Raunhardt and Boulic), so the end
-    effector keeps its direction as long as the free joints can still produce it.
-    """
-    n = J.shape[1]
-    free = np.ones(n, dtype=bool)
-    q_dot = np.zeros(n)
-    posture = options.null_gain * (q_home - q)
-    for _ in range(n):
-        J_free = J * free
-        J_pinv = damped_pinv(J_free, options)
-        null = (np.eye(n) - J_pinv @ J_free) * free[:, None]
-        wanted = J_pinv @ (v - J @ (q_dot * ~free)) + null @ (posture * free)
-        wanted[~free] = q_dot[~free]
-        allowed = avoid_position_limits(q, wanted, limits, dt, options.limit_margin)
-        clamped = free & (allowed != wanted)
-        q_dot = allowed
-        if not clamped.any():
-            break
-        free &= ~clamped
-    return scale_to_limits(q_dot, limits.velocity)
-
-
-def damped_pinv_batch(J: np.ndarray, options: IKOptions = IKOptions()) -> np.ndarray:
-    """`damped_pinv` of each of the stacked Jacobians J (N, m, n): (N, n, m)."""
-    Jt = np.swapaxes(J, -1, -2)
-    JJt = J @ Jt
-    w = np.sqrt(np.maximum(np.linalg.det(JJt), 0.0))
-    ratio = np.minimum(w / options.manipulability_threshold, 1.0)
-    damping2 = (1.0 - ratio) ** 2 * options.damping_max**2
-    eye = np.eye(J.shape[-2])
-    # One LAPACK solve per robot, as damped_pinv does, so the results agree to rounding.
-    return Jt @ np.linalg.solve(
-        JJt + damping2[:, None, None] * eye, np.broadcast_to(eye, JJt.shape)
-    )
-
-
-def scale_to_limits_batch(q_dot: np.ndarray, velocity_limit: np.ndarray) -> np.ndarray:
-    """`scale_to_limits` of each row of q_dot (N, n): each robot's vector keeps its direction."""
-    ratio = np.max(np.abs(q_dot) / velocity_limit, axis=-1, keepdims=True)
+    """Scale each whole vector (not each joint) so that |q_dot_i| <= limit_i, keeping its
+    direction: q_dot is one robot's (n,) or one row per robot (N, n)."""
+    ratio = (np.abs(q_dot) / velocity_limit).max(axis=-1, keepdims=True)
     return np.where(ratio > 1.0, q_dot / np.maximum(ratio, 1.0), q_dot)
 
 
-def _clamping_pass(
+def velocity_bounds(
+    q: np.ndarray, limits: JointLimits, dt: float, margin: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The joint velocities (low, high) that keep each joint within its position limits
+    (less the margin) for one period dt; never toward a limit already passed."""
+    room_up = np.maximum(limits.upper - margin - q, 0.0) / dt
+    room_down = np.maximum(q - (limits.lower + margin), 0.0) / dt
+    return -room_down, room_up
+
+
+def _solve_free(
     J: np.ndarray,
     v: np.ndarray,
-    q: np.ndarray,
     posture: np.ndarray,
-    q_dot: np.ndarray,
-    free: np.ndarray,
-    limits: JointLimits,
-    dt: float,
     options: IKOptions,
+    free: np.ndarray | None = None,
+    held: np.ndarray | None = None,
+) -> np.ndarray:
+    """One pass of the clamping loop for N robots: the free joints realise what the held
+    (clamped) joints leave of the task, plus the posture term in the null space; the held
+    joints keep their values. `free` None: every joint is free (the first pass)."""
+    J_free = J if free is None else J * free[:, None, :]
+    J_pinv = damped_pinv(J_free, options)
+    # The null-space projector's columns of the held joints are zero (J_free's are), and
+    # their rows are replaced by the held values below: no mask needed on it.
+    null = np.eye(J.shape[-1]) - J_pinv @ J_free
+    task = v if free is None else v - np.einsum("nij,nj->ni", J, held * ~free)
+    wanted = np.einsum("nij,nj->ni", J_pinv, task) + np.einsum("nij,nj->ni", null, posture)
+    return wanted if free is None else np.where(free, wanted, held)
+
+
+def clamping_loop(
+    J: np.ndarray,
+    v: np.ndarray,
+    posture: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+    options: IKOptions,
+    *,
+    hold: bool,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """One pass of `ik_step`'s clamping loop for N robots: (allowed q_dot, newly clamped)."""
-    n = J.shape[-1]
-    J_free = J * free[:, None, :]
-    J_pinv = damped_pinv_batch(J_free, options)
-    null = (np.eye(n) - J_pinv @ J_free) * free[:, :, None]
-    held = q_dot * ~free  # the clamped joints keep their (clamped) velocity
-    task = v - np.einsum("nij,nj->ni", J, held)
-    wanted = np.einsum("nij,nj->ni", J_pinv, task) + np.einsum("nij,nj->ni", null, posture * free)
-    wanted = np.where(free, wanted, q_dot)
-    allowed = avoid_position_limits(q, wanted, limits, dt, options.limit_margin)
-    return allowed, free & (allowed != wanted)
+    """Damped least squares with Jacobian clamping (after Raunhardt and Boulic) for N
+    robots: J (N, 3, n), v (N, 3), posture, low and high (N, n).
+
+    A joint whose solution falls outside [low, high] is clamped and the other joints solve
+    the task again, so the end effector keeps its direction as long as the free joints can
+    produce it. A clamped joint keeps its clipped value (`hold`; its share of the task is
+    subtracted) or stops (`hold=False`). Returns the last pass's solution and the same
+    clipped to [low, high]. The loop runs on masks: each pass solves again only the robots
+    that clamped a joint in the previous one (the others have reached their fixed point).
+    """
+    N, n = posture.shape
+    wanted = _solve_free(J, v, posture, options)
+    clipped = wanted.clip(low, high)
+    free = clipped == wanted  # not `!=`: a NaN counts as clamped, as in later passes
+    if free.all():  # the common case: no joint near a limit
+        return wanted, clipped
+    rows = np.nonzero(~free.all(axis=1))[0]  # robots whose loop goes on
+    held = clipped if hold else np.zeros((N, n))  # `hold`: what is clipped is held
+    for _ in range(n - 1):
+        # All rows as a slice: views, not copies (most of a pass's cost for one robot).
+        at = slice(None) if rows.size == N else rows
+        w = _solve_free(J[at], v[at], posture[at], options, free[at], held[at])
+        c = w.clip(low[at], high[at])
+        clamped = free[at] & (c != w)
+        wanted[at], clipped[at] = w, c
+        free[at] &= ~clamped
+        rows = rows[clamped.any(axis=1)]
+        if rows.size == 0:
+            break
+    return wanted, clipped
 
 
 def ik_step_batch(
@@ -154,39 +145,33 @@ def ik_step_batch(
     dt: float,
     options: IKOptions = IKOptions(),
 ) -> np.ndarray:
-    """`ik_step` for N robots of one kind at once: J (N, 3, dof), v (N, 3), q and q_home
-    (N, dof) -> (N, dof) joint velocities, equal to `ik_step` robot by robot.
+    """Joint velocities that realise the end-effector velocities `v` for one period `dt`,
+    for N robots of one kind at once: J (N, 3, dof), v (N, 3), q and q_home (N, dof) or
+    q_home (dof,) -> (N, dof).
 
-    The clamping loop runs on masks: each pass solves again only the robots that clamped
-    a joint in the previous one (the others have reached their fixed point and keep it).
+    A joint that would pass a position limit within dt moves up to it and the others solve
+    the task again (`clamping_loop`); then each robot's vector is scaled to its velocity
+    limits.
     """
-    J, v, q = (np.asarray(a, dtype=float) for a in (J, v, q))
-    N, n = q.shape
-    if N == 1:  # for one robot the stacked calls cost twice the plain loop (~90 vs 45 us)
-        home = np.broadcast_to(q_home, q.shape)[0]
-        return ik_step(J[0], v[0], q[0], home, limits, dt, options)[None]
-    free = np.ones((N, n), dtype=bool)
-    q_dot = np.zeros((N, n))
-    posture = options.null_gain * (np.broadcast_to(q_home, q.shape) - q)
-    active = np.arange(N)  # robots whose clamping loop has not reached its fixed point
-    for _ in range(n):
-        allowed, clamped = _clamping_pass(
-            J[active],
-            v[active],
-            q[active],
-            posture[active],
-            q_dot[active],
-            free[active],
-            limits,
-            dt,
-            options,
-        )
-        q_dot[active] = allowed
-        free[active] &= ~clamped
-        active = active[clamped.any(axis=1)]
-        if active.size == 0:
-            break
-    return scale_to_limits_batch(q_dot, limits.velocity)
+    J, v, q = np.asarray(J, dtype=float), np.asarray(v, dtype=float), np.asarray(q, dtype=float)
+    posture = options.null_gain * (q_home - q)  # q_home (dof,) broadcasts over the rows
+    low, high = velocity_bounds(q, limits, dt, options.limit_margin)
+    _, q_dot = clamping_loop(J, v, posture, low, high, options, hold=True)
+    return scale_to_limits(q_dot, limits.velocity)
+
+
+def ik_step(
+    J: np.ndarray,
+    v: np.ndarray,
+    q: np.ndarray,
+    q_home: np.ndarray,
+    limits: JointLimits,
+    dt: float,
+    options: IKOptions = IKOptions(),
+) -> np.ndarray:
+    """`ik_step_batch` of one robot: J (3, dof), v (3,), q and q_home (dof,) -> (dof,)."""
+    J, v, q = (np.asarray(a, dtype=float)[None] for a in (J, v, q))
+    return ik_step_batch(J, v, q, q_home, limits, dt, options)[0]
 
 
 # For the offline solve, each iteration is a whole step: a strong pull toward home or a
@@ -210,22 +195,15 @@ def clamped_step(
     upper: np.ndarray,
     options: IKOptions,
 ) -> np.ndarray:
-    """An IK step that leaves out the joints it would push past a limit and solves again
-    with the others (Jacobian clamping), so the task part of the step stays exact where
-    clipping would distort it."""
-    free = np.ones(len(q), dtype=bool)
-    step = np.zeros(len(q))
-    for _ in range(len(q)):
-        Jf = J * free
-        J_pinv = damped_pinv(Jf, options)
-        null = (np.eye(len(q)) - J_pinv @ Jf) * free[:, None] * free[None, :]
-        step = J_pinv @ v + null @ (options.null_gain * (q_home - q))
-        after = q + step
-        over = free & ((after > upper) | (after < lower))
-        if not over.any():
-            break
-        free &= ~over
-    return np.clip(q + step, np.minimum(lower, q), np.maximum(upper, q)) - q
+    """A position step that leaves out the joints it would push past a limit and solves
+    again with the others (`clamping_loop` with the clamped joints stopped), so the task
+    part of the step stays exact where clipping would distort it."""
+    q = np.asarray(q, dtype=float)
+    posture = options.null_gain * (q_home - q)
+    step, _ = clamping_loop(
+        J[None], v[None], posture[None], (lower - q)[None], (upper - q)[None], options, hold=False
+    )
+    return np.clip(q + step[0], np.minimum(lower, q), np.maximum(upper, q)) - q
 
 
 def solve_position(

@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from shared.robots import Kinematics, get_robot
-from shared.robots.ik import JointLimits, ik_step, scale_to_limits, solve_position
+from shared.robots.ik import (
+    IKOptions,
+    JointLimits,
+    clamped_step,
+    ik_step,
+    scale_to_limits,
+    solve_position,
+)
 
 
 def test_scaling_keeps_the_direction_and_respects_every_limit() -> None:
@@ -63,3 +70,21 @@ def test_a_joint_clamped_at_its_limit_leaves_the_task_to_the_others() -> None:
     assert q[3] + q_dot[3] * 0.02 >= limits.lower[3] + 0.05 - 1e-12
     achieved = J @ q_dot
     assert achieved @ v / (np.linalg.norm(achieved) * np.linalg.norm(v)) > 0.999
+
+
+def test_the_position_step_stops_a_clamped_joint_and_keeps_the_task_exact() -> None:
+    """`clamped_step` (the same clamping loop, clamped joints stopped): a step that would
+    push the elbow past its limit leaves the elbow where it is and the others do the task."""
+    spec = get_robot("kuka_iiwa")
+    kinematics = Kinematics(spec)
+    limits = JointLimits.of(spec)
+    q = np.array(spec.home)
+    q[3] = limits.lower[3] + 0.01
+    J = kinematics.jacobian(q)
+    v = next(
+        v for v in 0.05 * np.vstack([np.eye(3), -np.eye(3)]) if (np.linalg.pinv(J) @ v)[3] < -0.01
+    )
+    options = IKOptions(null_gain=0.0)
+    step = clamped_step(J, v, q, q, limits.lower, limits.upper, options)
+    assert step[3] == 0.0
+    np.testing.assert_allclose(J @ step, v, atol=1e-6)

@@ -35,7 +35,7 @@ from shared.control.frame import TargetFrame
 from shared.control.policy import DSPolicy, OutsidePolicy, PolicyOutput, limit_speed
 from shared.robots.catalogue import RobotSpec
 from shared.robots.ik import IKOptions, JointLimits, ik_step_batch
-from shared.robots.kinematics import Kinematics
+from shared.robots.kinematics import Kinematics, fk_jacobian_batch
 
 
 class Mode(StrEnum):
@@ -213,7 +213,12 @@ class Controller:
             self._last_invalid = key
         return self._hold(obs, Mode.INVALID, detail, now_ns)
 
-    def _prepare(self, obs: Observation, now_ns: int) -> ControlOutput | _Pending:
+    def _check_inputs(
+        self, obs: Observation, finite: bool, now_ns: int
+    ) -> ControlOutput | DSPolicy | DMPPolicy:
+        """The safety rules that need no kinematics, first match wins: a hold, or the
+        policy this tick drives with. `finite`: whether obs.q is all finite (computed for
+        the whole batch at once; meaningful when q has this robot's shape)."""
         o = self.options
         if obs.q is None and not obs.state_error:
             return self._hold(obs, Mode.IDLE, "waiting for joint state", now_ns, answer=False)
@@ -221,7 +226,7 @@ class Controller:
             return self._hold(
                 obs, Mode.STALE, f"no joint state for {obs.state_age_s * 1e3:.0f} ms", now_ns
             )
-        state_problem = obs.state_error or _check_positions(obs.q, self.spec.dof)
+        state_problem = obs.state_error or _position_problem(obs.q, self.spec.dof, finite)
         if state_problem:
             return self._invalid(obs, f"invalid joint state: {state_problem}", now_ns)
         if obs.target_error:
@@ -233,9 +238,19 @@ class Controller:
             return self._hold(obs, Mode.IDLE, "waiting for a model", now_ns)
         if obs.target is None:
             return self._hold(obs, Mode.IDLE, "waiting for a target pose", now_ns)
-        x, J = self.kinematics.fk_jacobian(obs.q)
-        x_local = obs.target.to_local(x)
-        distance = float(np.linalg.norm(x_local - policy.goal))
+        return policy
+
+    def _approach(
+        self,
+        obs: Observation,
+        policy: DSPolicy | DMPPolicy,
+        x_local: np.ndarray,
+        J: np.ndarray,
+        distance: float,
+        now_ns: int,
+    ) -> ControlOutput | _Pending:
+        """Converged (hold), or on the way: the tick goes on to the model."""
+        o = self.options
         limit = o.resume_distance if self._converged else o.tolerance
         self._converged = distance <= limit
         if self._converged:
@@ -296,11 +311,21 @@ def step_batch(
     controllers: Sequence[Controller], observations: Sequence[Observation], now_ns: int = 0
 ) -> list[ControlOutput]:
     """One tick of several robots; those that share a model share one GMR evaluation, those
-    of one kind one IK solve."""
+    of one kind one IK solve, and the checks and kinematics on arrays run across robots."""
     outputs: dict[int, ControlOutput] = {}
-    pending: dict[int, list[tuple[int, _Pending]]] = defaultdict(list)
+    finite = _finite_positions(controllers, observations)
+    ready: list[tuple[int, DSPolicy | DMPPolicy]] = []
     for i, (controller, observation) in enumerate(zip(controllers, observations, strict=True)):
-        result = controller._prepare(observation, now_ns)
+        checked = controller._check_inputs(observation, finite[i], now_ns)
+        if isinstance(checked, ControlOutput):
+            outputs[i] = checked
+        else:
+            ready.append((i, checked))
+    pending: dict[int, list[tuple[int, _Pending]]] = defaultdict(list)
+    for (i, policy), (x_local, J, distance) in zip(
+        ready, _locate(controllers, observations, ready), strict=True
+    ):
+        result = controllers[i]._approach(observations[i], policy, x_local, J, distance, now_ns)
         if isinstance(result, _Pending):
             pending[id(result.policy)].append((i, result))
         else:
@@ -318,10 +343,60 @@ def step_batch(
                 outputs[i] = decided
     if drives:
         q_dot = _joint_velocities([controllers[i] for i, _ in drives], [d for _, d in drives])
-        finite = [bool(np.isfinite(row).all()) for row in q_dot]
+        finite_q_dot = [bool(np.isfinite(row).all()) for row in q_dot]
         for row, (i, d) in enumerate(drives):
-            outputs[i] = controllers[i]._drive(d, q_dot[row], finite[row], now_ns)
+            outputs[i] = controllers[i]._drive(d, q_dot[row], finite_q_dot[row], now_ns)
     return [outputs[i] for i in range(len(controllers))]
+
+
+def _finite_positions(
+    controllers: Sequence[Controller], observations: Sequence[Observation]
+) -> list[bool]:
+    """Whether each observation's q is all finite, one numpy call per number of joints
+    (a q missing or of the wrong shape: True, `_position_problem` names it)."""
+    finite = [True] * len(observations)
+    by_dof: dict[int, list[int]] = defaultdict(list)
+    for i, (c, obs) in enumerate(zip(controllers, observations, strict=True)):
+        if obs.q is not None and obs.q.shape == (c.spec.dof,):
+            by_dof[c.spec.dof].append(i)
+    for rows in by_dof.values():
+        Q = np.array([observations[i].q for i in rows])
+        for i, ok in zip(rows, np.isfinite(Q).all(axis=1).tolist(), strict=True):
+            finite[i] = ok
+    return finite
+
+
+def _locate(
+    controllers: Sequence[Controller],
+    observations: Sequence[Observation],
+    ready: Sequence[tuple[int, DSPolicy | DMPPolicy]],
+) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """For each ready robot: its end effector in its target's frame, its position Jacobian
+    and its distance to the policy's goal. FK + Jacobian is one batch per kinematics
+    layout; the frame change and the distance are one numpy call for all, each robot's
+    result the same bits as `TargetFrame.to_local` and `np.linalg.norm` of its own."""
+    if not ready:
+        return []
+    X = np.empty((len(ready), 3))
+    J: list[np.ndarray] = [np.empty(0)] * len(ready)
+    layouts: dict[tuple, list[int]] = defaultdict(list)
+    for row, (i, _) in enumerate(ready):
+        layouts[controllers[i].kinematics.layout].append(row)
+    for rows in layouts.values():
+        robots = [ready[row][0] for row in rows]
+        X[rows], J_rows = fk_jacobian_batch(
+            [controllers[i].kinematics for i in robots],
+            np.array([observations[i].q for i in robots]),
+        )
+        for row, J_row in zip(rows, J_rows, strict=True):
+            J[row] = J_row
+    targets = [observations[i].target for i, _ in ready]
+    position = np.array([t.position for t in targets])
+    rotation = np.array([t.rotation for t in targets])
+    X_local = ((X - position)[:, None, :] @ rotation)[:, 0]
+    D = X_local - np.array([policy.goal for _, policy in ready])
+    distance = np.sqrt((D[:, None, :] @ D[:, :, None])[:, 0, 0])  # as norm: a dot product
+    return list(zip(X_local, J, distance.tolist(), strict=True))
 
 
 def _joint_velocities(
@@ -356,12 +431,12 @@ def _joint_velocities(
     return q_dot
 
 
-def _check_positions(q: np.ndarray | None, dof: int) -> str:
+def _position_problem(q: np.ndarray | None, dof: int, finite: bool) -> str:
     if q is None:
         return "no positions"
     if q.shape != (dof,):
         return f"{q.size} positions for {dof} joints"
-    if not np.isfinite(q).all():
+    if not finite:
         return "non-finite position"
     return ""
 

@@ -9,6 +9,8 @@ control is locked at its `fixed_joints` value (0 by default) in a reduced model.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
@@ -46,6 +48,8 @@ class Kinematics:
         self._v_index = np.array([self.model.joints[j].idx_v for j in order])
         self._frame = self.model.getFrameId(spec.ee_link)
         self.data = self.model.createData()
+        # Robots with equal layouts can be configured and read out together (fk_jacobian_batch).
+        self.layout = (self.model.nq, self.model.nv, *self._q_index, -1, *self._v_index)
         self._R_base = Rotation.from_quat(spec.base_orientation).as_matrix()
         self._p_base = np.asarray(spec.base_position, dtype=float)
 
@@ -76,3 +80,33 @@ class Kinematics:
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         return self.fk_jacobian(q)[1]
+
+
+def fk_jacobian_batch(
+    kinematics: Sequence[Kinematics], Q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """`fk_jacobian` of N robots of one layout (their bases may differ), robot i by its own
+    kinematics at Q[i] (N, dof): positions (N, 3) and Jacobians (N, 3, dof), the same bits
+    as `fk_jacobian` robot by robot.
+
+    Pinocchio is called once per robot (under a microsecond); the joint reordering and the
+    base transform, most of a single call's cost, are done once for all.
+    """
+    first = kinematics[0]
+    N = len(kinematics)
+    if N == 1:  # the plain call: the same bits at two thirds of the cost (6 against 9 us)
+        x, J = first.fk_jacobian(Q[0])
+        return x[None], J[None]
+    Q_pin = np.zeros((N, first.model.nq))
+    Q_pin[:, first._q_index] = Q
+    J6 = np.empty((N, 6, first.model.nv))
+    T = np.empty((N, 3))
+    for i, k in enumerate(kinematics):
+        J6[i] = pin.computeFrameJacobian(
+            k.model, k.data, Q_pin[i], k._frame, pin.LOCAL_WORLD_ALIGNED
+        )
+        T[i] = k.data.oMf[k._frame].translation  # a view into k.data: copied here
+    R = np.array([k._R_base for k in kinematics])
+    P = np.array([k._p_base for k in kinematics])
+    # Stacked matmuls: each robot's product is the one fk_jacobian computes, bit for bit.
+    return (R @ T[..., None])[..., 0] + P, R @ J6[:, :3, first._v_index]

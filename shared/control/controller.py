@@ -342,8 +342,9 @@ def step_batch(
             else:
                 outputs[i] = decided
     if drives:
-        q_dot = _joint_velocities([controllers[i] for i, _ in drives], [d for _, d in drives])
-        finite_q_dot = [bool(np.isfinite(row).all()) for row in q_dot]
+        q_dot, finite_q_dot = _joint_velocities(
+            [controllers[i] for i, _ in drives], [d for _, d in drives]
+        )
         for row, (i, d) in enumerate(drives):
             outputs[i] = controllers[i]._drive(d, q_dot[row], finite_q_dot[row], now_ns)
     return [outputs[i] for i in range(len(controllers))]
@@ -354,6 +355,9 @@ def _finite_positions(
 ) -> list[bool]:
     """Whether each observation's q is all finite, one numpy call per number of joints
     (a q missing or of the wrong shape: True, `_position_problem` names it)."""
+    if len(observations) == 1:  # the plain call, a quarter of the stacked ones' cost
+        q = observations[0].q
+        return [q is None or bool(np.isfinite(q).all())]
     finite = [True] * len(observations)
     by_dof: dict[int, list[int]] = defaultdict(list)
     for i, (c, obs) in enumerate(zip(controllers, observations, strict=True)):
@@ -372,38 +376,31 @@ def _locate(
     ready: Sequence[tuple[int, DSPolicy | DMPPolicy]],
 ) -> list[tuple[np.ndarray, np.ndarray, float]]:
     """For each ready robot: its end effector in its target's frame, its position Jacobian
-    and its distance to the policy's goal. FK + Jacobian is one batch per kinematics
-    layout; the frame change and the distance are one numpy call for all, each robot's
-    result the same bits as `TargetFrame.to_local` and `np.linalg.norm` of its own."""
-    if not ready:
-        return []
-    X = np.empty((len(ready), 3))
-    J: list[np.ndarray] = [np.empty(0)] * len(ready)
-    layouts: dict[tuple, list[int]] = defaultdict(list)
-    for row, (i, _) in enumerate(ready):
-        layouts[controllers[i].kinematics.layout].append(row)
-    for rows in layouts.values():
-        robots = [ready[row][0] for row in rows]
-        X[rows], J_rows = fk_jacobian_batch(
-            [controllers[i].kinematics for i in robots],
-            np.array([observations[i].q for i in robots]),
-        )
-        for row, J_row in zip(rows, J_rows, strict=True):
-            J[row] = J_row
+    and its distance to the policy's goal, the same bits as `Kinematics.fk_jacobian`,
+    `TargetFrame.to_local` and `np.linalg.norm` robot by robot."""
+    if len(ready) == 1:  # the plain calls: half the cost of the stacked ones for one
+        ((i, policy),) = ready
+        x, J = controllers[i].kinematics.fk_jacobian(observations[i].q)
+        x_local = observations[i].target.to_local(x)
+        return [(x_local, J, float(np.linalg.norm(x_local - policy.goal)))]
+    X, J = fk_jacobian_batch(
+        [controllers[i].kinematics for i, _ in ready], [observations[i].q for i, _ in ready]
+    )
     targets = [observations[i].target for i, _ in ready]
-    position = np.array([t.position for t in targets])
-    rotation = np.array([t.rotation for t in targets])
+    position = np.array([t.position for t in targets]).reshape(-1, 3)
+    rotation = np.array([t.rotation for t in targets]).reshape(-1, 3, 3)
     X_local = ((X - position)[:, None, :] @ rotation)[:, 0]
-    D = X_local - np.array([policy.goal for _, policy in ready])
+    D = X_local - np.array([policy.goal for _, policy in ready]).reshape(-1, 3)
     distance = np.sqrt((D[:, None, :] @ D[:, :, None])[:, 0, 0])  # as norm: a dot product
     return list(zip(X_local, J, distance.tolist(), strict=True))
 
 
 def _joint_velocities(
     controllers: Sequence[Controller], drives: Sequence[_Drive]
-) -> list[np.ndarray]:
+) -> tuple[list[np.ndarray], list[bool]]:
     """The drives' Cartesian velocities, speed-limited and in the world frame, through the
-    IK: one (dof,) array per drive, solved in one batch per kind of robot."""
+    IK: one (dof,) array per drive, solved in one batch per kind of robot, and whether
+    each is all finite."""
     # np.array, not np.stack, on these lists of equal-shaped rows: a third of the cost.
     speed_factor = np.array([[c.options.speed_factor] for c in controllers])
     max_speed = np.array([[c.options.max_speed] for c in controllers])
@@ -415,6 +412,7 @@ def _joint_velocities(
     for row, c in enumerate(controllers):
         groups[c.ik_group].append(row)
     q_dot: list[np.ndarray] = [np.empty(0)] * len(drives)
+    finite = [True] * len(drives)
     for rows in groups.values():
         first = controllers[rows[0]]
         solved = ik_step_batch(
@@ -426,9 +424,11 @@ def _joint_velocities(
             first.options.period_s,
             first.options.ik,
         )
-        for r, row_q_dot in zip(rows, solved, strict=True):
-            q_dot[r] = row_q_dot
-    return q_dot
+        for r, row_q_dot, ok in zip(
+            rows, solved, np.isfinite(solved).all(axis=1).tolist(), strict=True
+        ):
+            q_dot[r], finite[r] = row_q_dot, ok
+    return q_dot, finite
 
 
 def _position_problem(q: np.ndarray | None, dof: int, finite: bool) -> str:

@@ -9,6 +9,7 @@ control is locked at its `fixed_joints` value (0 by default) in a reduced model.
 
 from __future__ import annotations
 
+from collections import defaultdict
 from collections.abc import Sequence
 
 import numpy as np
@@ -83,20 +84,38 @@ class Kinematics:
 
 
 def fk_jacobian_batch(
-    kinematics: Sequence[Kinematics], Q: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """`fk_jacobian` of N robots of one layout (their bases may differ), robot i by its own
-    kinematics at Q[i] (N, dof): positions (N, 3) and Jacobians (N, 3, dof), the same bits
-    as `fk_jacobian` robot by robot.
+    kinematics: Sequence[Kinematics], Q: Sequence[np.ndarray]
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """`fk_jacobian` of N robots, robot i by its own kinematics at Q[i]: positions (N, 3)
+    and Jacobians [(3, dof_i)], the same bits as `fk_jacobian` robot by robot.
 
     Pinocchio is called once per robot (under a microsecond); the joint reordering and the
-    base transform, most of a single call's cost, are done once for all.
+    base transform, most of a single call's cost, are done once per kinematics layout.
     """
+    if len(kinematics) == 1:  # the plain call: the same bits at two thirds of the cost
+        x, J = kinematics[0].fk_jacobian(Q[0])
+        return x[None], [J]
+    X = np.empty((len(kinematics), 3))
+    J: list[np.ndarray] = [np.empty(0)] * len(kinematics)
+    layouts: dict[tuple, list[int]] = defaultdict(list)
+    for i, k in enumerate(kinematics):
+        layouts[k.layout].append(i)
+    for rows in layouts.values():
+        X[rows], J_rows = _fk_jacobian_layout(
+            [kinematics[i] for i in rows], np.array([Q[i] for i in rows])
+        )
+        for i, J_row in zip(rows, J_rows, strict=True):
+            J[i] = J_row
+    return X, J
+
+
+def _fk_jacobian_layout(
+    kinematics: Sequence[Kinematics], Q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """`fk_jacobian_batch` of robots of one layout (their bases may differ): Q (N, dof) ->
+    positions (N, 3) and Jacobians (N, 3, dof)."""
     first = kinematics[0]
     N = len(kinematics)
-    if N == 1:  # the plain call: the same bits at two thirds of the cost (6 against 9 us)
-        x, J = first.fk_jacobian(Q[0])
-        return x[None], J[None]
     Q_pin = np.zeros((N, first.model.nq))
     Q_pin[:, first._q_index] = Q
     J6 = np.empty((N, 6, first.model.nv))

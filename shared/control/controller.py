@@ -17,8 +17,12 @@ stopping away from its goal (a spurious attractor) -> the same rule, until withi
 `stall_release` of the goal.
 
 No bus here: inputs are arrays (`Observation`), outputs are arrays (`ControlOutput`).
-`step_batch` evaluates every robot that shares a model in one GMR call, and solves the IK
-of every robot of one kind (same limits, period and IK options) in one `ik_step_batch`.
+`step_batch` runs the rules on arrays across the robots where they are arrays (the
+positions' finiteness, FK + Jacobian's joint reordering and base transform, the frame
+change, the distance to the goal), evaluates every robot that shares a model in one GMR
+call, and solves the IK of every robot of one kind (same limits, period and IK options)
+in one `ik_step_batch`. What stays per robot is each robot's own state and mode (plain
+Python) and one pinocchio call.
 """
 
 from __future__ import annotations
@@ -361,8 +365,9 @@ def _finite_positions(
     finite = [True] * len(observations)
     by_dof: dict[int, list[int]] = defaultdict(list)
     for i, (c, obs) in enumerate(zip(controllers, observations, strict=True)):
-        if obs.q is not None and obs.q.shape == (c.spec.dof,):
-            by_dof[c.spec.dof].append(i)
+        dof = c.spec.dof
+        if obs.q is not None and obs.q.shape == (dof,):
+            by_dof[dof].append(i)
     for rows in by_dof.values():
         Q = np.array([observations[i].q for i in rows])
         for i, ok in zip(rows, np.isfinite(Q).all(axis=1).tolist(), strict=True):

@@ -83,15 +83,18 @@ def _solve_free(
 ) -> np.ndarray:
     """One pass of the clamping loop for N robots: the free joints realise what the held
     (clamped) joints leave of the task, plus the posture term in the null space; the held
-    joints keep their values. `free` None: every joint is free (the first pass)."""
+    joints keep their values. `free` None: every joint is free (the first pass); `held`
+    None: the clamped joints stop (they leave the whole task to the others)."""
     J_free = J if free is None else J * free[:, None, :]
     J_pinv = damped_pinv(J_free, options)
     # The null-space projector's columns of the held joints are zero (J_free's are), and
     # their rows are replaced by the held values below: no mask needed on it.
     null = np.eye(J.shape[-1]) - J_pinv @ J_free
-    task = v if free is None else v - np.einsum("nij,nj->ni", J, held * ~free)
+    task = v if held is None else v - np.einsum("nij,nj->ni", J, held * ~free)
     wanted = np.einsum("nij,nj->ni", J_pinv, task) + np.einsum("nij,nj->ni", null, posture)
-    return wanted if free is None else np.where(free, wanted, held)
+    if free is None:
+        return wanted
+    return np.where(free, wanted, 0.0 if held is None else held)
 
 
 def clamping_loop(
@@ -121,11 +124,12 @@ def clamping_loop(
     if free.all():  # the common case: no joint near a limit
         return wanted, clipped
     rows = np.nonzero(~free.all(axis=1))[0]  # robots whose loop goes on
-    held = clipped if hold else np.zeros((N, n))  # `hold`: what is clipped is held
+    held = clipped if hold else None  # `hold`: what is clipped is held
     for _ in range(n - 1):
         # All rows as a slice: views, not copies (most of a pass's cost for one robot).
         at = slice(None) if rows.size == N else rows
-        w = _solve_free(J[at], v[at], posture[at], options, free[at], held[at])
+        held_at = None if held is None else held[at]
+        w = _solve_free(J[at], v[at], posture[at], options, free[at], held_at)
         c = w.clip(low[at], high[at])
         clamped = free[at] & (c != w)
         wanted[at], clipped[at] = w, c

@@ -17,8 +17,12 @@ stopping away from its goal (a spurious attractor) -> the same rule, until withi
 `stall_release` of the goal.
 
 No bus here: inputs are arrays (`Observation`), outputs are arrays (`ControlOutput`).
-`step_batch` evaluates every robot that shares a model in one GMR call, and solves the IK
-of every robot of one kind (same limits, period and IK options) in one `ik_step_batch`.
+`step_batch` runs the rules on arrays across the robots where they are arrays (the
+positions' finiteness, FK + Jacobian's joint reordering and base transform, the frame
+change, the distance to the goal), evaluates every robot that shares a model in one GMR
+call, and solves the IK of every robot of one kind (same limits, period and IK options)
+in one `ik_step_batch`. What stays per robot is each robot's own state and mode (plain
+Python) and one pinocchio call.
 """
 
 from __future__ import annotations
@@ -35,7 +39,7 @@ from shared.control.frame import TargetFrame
 from shared.control.policy import DSPolicy, OutsidePolicy, PolicyOutput, limit_speed
 from shared.robots.catalogue import RobotSpec
 from shared.robots.ik import IKOptions, JointLimits, ik_step_batch
-from shared.robots.kinematics import Kinematics
+from shared.robots.kinematics import Kinematics, fk_jacobian_batch
 
 
 class Mode(StrEnum):
@@ -213,7 +217,12 @@ class Controller:
             self._last_invalid = key
         return self._hold(obs, Mode.INVALID, detail, now_ns)
 
-    def _prepare(self, obs: Observation, now_ns: int) -> ControlOutput | _Pending:
+    def _check_inputs(
+        self, obs: Observation, finite: bool, now_ns: int
+    ) -> ControlOutput | DSPolicy | DMPPolicy:
+        """The safety rules that need no kinematics, first match wins: a hold, or the
+        policy this tick drives with. `finite`: whether obs.q is all finite (computed for
+        the whole batch at once; meaningful when q has this robot's shape)."""
         o = self.options
         if obs.q is None and not obs.state_error:
             return self._hold(obs, Mode.IDLE, "waiting for joint state", now_ns, answer=False)
@@ -221,7 +230,7 @@ class Controller:
             return self._hold(
                 obs, Mode.STALE, f"no joint state for {obs.state_age_s * 1e3:.0f} ms", now_ns
             )
-        state_problem = obs.state_error or _check_positions(obs.q, self.spec.dof)
+        state_problem = obs.state_error or _position_problem(obs.q, self.spec.dof, finite)
         if state_problem:
             return self._invalid(obs, f"invalid joint state: {state_problem}", now_ns)
         if obs.target_error:
@@ -233,9 +242,19 @@ class Controller:
             return self._hold(obs, Mode.IDLE, "waiting for a model", now_ns)
         if obs.target is None:
             return self._hold(obs, Mode.IDLE, "waiting for a target pose", now_ns)
-        x, J = self.kinematics.fk_jacobian(obs.q)
-        x_local = obs.target.to_local(x)
-        distance = float(np.linalg.norm(x_local - policy.goal))
+        return policy
+
+    def _approach(
+        self,
+        obs: Observation,
+        policy: DSPolicy | DMPPolicy,
+        x_local: np.ndarray,
+        J: np.ndarray,
+        distance: float,
+        now_ns: int,
+    ) -> ControlOutput | _Pending:
+        """Converged (hold), or on the way: the tick goes on to the model."""
+        o = self.options
         limit = o.resume_distance if self._converged else o.tolerance
         self._converged = distance <= limit
         if self._converged:
@@ -296,11 +315,21 @@ def step_batch(
     controllers: Sequence[Controller], observations: Sequence[Observation], now_ns: int = 0
 ) -> list[ControlOutput]:
     """One tick of several robots; those that share a model share one GMR evaluation, those
-    of one kind one IK solve."""
+    of one kind one IK solve, and the checks and kinematics on arrays run across robots."""
     outputs: dict[int, ControlOutput] = {}
-    pending: dict[int, list[tuple[int, _Pending]]] = defaultdict(list)
+    finite = _finite_positions(controllers, observations)
+    ready: list[tuple[int, DSPolicy | DMPPolicy]] = []
     for i, (controller, observation) in enumerate(zip(controllers, observations, strict=True)):
-        result = controller._prepare(observation, now_ns)
+        checked = controller._check_inputs(observation, finite[i], now_ns)
+        if isinstance(checked, ControlOutput):
+            outputs[i] = checked
+        else:
+            ready.append((i, checked))
+    pending: dict[int, list[tuple[int, _Pending]]] = defaultdict(list)
+    for (i, policy), (x_local, J, distance) in zip(
+        ready, _locate(controllers, observations, ready), strict=True
+    ):
+        result = controllers[i]._approach(observations[i], policy, x_local, J, distance, now_ns)
         if isinstance(result, _Pending):
             pending[id(result.policy)].append((i, result))
         else:
@@ -317,18 +346,66 @@ def step_batch(
             else:
                 outputs[i] = decided
     if drives:
-        q_dot = _joint_velocities([controllers[i] for i, _ in drives], [d for _, d in drives])
-        finite = [bool(np.isfinite(row).all()) for row in q_dot]
+        q_dot, finite_q_dot = _joint_velocities(
+            [controllers[i] for i, _ in drives], [d for _, d in drives]
+        )
         for row, (i, d) in enumerate(drives):
-            outputs[i] = controllers[i]._drive(d, q_dot[row], finite[row], now_ns)
+            outputs[i] = controllers[i]._drive(d, q_dot[row], finite_q_dot[row], now_ns)
     return [outputs[i] for i in range(len(controllers))]
+
+
+def _finite_positions(
+    controllers: Sequence[Controller], observations: Sequence[Observation]
+) -> list[bool]:
+    """Whether each observation's q is all finite, one numpy call per number of joints
+    (a q missing or of the wrong shape: True, `_position_problem` names it)."""
+    if len(observations) == 1:  # the plain call, a quarter of the stacked ones' cost
+        q = observations[0].q
+        return [q is None or bool(np.isfinite(q).all())]
+    finite = [True] * len(observations)
+    by_dof: dict[int, list[int]] = defaultdict(list)
+    for i, (c, obs) in enumerate(zip(controllers, observations, strict=True)):
+        dof = c.spec.dof
+        if obs.q is not None and obs.q.shape == (dof,):
+            by_dof[dof].append(i)
+    for rows in by_dof.values():
+        Q = np.array([observations[i].q for i in rows])
+        for i, ok in zip(rows, np.isfinite(Q).all(axis=1).tolist(), strict=True):
+            finite[i] = ok
+    return finite
+
+
+def _locate(
+    controllers: Sequence[Controller],
+    observations: Sequence[Observation],
+    ready: Sequence[tuple[int, DSPolicy | DMPPolicy]],
+) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """For each ready robot: its end effector in its target's frame, its position Jacobian
+    and its distance to the policy's goal, the same bits as `Kinematics.fk_jacobian`,
+    `TargetFrame.to_local` and `np.linalg.norm` robot by robot."""
+    if len(ready) == 1:  # the plain calls: half the cost of the stacked ones for one
+        ((i, policy),) = ready
+        x, J = controllers[i].kinematics.fk_jacobian(observations[i].q)
+        x_local = observations[i].target.to_local(x)
+        return [(x_local, J, float(np.linalg.norm(x_local - policy.goal)))]
+    X, J = fk_jacobian_batch(
+        [controllers[i].kinematics for i, _ in ready], [observations[i].q for i, _ in ready]
+    )
+    targets = [observations[i].target for i, _ in ready]
+    position = np.array([t.position for t in targets]).reshape(-1, 3)
+    rotation = np.array([t.rotation for t in targets]).reshape(-1, 3, 3)
+    X_local = ((X - position)[:, None, :] @ rotation)[:, 0]
+    D = X_local - np.array([policy.goal for _, policy in ready]).reshape(-1, 3)
+    distance = np.sqrt((D[:, None, :] @ D[:, :, None])[:, 0, 0])  # as norm: a dot product
+    return list(zip(X_local, J, distance.tolist(), strict=True))
 
 
 def _joint_velocities(
     controllers: Sequence[Controller], drives: Sequence[_Drive]
-) -> list[np.ndarray]:
+) -> tuple[list[np.ndarray], list[bool]]:
     """The drives' Cartesian velocities, speed-limited and in the world frame, through the
-    IK: one (dof,) array per drive, solved in one batch per kind of robot."""
+    IK: one (dof,) array per drive, solved in one batch per kind of robot, and whether
+    each is all finite."""
     # np.array, not np.stack, on these lists of equal-shaped rows: a third of the cost.
     speed_factor = np.array([[c.options.speed_factor] for c in controllers])
     max_speed = np.array([[c.options.max_speed] for c in controllers])
@@ -340,6 +417,7 @@ def _joint_velocities(
     for row, c in enumerate(controllers):
         groups[c.ik_group].append(row)
     q_dot: list[np.ndarray] = [np.empty(0)] * len(drives)
+    finite = [True] * len(drives)
     for rows in groups.values():
         first = controllers[rows[0]]
         solved = ik_step_batch(
@@ -351,17 +429,19 @@ def _joint_velocities(
             first.options.period_s,
             first.options.ik,
         )
-        for r, row_q_dot in zip(rows, solved, strict=True):
-            q_dot[r] = row_q_dot
-    return q_dot
+        for r, row_q_dot, ok in zip(
+            rows, solved, np.isfinite(solved).all(axis=1).tolist(), strict=True
+        ):
+            q_dot[r], finite[r] = row_q_dot, ok
+    return q_dot, finite
 
 
-def _check_positions(q: np.ndarray | None, dof: int) -> str:
+def _position_problem(q: np.ndarray | None, dof: int, finite: bool) -> str:
     if q is None:
         return "no positions"
     if q.shape != (dof,):
         return f"{q.size} positions for {dof} joints"
-    if not np.isfinite(q).all():
+    if not finite:
         return "non-finite position"
     return ""
 

@@ -9,6 +9,9 @@ control is locked at its `fixed_joints` value (0 by default) in a reduced model.
 
 from __future__ import annotations
 
+from collections import defaultdict
+from collections.abc import Sequence
+
 import numpy as np
 import pinocchio as pin
 from scipy.spatial.transform import Rotation
@@ -46,6 +49,8 @@ class Kinematics:
         self._v_index = np.array([self.model.joints[j].idx_v for j in order])
         self._frame = self.model.getFrameId(spec.ee_link)
         self.data = self.model.createData()
+        # Robots with equal layouts can be configured and read out together (fk_jacobian_batch).
+        self.layout = (self.model.nq, self.model.nv, *self._q_index, -1, *self._v_index)
         self._R_base = Rotation.from_quat(spec.base_orientation).as_matrix()
         self._p_base = np.asarray(spec.base_position, dtype=float)
 
@@ -76,3 +81,51 @@ class Kinematics:
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         return self.fk_jacobian(q)[1]
+
+
+def fk_jacobian_batch(
+    kinematics: Sequence[Kinematics], Q: Sequence[np.ndarray]
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """`fk_jacobian` of N robots, robot i by its own kinematics at Q[i]: positions (N, 3)
+    and Jacobians [(3, dof_i)], the same bits as `fk_jacobian` robot by robot.
+
+    Pinocchio is called once per robot (under a microsecond); the joint reordering and the
+    base transform, most of a single call's cost, are done once per kinematics layout.
+    """
+    if len(kinematics) == 1:  # the plain call: the same bits at two thirds of the cost
+        x, J = kinematics[0].fk_jacobian(Q[0])
+        return x[None], [J]
+    X = np.empty((len(kinematics), 3))
+    J: list[np.ndarray] = [np.empty(0)] * len(kinematics)
+    layouts: dict[tuple, list[int]] = defaultdict(list)
+    for i, k in enumerate(kinematics):
+        layouts[k.layout].append(i)
+    for rows in layouts.values():
+        X[rows], J_rows = _fk_jacobian_layout(
+            [kinematics[i] for i in rows], np.array([Q[i] for i in rows])
+        )
+        for i, J_row in zip(rows, J_rows, strict=True):
+            J[i] = J_row
+    return X, J
+
+
+def _fk_jacobian_layout(
+    kinematics: Sequence[Kinematics], Q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """`fk_jacobian_batch` of robots of one layout (their bases may differ): Q (N, dof) ->
+    positions (N, 3) and Jacobians (N, 3, dof)."""
+    first = kinematics[0]
+    N = len(kinematics)
+    Q_pin = np.zeros((N, first.model.nq))
+    Q_pin[:, first._q_index] = Q
+    J6 = np.empty((N, 6, first.model.nv))
+    T = np.empty((N, 3))
+    for i, k in enumerate(kinematics):
+        J6[i] = pin.computeFrameJacobian(
+            k.model, k.data, Q_pin[i], k._frame, pin.LOCAL_WORLD_ALIGNED
+        )
+        T[i] = k.data.oMf[k._frame].translation  # a view into k.data: copied here
+    R = np.array([k._R_base for k in kinematics])
+    P = np.array([k._p_base for k in kinematics])
+    # Stacked matmuls: each robot's product is the one fk_jacobian computes, bit for bit.
+    return (R @ T[..., None])[..., 0] + P, R @ J6[:, :3, first._v_index]

@@ -25,6 +25,7 @@ from scipy.cluster.hierarchy import fclusterdata
 
 from shared.ds.background import add_background
 from shared.ds.demos import DemoError, Demonstration, respace, stack, trim_rest, validate
+from shared.ds.equilibria import spurious_attractors
 from shared.ds.gmm import table_iii_em
 from shared.ds.gmr import GMRDynamics
 from shared.ds.options import FitOptions, RegionOptions
@@ -167,6 +168,17 @@ class _Checks:
         near = X + rng.normal(scale=0.05 * self.extent, size=X.shape)
         return float(np.linalg.norm(dynamics.velocity(near), axis=1).max())
 
+    def _spurious_inside_regions(self, dynamics: GMRDynamics, regions: list[dict]):
+        """A stable equilibrium, not an attractor, that lies inside a verified C, or None."""
+        X, _ = stack(self.demos)
+        tolerance = self.options.region.convergence_tolerance * self.extent
+        found = spurious_attractors(dynamics, X, self.attractors, tolerance, self.typical_speed)
+        for point in found:
+            for region in regions:
+                if np.all((region["lower"] <= point) & (point <= region["upper"])):
+                    return point
+        return None
+
     def _region_options(self, quick_look: bool) -> RegionOptions:
         region = self.options.region
         return region.model_copy(update={"max_shrinks": 0}) if quick_look else region
@@ -201,6 +213,9 @@ class _Checks:
             attempt.regions.append(region.to_dict())
             if not region.passed:
                 return f"region of attractor {i}: {region.failure}"
+        spurious = self._spurious_inside_regions(dynamics, attempt.regions)
+        if spurious is not None:
+            return f"a stable spurious attractor near {np.round(spurious, 4).tolist()} inside C"
         # "C holds every training trajectory": the reproductions follow the paths too.
         deviation = path_deviation(dynamics.velocity, self.demos, self.extent)
         attempt.path_deviation = deviation.along.tolist()

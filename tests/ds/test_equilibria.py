@@ -1,0 +1,37 @@
+"""Stable equilibria other than the attractor, found by Newton's method from data points."""
+
+import numpy as np
+
+from shared.ds.equilibria import spurious_attractors
+from shared.ds.gmr import GMRDynamics
+
+
+def _sink(centre, spread: float) -> tuple[np.ndarray, np.ndarray]:
+    """A joint (x, x_dot) Gaussian whose regression is x_dot = -(x - centre)."""
+    d = len(centre)
+    S = spread**2 * np.eye(d)
+    cov = np.block([[S, -S], [-S, S + 1e-3 * np.eye(d)]])
+    return np.concatenate([centre, np.zeros(d)]), cov
+
+
+def _dynamics(*sinks) -> GMRDynamics:
+    means, covs = zip(*(_sink(np.asarray(c, dtype=float), s) for c, s in sinks), strict=True)
+    weights = np.full(len(sinks), 1.0 / len(sinks))
+    return GMRDynamics(weights, np.array(means), np.array(covs))
+
+
+def test_a_second_sink_among_the_data_is_found():
+    flow = _dynamics(((0.0, 0.0), 3.0), ((5.0, 1.0), 0.5))
+    starts = np.random.default_rng(0).uniform(-1, 7, size=(200, 2))
+    found = spurious_attractors(flow, starts, np.zeros((1, 2)), tolerance=0.1, speed_scale=1.0)
+    assert len(found) == 1
+    np.testing.assert_allclose(found[0], [5.0, 1.0], atol=0.05)
+
+
+def test_a_flow_with_one_sink_has_none():
+    flow = _dynamics(((0.0, 0.0), 3.0), ((2.0, 0.0), 3.0))  # both pull towards 0 and 2: one root
+    starts = np.random.default_rng(1).uniform(-3, 5, size=(100, 2))
+    equilibrium = flow.velocity(np.array([[1.0, 0.0]]))
+    assert np.linalg.norm(equilibrium) < 1e-9  # the one root, by symmetry, at (1, 0)
+    found = spurious_attractors(flow, starts, np.array([[1.0, 0.0]]), 0.1, 1.0)
+    assert found.shape == (0, 2)

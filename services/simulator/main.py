@@ -38,6 +38,7 @@ log = logging.getLogger("services.simulator")
 MAX_RATE_HZ = 240
 LATE_NS = 100_000_000  # further behind than this (or 5 periods): resynchronise, no burst
 REPUBLISH_S = 0.1  # a paused or waiting lock-step tick is re-sent this often (late joiners)
+SCENE_PERIOD_S = 1.0  # the scene description's period (robots' bases, objects' shapes)
 
 
 def robot_list(values: Sequence[str] | None) -> list[str]:
@@ -142,6 +143,9 @@ class Runner:
             for name in self.world.objects
         }
         self.clock_pub = bus.publisher(keys.sim_clock())
+        self.scene_pub = bus.publisher(keys.sim_scene())
+        # The scene description goes out at tick 0 and about once a simulated second.
+        self.scene_every = max(1, round(1.0 / (SCENE_PERIOD_S * self.world.schedule.period_s)))
         self.subscribers = []
         for name in self.world.robots:
             self.subscribers.append(self._subscribe_commands(bus, name))
@@ -209,6 +213,9 @@ class Runner:
             out.append((ee_pub, snapshot.ee_pose(self.world, name, header(ee_pub, WORLD_FRAME))))
         for name, pub in self.object_pubs.items():
             out.append((pub, snapshot.object_pose(self.world, name, header(pub, WORLD_FRAME))))
+        if self.world.tick % self.scene_every == 0:
+            scene = snapshot.scene_description(self.world, header(self.scene_pub, WORLD_FRAME))
+            out.append((self.scene_pub, scene))
         return [(pub, message.model_dump_json().encode()) for pub, message in out]
 
     @staticmethod

@@ -74,6 +74,10 @@ class Keys:
     def sim_clock(self) -> str:
         return self.key("sim/clock")
 
+    def sim_scene(self) -> str:
+        """The simulator's robots (base poses) and objects (shapes), about once a second."""
+        return self.key("sim/scene")
+
     def alive(self, service: str, instance: str = "*") -> str:
         """Liveliness token of one service instance (`*`: any instance)."""
         if instance != "*":

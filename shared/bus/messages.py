@@ -248,6 +248,54 @@ class DemoMarker(Message):
     event: Literal["start", "end"]
 
 
+class SceneRobot(BaseModel):
+    """A simulated robot: its name on the bus, its catalogue robot and where its base is."""
+
+    model_config = ConfigDict(frozen=True)
+
+    name: str
+    kind: str = Field(description="catalogue robot (shared.robots.catalogue)")
+    base: Pose = Field(description="base pose in the world frame")
+
+
+class SceneShape(BaseModel):
+    """A scene object as a primitive: sizes as shared.robots.scene.SceneObject gives them."""
+
+    model_config = ConfigDict(frozen=True)
+
+    name: str
+    shape: Literal["box", "cylinder", "sphere"]
+    size: list[float] = Field(
+        description="m: box full edges (x, y, z); cylinder (radius, height along z); "
+        "sphere (radius,)"
+    )
+    pose: Pose = Field(description="pose in the world frame when stamped")
+    colour: list[float] = Field(
+        default_factory=lambda: [0.7, 0.7, 0.7, 1.0], description="RGBA in [0, 1]"
+    )
+    mass: float = Field(default=0.0, ge=0.0, description="kg; 0: static")
+
+    @model_validator(mode="after")
+    def _sizes(self) -> Self:
+        wanted = {"box": 3, "cylinder": 2, "sphere": 1}[self.shape]
+        if len(self.size) != wanted or not all(s > 0 for s in self.size):
+            raise ValueError(f"a {self.shape} needs {wanted} positive sizes, got {self.size}")
+        if len(self.colour) != 4:
+            raise ValueError(f"colour needs 4 values (RGBA), got {len(self.colour)}")
+        return self
+
+
+class SceneDescription(Message):
+    """What the simulator holds: its robots' base poses and its objects, in `world`.
+
+    Published at start-up and then about once a second (a late subscriber gets it
+    soon); moving objects' poses also come at the state rate on `objects/NAME/pose`.
+    """
+
+    robots: list[SceneRobot] = Field(default_factory=list)
+    objects: list[SceneShape] = Field(default_factory=list)
+
+
 MESSAGE_TYPES: tuple[type[Message], ...] = (
     JointState,
     EndEffectorPose,
@@ -259,4 +307,5 @@ MESSAGE_TYPES: tuple[type[Message], ...] = (
     SimClock,
     ObjectPose,
     DemoMarker,
+    SceneDescription,
 )

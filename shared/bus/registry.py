@@ -20,6 +20,7 @@ from shared.bus.messages import (
     ModelEvent,
     ObjectPose,
     Perturbation,
+    SceneDescription,
     SimClock,
     TargetPose,
 )
@@ -50,6 +51,7 @@ ROUTES: tuple[Route, ...] = (
     Route("sim/clock", SimClock, lossless=True),
     Route("objects/*/pose", ObjectPose, lossless=False),
     Route("teach/*/demo", DemoMarker, lossless=True),
+    Route("sim/scene", SceneDescription, lossless=False),
 )
 
 

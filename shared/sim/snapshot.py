@@ -9,6 +9,9 @@ from shared.bus.messages import (
     ObjectPose,
     Pose,
     Quaternion,
+    SceneDescription,
+    SceneRobot,
+    SceneShape,
     Vector3,
 )
 from shared.sim.robot import LinkPose
@@ -39,3 +42,27 @@ def ee_pose(world: World, robot: str, header: Header) -> EndEffectorPose:
 
 def object_pose(world: World, name: str, header: Header) -> ObjectPose:
     return ObjectPose(header=header, pose=as_pose(world.object_pose(name)))
+
+
+def scene_description(world: World, header: Header) -> SceneDescription:
+    """The robots where they stand and the objects where they are now, with their shapes."""
+    robots = [
+        SceneRobot(
+            name=name,
+            kind=robot.spec.name,
+            base=as_pose(LinkPose(robot.base_position, robot.spec.base_orientation)),
+        )
+        for name, robot in world.robots.items()
+    ]
+    objects = [
+        SceneShape(
+            name=name,
+            shape=spec.shape,
+            size=list(spec.size),
+            pose=as_pose(world.object_pose(name)),
+            colour=list(spec.colour),
+            mass=spec.mass,
+        )
+        for name, spec in world.object_specs.items()
+    ]
+    return SceneDescription(header=header, robots=robots, objects=objects)

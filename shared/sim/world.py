@@ -65,10 +65,12 @@ class World:
                 for s, base in zip(specs, placements(specs, spacing), strict=True)
             }
             self.objects: dict[str, SceneBody] = {}
+            self.object_specs: dict[str, object] = {}  # what each was built from (the scene)
             for obj in objects:
                 if obj.name in self.objects:
                     raise ValueError(f"two scene objects are named {obj.name!r}")
                 self.objects[obj.name] = add_object(self.client, obj)
+                self.object_specs[obj.name] = obj
         except Exception:
             p.disconnect(physicsClientId=self.client)
             raise

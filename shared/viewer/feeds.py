@@ -18,12 +18,15 @@ log = logging.getLogger(__name__)
 
 LOOP_PAUSE_S = 1.0  # between the end of a recording and its start again
 
-# Wildcard subscriptions, relative to the prefix: every robot, target and controller.
+# Subscriptions, relative to the prefix: every robot, target, controller and object, and
+# the simulator's scene.
 WORLD_TOPICS = (
     "robots/*/joint_state",
     "robots/*/ee_pose",
     "targets/*/pose",
     "controllers/*/status",
+    "sim/scene",
+    "objects/*/pose",
 )
 
 

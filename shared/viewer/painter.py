@@ -17,6 +17,7 @@ import numpy as np
 
 from shared.robots.catalogue import RobotSpec
 from shared.viewer.model_source import FieldDrawing, ModelFetcher, field_drawing
+from shared.viewer.objects import object_shapes, robot_bases
 from shared.viewer.robot_model import RobotModel
 from shared.viewer.scene import MeshcatScene
 from shared.viewer.status import PANEL_WIDTH, StatusLines, panel_height, render_png
@@ -96,29 +97,37 @@ class Painter:
     # -- one frame ------------------------------------------------------------------------
 
     def draw(self, snapshot: Snapshot) -> None:
+        bases = robot_bases(snapshot.scene)
         for name, view in snapshot.robots.items():
             if view.joint_state is not None:
-                self._draw_robot(name, view)
+                self._draw_robot(name, view, bases.get(name))
             self._draw_trail(name, view.trail)
+        if snapshot.scene is not None:
+            self.scene.set_objects(object_shapes(snapshot.scene, snapshot.objects))
         for name, target in snapshot.targets.items():
             self.scene.set_target(name, message_pose_matrix(target.pose))
         self._draw_fields(snapshot)
         self._draw_status(snapshot)
         self.counts.frames += 1
 
-    def _draw_robot(self, name: str, view: RobotView) -> None:
+    def _draw_robot(self, name: str, view: RobotView, base: np.ndarray | None = None) -> None:
+        """`base`: where the simulator says the robot stands; without it (an older
+        recording) the base follows from the end-effector pose."""
         model = self._robot_model(name)
         if model is None:
             return
         if not self.scene.has_robot(name):
             self.scene.add_robot(name, model)
+        if base is not None and np.abs(model.base - base).max() > 1e-9:
+            model.base = base
+            log.info("robot %s stands at %s (the simulator's scene)", name, base[:3, 3])
         state = view.joint_state
         positions = dict(zip(state.names, state.position, strict=True))
         poses = model.link_poses(positions)
         same_instant = view.ee_stamp_ns is not None and (
             abs(view.ee_stamp_ns - state.header.stamp_ns) <= SAME_INSTANT_NS
         )
-        if same_instant and model.place_by_end_effector(view.ee_position):
+        if base is None and same_instant and model.place_by_end_effector(view.ee_position):
             log.info("robot %s stands at %s (from its end-effector pose)", name, model.base[:3, 3])
             poses = model.link_poses(positions)
         self.counts.link_updates += self.scene.pose_robot(name, poses)

@@ -16,6 +16,7 @@ import numpy as np
 import zmq
 from meshcat.visualizer import ViewerWindow
 
+from shared.viewer.objects import ObjectShape, rgb_hex
 from shared.viewer.robot_model import RobotModel
 
 ROOT = "attractor"
@@ -35,11 +36,6 @@ TRAIL_COLOR = 0xFFD23F
 STREAMLINE_COLOR = 0x2FA8E0
 REGION_COLOR = 0x59D16B
 DEMO_COLOR = 0xF28C28
-
-
-def _hex(rgba) -> int:
-    r, gr, b = (int(round(255 * float(c))) for c in rgba[:3])
-    return (r << 16) | (gr << 8) | b
 
 
 def _points(points: np.ndarray) -> g.PointsGeometry:
@@ -97,6 +93,8 @@ class MeshcatScene:
         self.root = self.vis[ROOT]
         self._poses: dict[str, dict[str, np.ndarray]] = {}
         self._targets: set[str] = set()
+        self._objects: dict[str, tuple] = {}  # name -> signature of the geometry drawn
+        self._object_poses: dict[str, np.ndarray] = {}
         self._field_transforms: dict[str, np.ndarray] = {}
         self.commands = 0  # Meshcat commands sent, for the measurements
         self._status_pose = _status_pose(CAMERA_POSITION, CAMERA_TARGET)
@@ -134,7 +132,7 @@ class MeshcatScene:
             node = self._send(f"robots/{name}/{part.link}/{i}")
             node.set_object(
                 g.TriangularMeshGeometry(part.vertices, part.faces),
-                g.MeshLambertMaterial(color=_hex(part.rgba), opacity=float(part.rgba[3])),
+                g.MeshLambertMaterial(color=rgb_hex(part.rgba), opacity=float(part.rgba[3])),
             )
             node.set_transform(part.origin)
         self._poses[name] = {}
@@ -160,6 +158,39 @@ class MeshcatScene:
 
     def has_robot(self, name: str) -> bool:
         return name in self._poses
+
+    # -- scene objects ----------------------------------------------------------------------
+
+    def set_objects(self, shapes: list[ObjectShape], tolerance: float = POSE_TOLERANCE) -> int:
+        """Draw the scene's objects: geometry when new or changed, else only moved poses;
+        objects no longer in the scene are removed. Returns how many commands went out."""
+        sent = 0
+        for name in [n for n in self._objects if n not in {s.name for s in shapes}]:
+            self._send(f"objects/{name}").delete()
+            del self._objects[name]
+            self._object_poses.pop(name, None)
+            sent += 1
+        for shape in shapes:
+            if self._objects.get(shape.name) != shape.signature:
+                node = self._send(f"objects/{shape.name}/shape")
+                node.set_object(
+                    shape.geometry,
+                    g.MeshLambertMaterial(color=shape.color, opacity=shape.opacity),
+                )
+                node.set_transform(shape.offset)
+                self._objects[shape.name] = shape.signature
+                self._object_poses.pop(shape.name, None)
+                sent += 1
+            previous = self._object_poses.get(shape.name)
+            if previous is None or np.abs(previous - shape.pose).max() >= tolerance:
+                self._send(f"objects/{shape.name}").set_transform(shape.pose)
+                self._object_poses[shape.name] = shape.pose
+                sent += 1
+        return sent
+
+    @property
+    def objects(self) -> list[str]:
+        return sorted(self._objects)
 
     # -- targets and trails ---------------------------------------------------------------
 

@@ -1,4 +1,5 @@
-"""What the viewer knows of the world: the latest message per robot and target.
+"""What the viewer knows of the world: the latest message per robot, target and object,
+and the simulator's scene description.
 
 Bus callbacks (Zenoh's threads) or the log player call `update`; the drawing thread
 calls `snapshot` and gets plain copies, so nothing is shared while Meshcat is talked to.
@@ -16,6 +17,8 @@ from shared.bus.messages import (
     EndEffectorPose,
     JointState,
     Message,
+    ObjectPose,
+    SceneDescription,
     TargetPose,
 )
 from shared.viewer.trail import Trail
@@ -37,6 +40,8 @@ class Snapshot:
     robots: dict[str, RobotView]
     targets: dict[str, TargetPose]
     messages: int  # received so far, all kinds
+    scene: SceneDescription | None = None  # the simulator's, when it publishes one
+    objects: dict[str, ObjectPose] = field(default_factory=dict)
 
 
 class WorldState:
@@ -47,6 +52,8 @@ class WorldState:
         self._robots: dict[str, RobotView] = {}
         self._trails: dict[str, Trail] = {}
         self._targets: dict[str, TargetPose] = {}
+        self._scene: SceneDescription | None = None
+        self._objects: dict[str, ObjectPose] = {}
         self._trail_seconds = trail_seconds
         self.messages = 0
 
@@ -59,6 +66,10 @@ class WorldState:
                 self._robot_message(parts[1], parts[2], message)
             elif len(parts) == 3 and parts[0] == "targets" and isinstance(message, TargetPose):
                 self._targets[parts[1]] = message
+            elif parts == ["sim", "scene"] and isinstance(message, SceneDescription):
+                self._scene = message
+            elif len(parts) == 3 and parts[0] == "objects" and isinstance(message, ObjectPose):
+                self._objects[parts[1]] = message
             elif len(parts) == 3 and isinstance(message, ControllerStatus):
                 self._robot(parts[1]).status = message
 
@@ -88,4 +99,10 @@ class WorldState:
                 )
                 for name, view in self._robots.items()
             }
-            return Snapshot(robots=robots, targets=dict(self._targets), messages=self.messages)
+            return Snapshot(
+                robots=robots,
+                targets=dict(self._targets),
+                messages=self.messages,
+                scene=self._scene,
+                objects=dict(self._objects),
+            )

@@ -21,6 +21,9 @@ from shared.bus.messages import (
     Perturbation,
     Pose,
     Quaternion,
+    SceneDescription,
+    SceneRobot,
+    SceneShape,
     SimClock,
     TargetPose,
     TickStatistics,
@@ -60,6 +63,15 @@ EXAMPLES = [
     ),
     SimClock(header=H, sim_time_ns=1_000_000, step=1, dt_s=0.001),
     ObjectPose(header=H, pose=Pose(position=Vector3(x=1.0, z=0.02))),
+    SceneDescription(
+        header=H.model_copy(update={"frame_id": "world"}),
+        robots=[SceneRobot(name="katana", kind="katana", base=Pose(position=Vector3(y=1.5)))],
+        objects=[
+            SceneShape(name="brick", shape="box", size=[0.04, 0.04, 0.03], pose=Pose(), mass=0.05),
+            SceneShape(name="ball", shape="sphere", size=[0.02], pose=Pose(), colour=[1, 0, 0, 1]),
+            SceneShape(name="can", shape="cylinder", size=[0.03, 0.1], pose=Pose()),
+        ],
+    ),
 ]
 
 
@@ -153,3 +165,23 @@ def test_controller_status_extensions_are_optional():
     old = '{"header": {"stamp_ns": 1}, "robot": "iiwa", "state": "stopped"}'
     status = ControllerStatus.model_validate_json(old)
     assert status.ticks is None and status.invalid_inputs == 0 and status.outside_policy is None
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"shape": "box", "size": [0.1, 0.1]},  # a box needs three edges
+        {"shape": "sphere", "size": [0.0]},  # sizes are positive
+        {"shape": "cone", "size": [0.1]},
+        {"shape": "sphere", "size": [0.1], "colour": [1, 0, 0]},  # RGBA
+    ],
+)
+def test_scene_shapes_reject_wrong_sizes(fields):
+    with pytest.raises(ValidationError):
+        SceneShape(name="x", pose=Pose(), **fields)
+
+
+def test_scene_key_and_route():
+    keys = Keys("lab")
+    assert keys.sim_scene() == "lab/sim/scene"
+    assert Registry().route("sim/scene").message_type is SceneDescription

@@ -52,7 +52,9 @@ class WorldState:
         self._robots: dict[str, RobotView] = {}
         self._trails: dict[str, Trail] = {}
         self._targets: dict[str, TargetPose] = {}
-        self._scene: SceneDescription | None = None
+        # One description per simulator, told apart by the robots it simulates (two
+        # simulators on one bus cannot both publish the same robot).
+        self._scenes: dict[tuple[str, ...], SceneDescription] = {}
         self._objects: dict[str, ObjectPose] = {}
         self._trail_seconds = trail_seconds
         self.messages = 0
@@ -67,7 +69,7 @@ class WorldState:
             elif len(parts) == 3 and parts[0] == "targets" and isinstance(message, TargetPose):
                 self._targets[parts[1]] = message
             elif parts == ["sim", "scene"] and isinstance(message, SceneDescription):
-                self._scene = message
+                self._scenes[tuple(r.name for r in message.robots)] = message
             elif len(parts) == 3 and parts[0] == "objects" and isinstance(message, ObjectPose):
                 self._objects[parts[1]] = message
             elif len(parts) == 3 and isinstance(message, ControllerStatus):
@@ -103,6 +105,23 @@ class WorldState:
                 robots=robots,
                 targets=dict(self._targets),
                 messages=self.messages,
-                scene=self._scene,
+                scene=merged_scene(list(self._scenes.values())),
                 objects=dict(self._objects),
             )
+
+
+def merged_scene(scenes: list[SceneDescription]) -> SceneDescription | None:
+    """Several simulators' descriptions as one: every robot, objects by name (first wins)."""
+    if not scenes:
+        return None
+    if len(scenes) == 1:
+        return scenes[0]
+    objects = {}
+    for scene in scenes:
+        for shape in scene.objects:
+            objects.setdefault(shape.name, shape)
+    return SceneDescription(
+        header=max((s.header for s in scenes), key=lambda h: h.stamp_ns),
+        robots=[robot for scene in scenes for robot in scene.robots],
+        objects=list(objects.values()),
+    )

@@ -21,7 +21,7 @@ from shared.robots.catalogue import get_robot
 from shared.viewer.objects import object_shapes, robot_bases
 from shared.viewer.painter import Painter
 from shared.viewer.scene import MeshcatScene
-from shared.viewer.world import WorldState
+from shared.viewer.world import WorldState, merged_scene
 from tests.viewer.test_painter import draw_until, scene  # noqa: F401
 
 H = Header(stamp_ns=1, frame_id="world")
@@ -98,3 +98,23 @@ def test_robot_stands_where_the_scene_says(scene: MeshcatScene):  # noqa: F811
         assert scene.objects == ["ball", "brick", "can"]
     finally:
         painter.close()
+
+
+def test_two_simulators_scenes_are_merged_and_a_restart_replaces_its_own():
+    world = WorldState()
+    world.update("sim/scene", description())
+    other = SceneDescription(
+        header=Header(stamp_ns=2),
+        robots=[SceneRobot(name="icub", kind="icub", base=Pose())],
+        objects=[SceneShape(name="ball", shape="sphere", size=[0.5], pose=Pose())],
+    )
+    world.update("sim/scene", other)
+    merged = world.snapshot().scene
+    assert [r.name for r in merged.robots] == ["kuka_iiwa", "icub"]
+    assert [o.name for o in merged.objects] == ["brick", "ball", "can"]  # the first ball
+    assert merged.header.stamp_ns == 2
+    # The iiwa's simulator restarted without objects: its brick and can are gone.
+    world.update("sim/scene", description().model_copy(update={"objects": []}))
+    assert [o.name for o in world.snapshot().scene.objects] == ["ball"]
+    assert world.snapshot().scene.objects[0].size == [0.5]
+    assert merged_scene([]) is None

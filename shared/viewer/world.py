@@ -1,4 +1,5 @@
-"""What the viewer knows of the world: the latest message per robot and target.
+"""What the viewer knows of the world: the latest message per robot, target and object,
+and the simulator's scene description.
 
 Bus callbacks (Zenoh's threads) or the log player call `update`; the drawing thread
 calls `snapshot` and gets plain copies, so nothing is shared while Meshcat is talked to.
@@ -16,6 +17,8 @@ from shared.bus.messages import (
     EndEffectorPose,
     JointState,
     Message,
+    ObjectPose,
+    SceneDescription,
     TargetPose,
 )
 from shared.viewer.trail import Trail
@@ -37,6 +40,8 @@ class Snapshot:
     robots: dict[str, RobotView]
     targets: dict[str, TargetPose]
     messages: int  # received so far, all kinds
+    scene: SceneDescription | None = None  # the simulator's, when it publishes one
+    objects: dict[str, ObjectPose] = field(default_factory=dict)
 
 
 class WorldState:
@@ -47,6 +52,10 @@ class WorldState:
         self._robots: dict[str, RobotView] = {}
         self._trails: dict[str, Trail] = {}
         self._targets: dict[str, TargetPose] = {}
+        # One description per simulator, told apart by the robots it simulates (two
+        # simulators on one bus cannot both publish the same robot).
+        self._scenes: dict[tuple[str, ...], SceneDescription] = {}
+        self._objects: dict[str, ObjectPose] = {}
         self._trail_seconds = trail_seconds
         self.messages = 0
 
@@ -59,6 +68,10 @@ class WorldState:
                 self._robot_message(parts[1], parts[2], message)
             elif len(parts) == 3 and parts[0] == "targets" and isinstance(message, TargetPose):
                 self._targets[parts[1]] = message
+            elif parts == ["sim", "scene"] and isinstance(message, SceneDescription):
+                self._scenes[tuple(r.name for r in message.robots)] = message
+            elif len(parts) == 3 and parts[0] == "objects" and isinstance(message, ObjectPose):
+                self._objects[parts[1]] = message
             elif len(parts) == 3 and isinstance(message, ControllerStatus):
                 self._robot(parts[1]).status = message
 
@@ -88,4 +101,27 @@ class WorldState:
                 )
                 for name, view in self._robots.items()
             }
-            return Snapshot(robots=robots, targets=dict(self._targets), messages=self.messages)
+            return Snapshot(
+                robots=robots,
+                targets=dict(self._targets),
+                messages=self.messages,
+                scene=merged_scene(list(self._scenes.values())),
+                objects=dict(self._objects),
+            )
+
+
+def merged_scene(scenes: list[SceneDescription]) -> SceneDescription | None:
+    """Several simulators' descriptions as one: every robot, objects by name (first wins)."""
+    if not scenes:
+        return None
+    if len(scenes) == 1:
+        return scenes[0]
+    objects = {}
+    for scene in scenes:
+        for shape in scene.objects:
+            objects.setdefault(shape.name, shape)
+    return SceneDescription(
+        header=max((s.header for s in scenes), key=lambda h: h.stamp_ns),
+        robots=[robot for scene in scenes for robot in scene.robots],
+        objects=list(objects.values()),
+    )

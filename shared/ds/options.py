@@ -89,14 +89,14 @@ class FitOptions(_Options):
         description="EM's samples spaced by time (0) or evenly along each path (1), or between",
     )
     rest_speed: float | None = Field(
-        None,
+        0.1,
         ge=0,
         le=1,
-        description="drop each demonstration's first samples slower than this share of its"
-        " median speed: it started at rest (None: keep them; LASA JShape is better with 0.1)",
+        description="drop each demonstration's leading samples slower than this share of its"
+        " median speed: the motion had not started (None: keep them)",
     )
     rest_share: float = Field(
-        0.06,
+        0.0,
         ge=0,
         lt=1,
         description="with rest_speed: only where those samples are more than this share of"

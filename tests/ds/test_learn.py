@@ -85,11 +85,13 @@ def _settled_at_held_out_k(report, restarts: int) -> bool:
 
 def test_the_held_out_k_gets_every_restart_before_a_coarser_k_is_kept(sshape):
     """LASA LShape, seed 0: the first try at the held-out K fails its region check, and a
-    later restart there passes (at 5001427 the loop kept K = 3 after that first try)."""
+    later restart there passes (at 5001427 the loop kept K = 3 after that first try). The
+    demonstrations as recorded (rest_speed=None): with their resting starts dropped, the
+    first try passes."""
     from shared.eval import lasa
 
     train, _ = lasa.load_split("LShape")
-    report = fit(train, FitOptions(random_state=0)).report
+    report = fit(train, FitOptions(random_state=0, rest_speed=None)).report
     assert report.passed and report.k_target is not None
     assert _settled_at_held_out_k(report, FitOptions().restarts), report.summary()
     assert report.k == report.k_target
@@ -100,12 +102,14 @@ def test_a_fit_whose_reproductions_run_past_the_corner_is_not_kept():
     """LASA LShape, seed 2: at 0916697 the loop kept K = 3 (test DTWD 9580), whose
     reproductions run past the corner and back; the detour check sends it on to K = 5.
     A fit refused only for its detour counts as reached for the restarts, so the Ks after it
-    draw what they drew without the check: the first fit at K = 4 is the same."""
+    draw what they drew without the check: the first fit at K = 4 is the same. The
+    demonstrations as recorded (rest_speed=None), where the case was found."""
     from shared.eval import lasa
 
     train, _ = lasa.load_split("LShape")
-    before = fit(train, FitOptions(random_state=2, detour_tolerance=None)).report
-    after = fit(train, FitOptions(random_state=2)).report
+    recorded = FitOptions(random_state=2, rest_speed=None)
+    before = fit(train, recorded.with_overrides({"detour_tolerance": None})).report
+    after = fit(train, recorded).report
     assert before.k < 5 and after.k == 5, (before.summary(), after.summary())
     checked = [a for a in after.attempts if a.k in (2, 3) and a.path_detour]
     assert checked and all("detour" in a.failure for a in checked)

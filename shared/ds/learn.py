@@ -217,7 +217,9 @@ class _Checks:
             attempt.regions.append(region.to_dict())
             if not region.passed:
                 return f"region of attractor {i}: {region.failure}"
-        spurious = self._spurious_among_data(dynamics, attempt.regions)
+        spurious = None
+        if self.options.spurious_check:
+            spurious = self._spurious_among_data(dynamics, attempt.regions)
         if spurious is not None:
             near = np.round(spurious, 4).tolist()
             return f"a stable spurious attractor near {near} lies among the data (Newton)"

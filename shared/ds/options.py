@@ -89,11 +89,11 @@ class FitOptions(_Options):
         description="EM's samples spaced by time (0) or evenly along each path (1), or between",
     )
     rest_speed: float | None = Field(
-        0.1,
+        None,
         ge=0,
         le=1,
         description="drop each demonstration's leading samples slower than this share of its"
-        " median speed: the motion had not started (None: keep them)",
+        " median speed: the motion had not started (None: keep them; LASA is better with 0.1)",
     )
     rest_share: float = Field(
         0.0,
@@ -101,6 +101,11 @@ class FitOptions(_Options):
         lt=1,
         description="with rest_speed: only where those samples are more than this share of"
         " the demonstration",
+    )
+    spurious_check: bool = Field(
+        False,
+        description="fail a fit with a stable equilibrium among the data found by Newton's"
+        " method (equilibria.py); off: it refuses the quick fits of small data sets",
     )
     tracking_tolerance: float | None = Field(
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"

@@ -109,6 +109,7 @@ class _Checks:
     rng: np.random.Generator
     fixed: np.ndarray = field(init=False)  # the attractor components' means (x*, 0)
     extent: float = field(init=False)  # the data's largest extent
+    samples: np.ndarray = field(init=False)  # every demonstrated position, stacked
     extent_per_dim: np.ndarray = field(init=False)
     typical_speed: float = field(init=False)  # median demonstrated speed
     top_speed: float = field(init=False)  # largest demonstrated speed
@@ -116,6 +117,7 @@ class _Checks:
 
     def __post_init__(self) -> None:
         X, V = stack(self.demos)
+        self.samples = X
         self.fixed = np.hstack([self.attractors, np.zeros_like(self.attractors)])
         self.extent_per_dim = np.ptp(X, axis=0)
         self.extent = float(self.extent_per_dim.max())
@@ -162,7 +164,7 @@ class _Checks:
         """The largest speed of the flow a little off the demonstrations (5 % of the extent):
         where a thin, steep component extrapolates (LASA Angle, seeds 5 and 7: 10x the
         fastest demonstration, 4-5 mm off the training paths)."""
-        X, _ = stack(self.demos)
+        X = self.samples
         # Its own fixed draw: the check does not shift the seeds of the fits that follow.
         rng = np.random.default_rng(17)
         near = X + rng.normal(scale=0.05 * self.extent, size=X.shape)
@@ -174,7 +176,7 @@ class _Checks:
         Only among the data: in all of C, LASA lost more than it gained (16 of 30 shapes
         changed, test RMSE 4.63 -> 4.66, a Snake reproduction no longer converged).
         """
-        X, _ = stack(self.demos)
+        X = self.samples
         tolerance = self.options.region.convergence_tolerance * self.extent
         found = spurious_attractors(dynamics, X, self.attractors, tolerance, self.typical_speed)
         for point in found:

@@ -51,7 +51,7 @@ def changed_fraction(a: Path, b: Path, box=ROBOT_BOX) -> float:
 @pytest.fixture(scope="module", autouse=True)
 def chromium() -> None:
     if find_chromium() is None:
-        pytest.fail("no chromium on PATH: `apt-get install chromium` (.ci/run does it)")
+        pytest.fail("no chromium on PATH: `apt-get install chromium` (`make test` installs it)")
 
 
 def test_robot_drawn_and_moving_in_chromium(

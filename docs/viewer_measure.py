@@ -27,7 +27,7 @@ CASES = {"1 robot": ["kuka_iiwa"], "3 robots": ["kuka_iiwa", "panda", "xarm6"]}
 def start(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
     out = open(log, "wb")  # noqa: SIM115 - the child holds it
     return subprocess.Popen(
-        [sys.executable, "-m", "cli", *args], env=env, cwd=REPO, stdout=out, stderr=out
+        [sys.executable, "-m", "shared.cli", *args], env=env, cwd=REPO, stdout=out, stderr=out
     )
 
 

@@ -20,21 +20,21 @@ trap cleanup EXIT
 
 if [ -n "${TASK:-}" ]; then
     ROBOT=$($PY -c "from shared.robots.tasks import get_task; print(get_task('$TASK').robot)")
-    $PY -m cli bus & PIDS+=($!)
+    $PY -m shared.cli bus & PIDS+=($!)
     sleep 1
-    $PY -m cli simulator --task "$TASK" & PIDS+=($!)
-    $PY -m cli teach --task "$TASK" --out "$TMP/taught.mcap" >/dev/null
-    $PY -m cli demos-from-log "$TMP/taught.mcap" --robot "$ROBOT" --target-frame target \
+    $PY -m shared.cli simulator --task "$TASK" & PIDS+=($!)
+    $PY -m shared.cli teach --task "$TASK" --out "$TMP/taught.mcap" >/dev/null
+    $PY -m shared.cli demos-from-log "$TMP/taught.mcap" --robot "$ROBOT" --target-frame target \
         --out "$TMP/demos.csv" >/dev/null
-    $PY -m cli fit "$TMP/demos.csv" --out "$TMP/model.json" >/dev/null 2>&1
-    $PY -m cli tracker --task "$TASK" --scenario static & PIDS+=($!)
-    $PY -m cli controller --robot "$ROBOT" --model-file "$TMP/model.json" & PIDS+=($!)
-    $PY -m cli viewer --model-file "$TMP/model.json" --demos "$TMP/demos.csv" \
+    $PY -m shared.cli fit "$TMP/demos.csv" --out "$TMP/model.json" >/dev/null 2>&1
+    $PY -m shared.cli tracker --task "$TASK" --scenario static & PIDS+=($!)
+    $PY -m shared.cli controller --robot "$ROBOT" --model-file "$TMP/model.json" & PIDS+=($!)
+    $PY -m shared.cli viewer --model-file "$TMP/model.json" --demos "$TMP/demos.csv" \
         --screenshot "$OUT" --screenshot-delay "${DELAY:-6}" --log-level INFO
     echo "wrote $OUT"
     exit 0
 fi
-$PY -m cli fit examples/pingpong_3d.csv --out "$TMP/pingpong.json" >/dev/null 2>&1
+$PY -m shared.cli fit examples/pingpong_3d.csv --out "$TMP/pingpong.json" >/dev/null 2>&1
 # The strokes come at the target from -x, -y, -z of its frame: turning the frame half a turn
 # about z brings them in from the robot's side of the target. The target circles in front
 # of the arm; the arm follows it (the trail) and the field moves with it.
@@ -42,11 +42,11 @@ cat >"$TMP/target.json" <<JSON
 {"kind": "circle", "center": [0.45, 0.05, 0.55], "radius": 0.18, "speed": 0.12,
  "normal": [1.0, 0.0, 0.0], "orientation": [0.0, 0.0, 1.0, 0.0]}
 JSON
-$PY -m cli bus & PIDS+=($!)
+$PY -m shared.cli bus & PIDS+=($!)
 sleep 1
-$PY -m cli simulator --robot "$ROBOT" & PIDS+=($!)
-$PY -m cli tracker --scenario "$TMP/target.json" & PIDS+=($!)
-$PY -m cli controller --robot "$ROBOT" --model-file "$TMP/pingpong.json" & PIDS+=($!)
-$PY -m cli viewer --model-file "$TMP/pingpong.json" --demos examples/pingpong_3d.csv \
+$PY -m shared.cli simulator --robot "$ROBOT" & PIDS+=($!)
+$PY -m shared.cli tracker --scenario "$TMP/target.json" & PIDS+=($!)
+$PY -m shared.cli controller --robot "$ROBOT" --model-file "$TMP/pingpong.json" & PIDS+=($!)
+$PY -m shared.cli viewer --model-file "$TMP/pingpong.json" --demos examples/pingpong_3d.csv \
     --screenshot "$OUT" --screenshot-delay "${DELAY:-8}" --log-level INFO
 echo "wrote $OUT"

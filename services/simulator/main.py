@@ -124,8 +124,8 @@ class Runner:
     stats: dict[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        from shared.bus.ratelog import RateLimitedLog
         from shared.sim.intake import Intake
-        from shared.sim.ratelog import RateLimitedLog
 
         bus, keys = self.ctx.bus, self.ctx.bus.keys
         # In lock-step every state must arrive (the controller answers each one).

@@ -248,7 +248,7 @@ def scenario_measure(scenario: ScenarioBase) -> Callable[[float], tuple]:
 def camera_measure(
     ctx: ServiceContext, source, args, stats: dict
 ) -> Callable[[float], tuple | None]:
-    from shared.sim.ratelog import RateLimitedLog
+    from shared.bus.ratelog import RateLimitedLog
     from shared.targets.camera_tracker import BallNotFoundError
 
     truth = ctx.bus.latest(ctx.bus.keys.object_pose(args.ball))

@@ -1,6 +1,6 @@
 """A process supervisor: start services, stream their logs, report deaths, stop by pid.
 
-Each service is `python -m cli <command> ...` (what `attractor <command>` runs) in a
+Each service is `python -m shared.cli <command> ...` (what `attractor <command>` runs) in a
 process group of its own, so that a Ctrl-C in the terminal reaches only the supervisor,
 which then stops the services in order: SIGTERM, a grace period, then SIGKILL (said so).
 """
@@ -77,7 +77,7 @@ class Supervisor:
         out: IO[str] | None = None,
         *,
         grace_s: float = 5.0,
-        launcher: Sequence[str] = (sys.executable, "-m", "cli"),
+        launcher: Sequence[str] = (sys.executable, "-m", "shared.cli"),
         cwd: str | None = None,
     ) -> None:
         self.env = dict(env)

@@ -30,7 +30,7 @@ class TeachError(RuntimeError):
 def _run(argv: list[str], env: Mapping[str, str], stop: threading.Event, what: str) -> None:
     log.info("%s: attractor %s", what, " ".join(argv))
     proc = subprocess.Popen(
-        [sys.executable, "-m", "cli", *argv],
+        [sys.executable, "-m", "shared.cli", *argv],
         env=dict(env),
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from shared.eval.pingpong import min_jerk, smooth_noise
+from shared.motion.profiles import min_jerk, smooth_noise
 
 
 @dataclass(frozen=True)

@@ -10,11 +10,11 @@ from __future__ import annotations
 import logging
 
 from shared.bus.messages import JointVelocityCommand, Perturbation
+from shared.bus.ratelog import RateLimitedLog
 from shared.bus.session import describe_error
 from shared.sim.commands import CommandRejectedError, CommandSlot, command_velocities
 from shared.sim.lockstep import Lockstep, issued_at
 from shared.sim.perturbations import PerturbationRejectedError
-from shared.sim.ratelog import RateLimitedLog
 from shared.sim.world import World
 
 log = logging.getLogger(__name__)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shared.eval.pingpong import min_jerk
+from shared.motion.profiles import min_jerk
 
 MOVE_SPEED_FRACTION = 0.5  # of each joint's velocity limit, at the move's peak
 MIN_MOVE_S = 0.5

@@ -3,7 +3,7 @@
 import json
 import math
 
-from cli.main import main
+from shared.cli.main import main
 
 SCENARIOS = {"reproduce", "generalise_middle", "spatial_left", "spatial_right"}
 SCENARIOS |= {"temporal_farther", "temporal_closer"}

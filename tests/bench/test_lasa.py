@@ -2,7 +2,7 @@
 
 import json
 
-from cli.main import main
+from shared.cli.main import main
 
 
 def test_bench_lasa_runs_one_shape_end_to_end(tmp_path):

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from bench.loadgen import (
+from shared.bench.runtime.loadgen import (
     REACH,
     Latencies,
     LoadTask,
@@ -13,7 +13,7 @@ from bench.loadgen import (
     controller_args,
     state_payload,
 )
-from bench.scaling import Point, max_robots
+from shared.bench.runtime.scaling import Point, max_robots
 from shared.bus.messages import JointState
 
 

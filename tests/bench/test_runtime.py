@@ -16,7 +16,7 @@ def test_bench_runtime_quick(tmp_path):
     env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
     env.update(PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     run = subprocess.run(
-        [sys.executable, "-m", "cli", "bench", "runtime", "--quick", "--shape", "Line"]
+        [sys.executable, "-m", "shared.cli", "bench", "runtime", "--quick", "--shape", "Line"]
         + ["--json", str(out), "--png", str(png)],
         cwd=tmp_path,
         env=env,

@@ -2,8 +2,8 @@
 
 import pytest
 
-from bench.runtime_loop import Plan
-from bench.spread import Spread, percentiles, time_call
+from shared.bench.runtime.plan import Plan
+from shared.bench.spread import Spread, percentiles, time_call
 
 
 def test_spread_is_the_median_with_the_extremes():

@@ -2,7 +2,7 @@
 
 import json
 
-from cli.main import main
+from shared.cli.main import main
 from shared.eval.table_iv import METRIC_NAMES
 
 
@@ -43,7 +43,7 @@ def test_the_two_attractor_fit_is_a_result_not_a_figure():
     import subprocess
     import sys
 
-    from bench.systems import FIG15_TESTS, two_attractors
+    from shared.bench.systems.main import FIG15_TESTS, two_attractors
     from shared.ds import FitOptions
 
     options = FitOptions(k_max=3, select_k=False)
@@ -55,9 +55,16 @@ def test_the_two_attractor_fit_is_a_result_not_a_figure():
         assert learned.shape[1] == true.shape[0] == FIG15_TESTS
         assert 0.0 <= result.summary[f"tests_reaching_own_attractor_{system.name}"] <= 1.0
     imported = subprocess.run(
-        [sys.executable, "-c", "import sys, bench.systems_figures; print(sorted(sys.modules))"],
+        [
+            sys.executable,
+            "-c",
+            "import sys, shared.bench.systems.figures; print(sorted(sys.modules))",
+        ],
         capture_output=True,
         text=True,
         check=True,
     ).stdout
-    assert "'bench.systems'" not in imported and "'bench.systems_results'" in imported
+    assert (
+        "'shared.bench.systems.main'" not in imported
+        and "'shared.bench.systems.results'" in imported
+    )

@@ -24,7 +24,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 def _bench(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "cli", "bench", "tasks", *args],
+        [sys.executable, "-m", "shared.cli", "bench", "tasks", *args],
         cwd=REPO,
         env=env,
         capture_output=True,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from bench.harness.procs import free_port
+from shared.bench.procs import free_port
 from shared.bus.messages import SimClock
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings

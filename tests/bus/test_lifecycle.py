@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from bench.harness.procs import stop
+from shared.bench.procs import stop
 from shared.bus.lifecycle import alive_services, wait_for_services
 
 
@@ -34,7 +34,7 @@ def test_hub_exits_within_2s(procs, env, bus, hub):
 
 
 def test_a_stuck_service_is_still_ended_within_2s(procs, env, bus, hub):
-    stuck = procs.start(["-m", "tests.bus.peer", "stuck"], env, "stuck")
+    stuck = procs.start(["-m", "tests.support.peer", "stuck"], env, "stuck")
     assert wait_for_services(bus, ["stuck"], timeout_s=20), procs.log("stuck")
     took = stop(stuck)
     assert took < 2.5, f"took {took:.2f} s"  # watchdog at 1.8 s, then a hard exit

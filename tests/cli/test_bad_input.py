@@ -1,7 +1,7 @@
 """Bad input to every command: exit code, a one-line message naming the problem, and no
 file created, changed or removed (hashes of the whole folder before and after).
 
-Each case runs `cli.main.main(argv)` in-process; the few that need a real process
+Each case runs `shared.cli.main.main(argv)` in-process; the few that need a real process
 (tracebacks, signals) are at the end.
 """
 
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import pytest
 
-from cli.main import main
+from shared.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -707,7 +707,7 @@ def test_record_force_replaces_only_when_asked(workdir, capsys):
 
 def attractor(*args, cwd, env=None):
     return subprocess.run(
-        [sys.executable, "-m", "cli", *args],
+        [sys.executable, "-m", "shared.cli", *args],
         cwd=cwd,
         capture_output=True,
         text=True,
@@ -730,7 +730,7 @@ def test_no_traceback_in_a_real_process(workdir):
 def test_a_long_rollout_shows_progress_and_sigterm_leaves_no_temporary_file(workdir):
     before = snapshot(workdir)
     process = subprocess.Popen(
-        [sys.executable, "-m", "cli", "rollout", "model.json", "--start", "-5,3", "--dt",
+        [sys.executable, "-m", "shared.cli", "rollout", "model.json", "--start", "-5,3", "--dt",
          "0.01", "--steps", "100000000", "--out", "t.csv"],
         cwd=workdir,
         stderr=subprocess.PIPE,

@@ -13,7 +13,7 @@ EXAMPLE = ROOT / "examples" / "sshape_2d.csv"
 
 def attractor(*args, cwd):
     return subprocess.run(
-        [sys.executable, "-m", "cli", *map(str, args)],
+        [sys.executable, "-m", "shared.cli", *map(str, args)],
         cwd=cwd,
         capture_output=True,
         text=True,

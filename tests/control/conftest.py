@@ -1,13 +1,10 @@
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from shared.ds import FitOptions, StableDS, fit
 from shared.robots import Kinematics, RobotSpec, get_robot
-from tests.control.reaching import reaching_demos
-
-OFFSET_ATTRACTOR = np.array([0.1, -0.05, 0.02])
+from tests.support.reaching import OFFSET_ATTRACTOR, reaching_demos
 
 
 @pytest.fixture(scope="session")

@@ -16,8 +16,7 @@ from shared.control import (
     step_batch,
 )
 from shared.robots import Kinematics, get_robot
-from tests.control.conftest import OFFSET_ATTRACTOR
-from tests.control.reaching import DEMO_START, posture_at, run_plant
+from tests.support.reaching import DEMO_START, OFFSET_ATTRACTOR, posture_at, run_plant
 
 TARGET = TargetFrame.at(np.array([0.55, 0.1, 0.35]))
 # Starts spread around the demonstrated one, in the target's frame.

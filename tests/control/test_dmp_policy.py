@@ -21,7 +21,7 @@ from shared.control import (
 )
 from shared.ds import ModelFileError
 from shared.ds.dmp import DMP, fit_dmp, load_dmp
-from tests.control.reaching import posture_at, reaching_demos
+from tests.support.reaching import posture_at, reaching_demos
 
 TARGET = TargetFrame.at(np.array([0.55, 0.1, 0.35]))
 PERIOD = 0.02

@@ -9,8 +9,7 @@ from scipy.spatial.transform import Rotation
 from shared.control import DSPolicy, InvalidPoseError, TargetFrame, UnsuitableModelError
 from shared.control.policy import limit_speed
 from shared.ds import Demonstration, FitOptions, fit
-from tests.control.conftest import OFFSET_ATTRACTOR
-from tests.control.reaching import DEMO_START
+from tests.support.reaching import DEMO_START, OFFSET_ATTRACTOR
 
 
 def test_frame_round_trip_and_rotation() -> None:

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from shared.ds.dmp import DMP
-from shared.eval.pingpong import min_jerk, pingpong_3d
+from shared.eval.pingpong import pingpong_3d
 from shared.eval.trajectory_metrics import path_length
+from shared.motion.profiles import min_jerk
 
 
 def curved_demo(n: int = 400, duration: float = 2.0) -> tuple[np.ndarray, np.ndarray]:

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from shared.ds import DemoError, FitOptions, OptionsError, fit, load_demos
-from tests.ds.conftest import curve_demos
+from tests.support.curves import curve_demos
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 

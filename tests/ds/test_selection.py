@@ -7,7 +7,7 @@ import numpy as np
 from shared.ds import Demonstration, FitOptions
 from shared.ds.demos import stack
 from shared.ds.selection import held_out_k
-from tests.ds.conftest import curve_demos
+from tests.support.curves import curve_demos
 
 
 def _held_out(demos: list[Demonstration], target: np.ndarray) -> tuple[int | None, dict]:

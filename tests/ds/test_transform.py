@@ -8,7 +8,7 @@ import pytest
 
 from shared.ds import FitOptions, fit, load_model
 from shared.ds.transform import MappingError, ModelMap, map_model
-from tests.control.reaching import reaching_demos
+from tests.support.reaching import reaching_demos
 
 
 @pytest.fixture(scope="module")

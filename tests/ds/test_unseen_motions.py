@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from cli.main import main
+from shared.cli.main import main
 from shared.ds import Demonstration, load_model
 from shared.ds.demos import save_demos
 from shared.ds.rk4 import integrate_rk4

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.harness.procs import Procs, bus_env, free_port
+from shared.bench.procs import Procs, bus_env, free_port
 from shared.bus.mcap_log import read_log
 
 ROBOTS = ["katana", "hoap3", "icub"]
@@ -19,7 +19,7 @@ def _run(robot: str, procs: Procs, tmp: Path) -> tuple[dict, str]:
     if robot not in _RUNS:
         summary_path = tmp / f"{robot}.json"
         proc = procs.start(
-            ["-m", "cli", "demo", "--robot", robot, "--headless", "--lockstep"]
+            ["-m", "shared.cli", "demo", "--robot", robot, "--headless", "--lockstep"]
             + ["--record", str(tmp / f"{robot}.mcap"), "--json", str(summary_path)]
             + ["--trainer-port", str(free_port()), "--data-dir", str(tmp / "trainer")],
             bus_env(f"tcp/127.0.0.1:{free_port()}"),

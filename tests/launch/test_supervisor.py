@@ -10,7 +10,7 @@ import time
 
 import psutil
 
-from bench.harness.procs import REPO, bus_env
+from shared.bench.procs import REPO, bus_env
 from shared.launch.services import ServiceSpec
 from shared.launch.supervisor import ServiceStartError, Supervisor
 
@@ -20,7 +20,7 @@ def _supervisor(out: io.StringIO, grace_s: float = 0.5) -> Supervisor:
         bus_env("tcp/127.0.0.1:1"),
         out,
         grace_s=grace_s,
-        launcher=(sys.executable, "-m", "tests.launch.stubborn"),
+        launcher=(sys.executable, "-m", "tests.support.stubborn"),
         cwd=str(REPO),
     )
 

@@ -6,7 +6,7 @@ import signal
 import time
 from pathlib import Path
 
-from bench.harness.procs import Procs, bus_env, free_port
+from shared.bench.procs import Procs, bus_env, free_port
 from shared.launch.processes import ProcessTree
 
 
@@ -15,7 +15,7 @@ def test_ctrl_c_on_up_leaves_no_process_behind(procs: Procs, tmp_path: Path):
     up = procs.start(
         [
             "-m",
-            "cli",
+            "shared.cli",
             "up",
             "--record",
             str(tmp_path / "up.mcap"),

@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_bench_kinematics_quick_writes_json(tmp_path: Path) -> None:
     out = tmp_path / "kin.json"
     subprocess.run(
-        [sys.executable, "-m", "cli", "bench", "kinematics", "--quick", "--robots", "katana",
+        [sys.executable, "-m", "shared.cli", "bench", "kinematics", "--quick", "--robots", "katana",
          "--json", str(out)],
         cwd=ROOT, check=True, capture_output=True,
     )  # fmt: skip

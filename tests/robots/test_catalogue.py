@@ -91,7 +91,7 @@ def test_a_urdf_that_does_not_load_is_one_clear_error(tmp_path: Path) -> None:
 def test_cli_prints_the_table_and_writes_the_json(tmp_path: Path) -> None:
     out = tmp_path / "robots.json"
     result = subprocess.run(
-        [sys.executable, "-m", "cli", "robots", "--json", str(out)],
+        [sys.executable, "-m", "shared.cli", "robots", "--json", str(out)],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -109,7 +109,7 @@ def test_cli_prints_the_table_and_writes_the_json(tmp_path: Path) -> None:
 
 def test_cli_unknown_robot_names_the_known_ones() -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "cli", "robots", "--robot", "r2d2"],
+        [sys.executable, "-m", "shared.cli", "robots", "--robot", "r2d2"],
         cwd=ROOT,
         capture_output=True,
         text=True,

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from bench.sim import camera_error, physics_only
+from shared.bench.sim import camera_error, physics_only
 
 
 def test_physics_figures_and_camera_errors_are_reported():

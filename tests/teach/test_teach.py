@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from bench.harness.procs import REPO
+from shared.bench.procs import REPO
 from shared.bus.lifecycle import wait_for_services
 from shared.ds import FitOptions, fit
 from shared.ds.demos import Demonstration, load_demos
@@ -30,9 +30,13 @@ DT = 0.02
 
 def run_cli(env: dict, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "cli", *args], env=env, cwd=REPO, capture_output=True, text=True,
+        [sys.executable, "-m", "shared.cli", *args],
+        env=env,
+        cwd=REPO,
+        capture_output=True,
+        text=True,
         timeout=300,
-    )  # fmt: skip
+    )
 
 
 def taught_paths(task_name: str) -> dict[int, tuple[np.ndarray, np.ndarray]]:
@@ -95,7 +99,7 @@ def test_teach_then_extract_returns_the_path_and_fit_learns_it(
 
 def test_teach_refuses_bad_input_with_one_line(tmp_path: Path, capsys) -> None:
     """Checked before the bus is touched: no simulator needed (run in-process: fast)."""
-    from cli.main import main
+    from shared.cli.main import main
 
     out = tmp_path / "rec.mcap"
     paths = tmp_path / "paths.csv"

@@ -23,7 +23,7 @@ from shared.viewer.feeds import play_log
 from shared.viewer.status import StatusLines, panel_height, render_png
 from shared.viewer.trail import Trail
 from shared.viewer.world import WorldState
-from tests.viewer.conftest import record_joint_states
+from tests.support.recordings import record_joint_states
 
 
 def ee(t: float, x: float) -> EndEffectorPose:

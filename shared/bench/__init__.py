@@ -1,0 +1,23 @@
+"""The benchmarks behind `attractor bench NAME`: one module per single-module bench, one
+sub-package per family (`tasks`, `runtime`, `systems`) with its entry in `main`.
+
+Each entry module provides `register(subparsers)` adding its own subcommand. Benchmarks
+are not tests: they report figures (and ratios against a baseline run side by side).
+"""
+
+from __future__ import annotations
+
+# `attractor bench NAME` -> the module under shared.bench that registers it.
+BENCHES: dict[str, str] = {
+    "runtime": "runtime.main",
+    "lasa": "lasa",
+    "bus": "bus",
+    "systems": "systems.main",
+    "dmp": "dmp",
+    "kinematics": "kinematics",
+    "sim": "sim",
+    "trainer": "trainer",
+    "tasks": "tasks.main",
+    "controller-step": "runtime.controller_step",
+    "profile-tick": "runtime.profile_tick",
+}

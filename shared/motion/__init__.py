@@ -1,0 +1,1 @@
+"""Motion profiles every room may use (the lowest room: numpy only)."""

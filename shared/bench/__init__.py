@@ -1,5 +1,6 @@
 """The benchmarks behind `attractor bench NAME`: one module per single-module bench, one
-sub-package per family (`tasks`, `runtime`, `systems`) with its entry in `main`.
+sub-package per family (`tasks`, `runtime`, `systems`) with its entry in `main`;
+`results` renders the results pages from their JSON (`attractor bench report`).
 
 Each entry module provides `register(subparsers)` adding its own subcommand. Benchmarks
 are not tests: they report figures (and ratios against a baseline run side by side).
@@ -20,4 +21,5 @@ BENCHES: dict[str, str] = {
     "tasks": "tasks.main",
     "controller-step": "runtime.controller_step",
     "profile-tick": "runtime.profile_tick",
+    "report": "results.main",  # not a measurement: the results pages from the others' JSON
 }

@@ -113,8 +113,8 @@ def headline(results: Results) -> str | None:
         return None
     scaling = result["scaling"]
     text = (
-        f"{scaling['max_robots_at_50hz']} robots held 50 Hz in one process batched"
-        f" ({scaling['max_robots_at_50hz_without_batching']} one by one)"
+        f"most robots holding 50 Hz in one process: {scaling['max_robots_at_50hz']} batched,"
+        f" {scaling['max_robots_at_50hz_without_batching']} one by one"
     )
     point = _points(result).get((ROBOTS_GOAL, True))
     if point:

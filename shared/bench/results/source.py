@@ -3,7 +3,7 @@ machine, as the bench recorded them) and the command that reproduces it."""
 
 from __future__ import annotations
 
-from shared.bench.results.data import data_file
+from shared.bench.results.data import SOURCES, data_file
 from shared.bench.results.markdown import duration
 
 
@@ -55,8 +55,6 @@ def reproduce(command: str) -> str:
 
 def bench_command(bench: str, *flags: str) -> str:
     """The command writing `data/<bench>.json`: the bench's, its flags, `--json` the file."""
-    from shared.bench.results.data import SOURCES
-
     return " ".join([SOURCES[bench], *flags, "--json", data_file(bench)])
 
 

@@ -6,9 +6,10 @@ an input that is missing, a folder or not a regular file (a FIFO); an output tha
 input or another output (also through a symlink or a hard link); an output that is a
 folder or a device; an existing file listed in `keep` (a recording) unless `force`; and an
 output whose folder cannot be created or written. Folders are created only when an output
-is written, by `write_atomically`, which writes a temporary file beside the target, gives
-it the mode a plain `open()` would (the umask's), and renames it over the target; the
-temporary file is removed on every exit path, so a failure leaves the old file untouched.
+is written, by `shared.files.write_atomically`, which writes a temporary file beside the
+target, gives it the mode a plain `open()` would (the umask's), and renames it over the
+target; the temporary file is removed on every exit path, so a failure leaves the old file
+untouched. `write_json` here is the commands' JSON: NaN and infinity as null.
 """
 
 from __future__ import annotations
@@ -18,9 +19,11 @@ import math
 import os
 import stat
 import tempfile
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
+
+from shared.files import write_text
 
 PathLike = str | os.PathLike[str]
 MAX_NAME_BYTES = 255  # Linux, macOS; the temporary file's name adds a prefix and suffix
@@ -139,28 +142,9 @@ def _identity(path: Path) -> str:
         return f"path:{path.resolve()}"
 
 
-def write_atomically(path: PathLike, write: Callable[[Path], Any]) -> None:
-    """`write(temporary)` then rename it to `path`: a reader never sees half a file, and a
-    failed or interrupted write leaves the old one."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(handle)
-    temporary = Path(name)
-    try:
-        os.chmod(temporary, plain_mode())  # mkstemp makes 0600; a plain write would not
-        write(temporary)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
-
-
-def write_text(path: PathLike, text: str) -> None:
-    write_atomically(path, lambda temporary: temporary.write_text(text, encoding="utf-8"))
-
-
 def write_json(path: PathLike, data: Any) -> None:
-    """JSON with NaN and infinity written as null (JSON has no such numbers)."""
+    """JSON with NaN and infinity written as null (JSON has no such numbers), numpy values
+    and Paths as plain ones, indent 1 and a final newline; atomically (`shared.files`)."""
     text = json.dumps(_finite(data), indent=1, default=_plain, allow_nan=False)
     write_text(path, text + "\n")
 
@@ -182,14 +166,3 @@ def _finite(data: Any) -> Any:
     if isinstance(data, list | tuple):
         return [_finite(value) for value in data]
     return data
-
-
-def plain_mode() -> int:
-    """The mode a plain `open(path, "w")` gives a new file: 0666 less the umask."""
-    return 0o666 & ~_umask()
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask

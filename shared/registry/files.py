@@ -1,35 +1,22 @@
-"""Atomic files: a reader sees the old content or the new, never half of either."""
+"""The registry's files: written atomically and durably (`shared.files`), and the temporary
+files a crash left behind removed when the registry opens."""
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
+
+from shared import files
 
 
 def write_atomically(path: Path, data: bytes) -> None:
-    """Write via a temporary file in the same folder, fsync it, rename it, fsync the folder."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "wb") as out:
-            out.write(data)
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.remove(temporary)
-        raise
-    folder = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(folder)  # the rename itself survives a power cut
-    finally:
-        os.close(folder)
+    """Via a temporary file in the same folder, fsynced, renamed, the folder fsynced; mode
+    0600 (the registry's files are its own)."""
+    files.write_bytes(path, data, durable=True, mode=0o600)
 
 
 def remove_stale_temporaries(folder: Path) -> int:
-    """Delete temporary files a crash left behind; returns how many."""
+    """Delete temporary files a crash left behind (`shared.files` names them `.NAME.*.tmp`);
+    returns how many."""
     removed = 0
     for stale in folder.glob("**/.*.tmp"):
         stale.unlink(missing_ok=True)

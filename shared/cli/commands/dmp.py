@@ -6,8 +6,9 @@ from __future__ import annotations
 import argparse
 
 from shared.cli.parser import Switch
-from shared.cli.paths import UsageError, check_files, write_atomically
+from shared.cli.paths import UsageError, check_files
 from shared.cli.values import integer, number
+from shared.files import write_atomically
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

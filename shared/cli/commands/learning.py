@@ -12,8 +12,9 @@ import time
 from pathlib import Path
 
 from shared.cli.parser import Switch
-from shared.cli.paths import UsageError, check_files, write_atomically, write_json
+from shared.cli.paths import UsageError, check_files, write_json
 from shared.cli.values import integer, number, vector
+from shared.files import write_atomically
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 MAX_STEPS = 10**8  # a trajectory CSV of ~10 GB; more is surely a typo

@@ -129,7 +129,7 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
 
     from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.recorder import Recorder
-    from shared.cli.paths import plain_mode
+    from shared.files import plain_mode
     from shared.teach.session import TeachError, teach
 
     out = Path(args.out)

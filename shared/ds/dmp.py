@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from shared import files
 from shared.ds.model_file import ModelFileError
 
 FORMAT = "attractor.dmp"
@@ -339,7 +340,8 @@ class DMP:
         }
 
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+        """The DMP file (indent 1, no final newline), atomically (`shared.files`)."""
+        files.write_json(path, self.to_dict(), newline=False)
 
     @classmethod
     def from_dict(cls, data: Any) -> DMP:

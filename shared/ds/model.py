@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from shared import files
 from shared.ds.demos import DemoError, Demonstration, data_hash
 from shared.ds.gmr import GMRDynamics
 from shared.ds.model_file import ModelFileError, check_model_data
@@ -143,7 +144,8 @@ class StableDS:
         return json.dumps(self.to_dict(), indent=1)
 
     def save(self, path: str | Path) -> None:
-        Path(path).write_text(self.dumps())
+        """`dumps()` to `path`, atomically (`shared.files`)."""
+        files.write_text(path, self.dumps())
 
     @classmethod
     def from_dict(cls, data: dict) -> StableDS:

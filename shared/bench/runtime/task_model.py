@@ -37,8 +37,5 @@ def task_model(arm: str, cache: Path) -> tuple[Path, float | None]:
     start = time.perf_counter()
     model = ArmTask.of(arm).learn()
     seconds = time.perf_counter() - start
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_suffix(".partial")
-    model.save(partial)
-    partial.replace(path)  # never a half-written model under the final name
+    model.save(path)  # atomically: never a half-written model under the final name
     return path, seconds

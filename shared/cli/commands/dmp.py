@@ -8,7 +8,6 @@ import argparse
 from shared.cli.parser import Switch
 from shared.cli.paths import UsageError, check_files
 from shared.cli.values import integer, number
-from shared.files import write_atomically
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -54,6 +53,6 @@ def run(args: argparse.Namespace) -> int:
         f"DMP from {source}: {dmp.n_dims_}-D, {dmp.n_basis} basis functions, tau"
         f" {dmp.tau_:.2f} s, forcing-term fit RMS {dmp.fit_error_:.3g}"
     )
-    write_atomically(args.out, dmp.save)
+    dmp.save(args.out)  # atomically
     print(f"wrote {args.out}")
     return 0

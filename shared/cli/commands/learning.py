@@ -124,7 +124,7 @@ def run_fit(args: argparse.Namespace) -> int:
     # The attempt lines were the progress on stderr: stdout gets the verdict only.
     print(report.summary(attempts=args.quiet))
     if report.passed or args.keep_failed:
-        write_atomically(args.out, model.save)
+        model.save(args.out)  # atomically
         print(f"wrote {args.out}")
     else:
         print(f"not written: {args.out} (no K passed every check; --keep-failed writes it)")
@@ -276,7 +276,7 @@ def run_demo(args: argparse.Namespace) -> int:
         report = model.report
         for line in report.summary(attempts=args.quiet).splitlines():
             print("  " + line)
-        write_atomically(out / f"{name}.json", model.save)
+        model.save(out / f"{name}.json")
         title = f"{name}: K={model.n_components}"
         write_atomically(
             out / f"{name}.png",

@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 from shared.cli.paths import check_files
+from shared.files import write_json
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -218,7 +219,7 @@ def run(args: argparse.Namespace) -> int:
         f"{throughput['recorder_msgs_per_s']:9.0f} msg/s   file {throughput['file_bytes']} B"
     )
     if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=2))
+        write_json(args.json, result, indent=2, newline=False)
     return 0 if ok(result) else 1
 
 
@@ -247,7 +248,7 @@ def _sink(key: str, count: int, out: str) -> int:
         while not (done.wait(0.1) or ctx.stop.is_set()):
             pass
         subscriber.undeclare()
-        Path(out).write_text(json.dumps({"latencies_us": latencies_us}))
+        write_json(out, {"latencies_us": latencies_us}, indent=None, newline=False)
 
     return run_service("bench-sink", body, ready_at_start=False)
 

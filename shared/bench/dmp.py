@@ -24,7 +24,6 @@ Scenarios and metrics:
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,6 +33,7 @@ import numpy as np
 from shared.bench.provenance import code_version, log, save_png
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer
+from shared.files import write_json
 
 DT = 0.01
 MOVE = 0.25  # the target moves (min-jerk) over this share of the demonstration's duration
@@ -387,9 +387,9 @@ def run(args: argparse.Namespace) -> int:
         "code_version": version,
         "datasets": results,
     }
-    (out_dir / "dmp.json").write_text(json.dumps(payload, indent=1))
+    write_json(out_dir / "dmp.json", payload, newline=False)
     if args.json:
-        Path(args.json).write_text(json.dumps(payload, indent=1))
+        write_json(args.json, payload, newline=False)
     overlay_figure(draws, out_dir / "dmp_overlays.png")
     log(f"figure: {out_dir / 'dmp_overlays.png'}")
     return 0

@@ -10,17 +10,16 @@ Both sides cycle through the same random postures within the joint limits.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from pathlib import Path
 
 import numpy as np
 
 from shared.bench.provenance import code_version
 from shared.bench.report import fmt as _fmt
+from shared.files import write_json
 
 BUDGET_7DOF_S = 50e-6  # FK + Jacobian, 7 DOF (issue 9)
 
@@ -87,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
             "budget_7dof_s": BUDGET_7DOF_S,
             "rows": [{**asdict(row), "ratio": row.ratio} for row in rows],
         }
-        Path(args.json).write_text(json.dumps(out, indent=1) + "\n")
+        write_json(args.json, out)
     return 0
 
 

@@ -19,7 +19,6 @@ SEDS: the reference figures in DESIGN (26 single shapes, same protocol), not rer
 from __future__ import annotations
 
 import argparse
-import json
 import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -31,6 +30,7 @@ import numpy as np
 from shared.bench.provenance import code_version, log, save_png
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer
+from shared.files import write_json
 
 # SEDS on this protocol over the 26 single shapes (DESIGN), raw LASA units.
 SEDS_REFERENCE = {
@@ -385,7 +385,7 @@ def run(args: argparse.Namespace) -> int:
     shapes = []
     for shape in run_shapes(names, repetitions, options, not args.no_gmr, args.jobs):
         shapes.append(shape)
-        (out_dir / f"{shape.summary['shape']}.json").write_text(json.dumps(shape.summary, indent=1))
+        write_json(out_dir / f"{shape.summary['shape']}.json", shape.summary, newline=False)
     summaries = [s.summary for s in shapes]
     single = [s for s in summaries if s["shape"] in lasa.SINGLE_SHAPES]
     aggregates = {}
@@ -422,9 +422,9 @@ def run(args: argparse.Namespace) -> int:
         "code_version": version,
         "shapes": summaries,
     }
-    (out_dir / "lasa.json").write_text(json.dumps(result, indent=1))
+    write_json(out_dir / "lasa.json", result, newline=False)
     if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1))
+        write_json(args.json, result, newline=False)
     if not args.no_figure:
         grid_figure(shapes, out_dir / "lasa_grid.png")
         log(f"figure: {out_dir / 'lasa_grid.png'}")

@@ -12,7 +12,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import signal
@@ -23,6 +22,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from shared.files import write_json
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -213,7 +214,7 @@ def run(args: argparse.Namespace) -> int:
             f"max {figures['max_error_mm']:.1f} mm; {figures['frame_ms']:.1f} ms per frame"
         )
     if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=2))
+        write_json(args.json, result, indent=2, newline=False)
     return 0
 
 

@@ -13,7 +13,6 @@ the cores) on a fresh data directory and a bus endpoint of its own:
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import signal
 import socket
@@ -23,6 +22,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from shared.files import write_json
 
 REPO = Path(__file__).resolve().parents[2]
 QUICK = {"k_max": 4, "restarts": 1, "region": {"mesh_per_dim": 4, "max_steps": 300}}
@@ -173,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
         f" p99 {idle['p99_ms']} ms, max {idle['max_ms']} ms"
     )
     if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=2))
+        write_json(args.json, result, indent=2, newline=False)
     return 0
 
 

@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from shared.files import write_json
+
 REACH = 0.8  # replay this share of each path: the last part converges (no work to do)
 
 
@@ -102,7 +104,7 @@ class LoadTask:
             "target_position": self.target_position.tolist(),
             "target_orientation": self.target_orientation.tolist(),
         }
-        path.write_text(json.dumps(data))
+        write_json(path, data, indent=None, newline=False)
 
     @classmethod
     def load(cls, path: Path) -> LoadTask:
@@ -175,7 +177,9 @@ def run(task: LoadTask, robots: int, rate_hz: float, spacing: float, out: Path) 
                 break
         subscriber.undeclare()
         target_thread.join(2.0)
-        out.write_text(json.dumps({**counts, "latencies_ns": latencies.samples_ns}))
+        write_json(
+            out, {**counts, "latencies_ns": latencies.samples_ns}, indent=None, newline=False
+        )
 
     return run_service("bench-loadgen", body, ready_at_start=False)
 

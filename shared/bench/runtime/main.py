@@ -12,7 +12,6 @@ real services on a real Zenoh hub: see `shared.bench.runtime.loop`,
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -23,6 +22,7 @@ from shared.bench.provenance import log
 from shared.bench.report import fmt
 from shared.bench.spread import timings
 from shared.cli.paths import check_files
+from shared.files import write_json
 
 BUDGETS = {  # seconds, from the learning-core issue
     "velocity, one point": 20e-6,
@@ -105,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         points = [Point(**_point_fields(p)) for p in result["scaling"]["points"]]
         plot(points, Path(args.png), result["machine"]["description"])
     if args.json:
-        Path(args.json).write_text(json.dumps(result, indent=1))
+        write_json(args.json, result, newline=False)
     return 0
 
 

@@ -19,7 +19,6 @@ The figures are drawn by bench/systems_figures.py from the results here.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
@@ -29,6 +28,7 @@ from shared.bench.provenance import code_version, log
 from shared.bench.systems.results import Fit, SystemRun, TwoAttractors
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer, number
+from shared.files import write_json
 
 QUICK_TESTS = 5
 DEFAULT_SIGMA2 = 1.0  # see the README: the printed 20 swamps the signal
@@ -378,8 +378,7 @@ def run(args: argparse.Namespace) -> int:
             "figures": figures,
             "systems": entries,
         }
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(result, indent=1, default=_json_default))
+        write_json(args.json, result, default=_json_default, newline=False)
         log(f"wrote {args.json}")
     return 0 if ok else 1
 

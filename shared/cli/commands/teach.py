@@ -7,7 +7,6 @@ this module reads flags, checks the input before anything moves, and reports.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import os
 import sys
@@ -129,6 +128,7 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
 
     from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.recorder import Recorder
+    from shared.cli.paths import write_json
     from shared.files import plain_mode
     from shared.teach.session import TeachError, teach
 
@@ -189,7 +189,7 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
             "out": str(out),
             "demonstrations": [asdict(d) for d in taught],
         }
-        Path(args.json).write_text(json.dumps(summary, indent=1) + "\n")
+        write_json(args.json, summary)
     return 0
 
 

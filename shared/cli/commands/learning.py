@@ -12,8 +12,9 @@ import time
 from pathlib import Path
 
 from shared.cli.parser import Switch
-from shared.cli.paths import UsageError, check_files, write_atomically, write_json
+from shared.cli.paths import UsageError, check_files, write_json
 from shared.cli.values import integer, number, vector
+from shared.files import write_atomically
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 MAX_STEPS = 10**8  # a trajectory CSV of ~10 GB; more is surely a typo
@@ -123,7 +124,7 @@ def run_fit(args: argparse.Namespace) -> int:
     # The attempt lines were the progress on stderr: stdout gets the verdict only.
     print(report.summary(attempts=args.quiet))
     if report.passed or args.keep_failed:
-        write_atomically(args.out, model.save)
+        model.save(args.out)  # atomically
         print(f"wrote {args.out}")
     else:
         print(f"not written: {args.out} (no K passed every check; --keep-failed writes it)")
@@ -275,7 +276,7 @@ def run_demo(args: argparse.Namespace) -> int:
         report = model.report
         for line in report.summary(attempts=args.quiet).splitlines():
             print("  " + line)
-        write_atomically(out / f"{name}.json", model.save)
+        model.save(out / f"{name}.json")
         title = f"{name}: K={model.n_components}"
         write_atomically(
             out / f"{name}.png",

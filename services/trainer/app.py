@@ -6,18 +6,21 @@ import hmac
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Annotated, Any
+from typing import Annotated
 
 from fastapi import Depends, FastAPI, HTTPException, Path, Query, Request, Response
-from fastapi.encoders import jsonable_encoder
-from fastapi.exceptions import RequestValidationError
 from fastapi.openapi.utils import get_openapi
 from fastapi.responses import JSONResponse
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
-from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from services.trainer.body_limit import BodySizeLimit
+from services.trainer.errors import (
+    ERRORS,
+    add_exception_handlers,
+    problem,
+    validation_problem,
+)
 from shared.distribution import ModelAnnouncer
 from shared.registry.names import NAME_PATTERN, check_alias
 from shared.registry.records import (
@@ -28,7 +31,7 @@ from shared.registry.records import (
     ModelSummary,
     VersionInfo,
 )
-from shared.registry.store import ConflictError, NotFoundError, Registry
+from shared.registry.store import Registry
 from shared.training.datasets import (
     DatasetError,
     DatasetIn,
@@ -37,7 +40,7 @@ from shared.training.datasets import (
     from_model,
 )
 from shared.training.request import JobRequest
-from shared.training.runner import JobRunner, QueueFullError
+from shared.training.runner import JobRunner
 
 log = logging.getLogger("services.trainer")
 
@@ -55,13 +58,6 @@ class TrainerSettings:
     token: str | None = None
 
 
-class Problem(BaseModel):
-    """Every 4xx answer: one line naming the field at fault, and pydantic's details."""
-
-    detail: str
-    errors: list[dict[str, Any]] = Field(default_factory=list)
-
-
 class AliasRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
     version: int = Field(ge=1, le=2**31)
@@ -77,38 +73,6 @@ class Readiness(BaseModel):
     bus: bool
     workers: bool
     executor: str
-
-
-ERRORS = {
-    400: {"model": Problem},
-    401: {"model": Problem},
-    404: {"model": Problem},
-    409: {"model": Problem},
-    413: {"model": Problem},
-    415: {"model": Problem},
-    422: {"model": Problem},
-    429: {"model": Problem},
-}
-
-
-def _where(loc: tuple | list) -> str:
-    return ".".join(str(part) for part in loc) or "body"
-
-
-def _validation_problem(errors: list[dict], prefix: tuple = ()) -> JSONResponse:
-    shown = [
-        {"loc": [*prefix, *e.get("loc", ())], "msg": e.get("msg", ""), "type": e.get("type", "")}
-        for e in errors
-    ]
-    lines = [f"{_where(e['loc'])}: {e['msg']}" for e in shown[:3]]
-    detail = "; ".join(lines) + ("; ..." if len(shown) > 3 else "")
-    return JSONResponse(
-        status_code=422, content=jsonable_encoder(Problem(detail=detail, errors=shown))
-    )
-
-
-def _problem(loc: tuple, message: str) -> JSONResponse:
-    return _validation_problem([{"loc": loc, "msg": message, "type": "value_error"}])
 
 
 def _text(body: bytes) -> str:
@@ -144,33 +108,7 @@ def create_app(
     # Without a token the API is open, and its OpenAPI document declares no security.
     mutating = [Depends(authorised)] if settings.token else []
 
-    @app.exception_handler(RequestValidationError)
-    async def _invalid(_request: Request, error: RequestValidationError) -> JSONResponse:
-        return _validation_problem(list(error.errors()))
-
-    @app.exception_handler(StarletteHTTPException)
-    async def _http(_request: Request, error: StarletteHTTPException) -> JSONResponse:
-        return JSONResponse(
-            status_code=error.status_code,
-            content={"detail": str(error.detail), "errors": []},
-            headers=error.headers,
-        )
-
-    @app.exception_handler(NotFoundError)
-    async def _missing(_request: Request, error: NotFoundError) -> JSONResponse:
-        return JSONResponse(status_code=404, content={"detail": str(error), "errors": []})
-
-    @app.exception_handler(ConflictError)
-    async def _conflict(_request: Request, error: ConflictError) -> JSONResponse:
-        return JSONResponse(status_code=409, content={"detail": str(error), "errors": []})
-
-    @app.exception_handler(QueueFullError)
-    async def _full(_request: Request, error: QueueFullError) -> JSONResponse:
-        return JSONResponse(
-            status_code=429,
-            content={"detail": str(error), "errors": []},
-            headers={"Retry-After": str(error.retry_after_s)},
-        )
+    add_exception_handlers(app)
 
     # -- health --------------------------------------------------------------------------
 
@@ -239,17 +177,17 @@ def create_app(
             if kind == "application/json":
                 parsed = from_model(DatasetIn.model_validate_json(body), settings.max_samples)
             elif name is None:
-                return _problem(("query", "name"), "a CSV or MCAP upload needs ?name=NAME")
+                return problem(("query", "name"), "a CSV or MCAP upload needs ?name=NAME")
             elif kind == "application/x-mcap":
                 if robot is None:
-                    return _problem(("query", "robot"), "an MCAP upload needs ?robot=ROBOT")
+                    return problem(("query", "robot"), "an MCAP upload needs ?robot=ROBOT")
                 parsed = from_mcap(name, body, robot, target_frame, settings.max_samples)
             else:
                 parsed = from_csv(name, _text(body), settings.max_samples)
         except ValidationError as error:
-            return _validation_problem(list(error.errors()), prefix=("body",))
+            return validation_problem(list(error.errors()), prefix=("body",))
         except DatasetError as error:
-            return _problem(tuple(error.field.split(".")), error.message)
+            return problem(tuple(error.field.split(".")), error.message)
         info, created = registry.add_dataset(
             parsed.name,
             parsed.content,
@@ -281,7 +219,7 @@ def create_app(
         """Fit a model from a dataset; answers at once, poll `GET /v1/jobs/{id}`."""
         dataset = registry.get_dataset(job.dataset_id)
         if job.targets is not None and any(len(t) != dataset.dim for t in job.targets):
-            return _validation_problem(
+            return validation_problem(
                 [
                     {
                         "loc": ("body", "targets"),
@@ -368,7 +306,7 @@ def create_app(
         try:
             check_alias(alias)
         except ValueError as error:
-            return _problem(("path", "alias"), str(error))
+            return problem(("path", "alias"), str(error))
         info = registry.set_alias(name, alias, body.version)
         if announcer is not None:
             data_hash = registry.get_version(name, body.version).data_hash

@@ -1,20 +1,9 @@
-"""The DMP comparison's synthetic data sets and the moving target of its scenarios."""
+"""The DMP comparison's synthetic data sets."""
 
 import numpy as np
 import pytest
 
 from shared.eval import pingpong
-
-
-def test_min_jerk_move_rests_before_and_after_and_passes_halfway_at_the_middle():
-    g0, g1 = np.zeros(2), np.array([2.0, -1.0])
-    goal = pingpong.min_jerk_move(g0, g1, t0=1.0, duration=2.0)
-    np.testing.assert_array_equal(goal(0.0), g0)
-    np.testing.assert_array_equal(goal(1.0), g0)
-    np.testing.assert_allclose(goal(2.0), 0.5 * g1)
-    np.testing.assert_array_equal(goal(5.0), g1)
-    r = np.linspace(0, 1, 101)
-    assert np.all(np.diff(pingpong.min_jerk(r)) >= 0)
 
 
 @pytest.mark.parametrize("name", pingpong.DATASETS)

@@ -26,6 +26,7 @@ COMMANDS: dict[str, str] = {
     "alive": "launch",
     "up": "launch",
     "demo": "launch",
+    "docs": "docs",
 }
 
 

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# Takes the README's viewer screenshot (docs/img/viewer/viewer.png) from a real run: the bus
+# Takes the viewer's screenshot (docs/img/viewer/viewer.png) from a real run: the bus
 # hub, the simulator (KUKA iiwa), a target circling in front of it, the controller driving the arm with the
 # ping-pong model fitted from examples/, and the viewer, shot in headless Chromium.
-#   docs/viewer_screenshot.sh [OUT.png] [ROBOT]
+#   scripts/viewer_screenshot.sh [OUT.png] [ROBOT]
 # With TASK=katana_brick (or hoap3_box, icub_pingpong) it shows what `make demo` does instead:
 # the task taught in simulation, learned, and the arm driven to the task's target.
-#   TASK=katana_brick docs/viewer_screenshot.sh docs/img/viewer/katana_brick.png
+#   TASK=katana_brick scripts/viewer_screenshot.sh docs/img/viewer/katana_brick.png
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-docs/img/viewer/viewer.png}

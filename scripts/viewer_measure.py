@@ -1,9 +1,9 @@
 """Measures the viewer: update rate, CPU share, and launch-to-first-drawn-robot time, with
 one and with three simulated robots on a real bus, held still or (`--moving`) driven by
 sinusoidal joint-velocity commands from this script. Writes
-docs/measurements/viewer_measure_RATEhz[_moving].json.
+out/viewer_measure_RATEhz[_moving].json (or --out).
 
-    PYTHONPATH=. .venv/bin/python docs/viewer_measure.py [--seconds 20] [--rate 20] [--moving]
+    PYTHONPATH=. .venv/bin/python scripts/viewer_measure.py [--seconds 20] [--rate 20] [--moving]
 """
 
 from __future__ import annotations
@@ -109,9 +109,7 @@ def main() -> int:
     parser.add_argument("--seconds", type=float, default=20.0)
     parser.add_argument("--rate", type=float, default=20.0)
     parser.add_argument("--moving", action="store_true", help="drive the arms while measuring")
-    parser.add_argument(
-        "--out", default=None, help="JSON (docs/measurements/viewer_measure_RATE.json)"
-    )
+    parser.add_argument("--out", default=None, help="JSON (out/viewer_measure_RATEhz.json)")
     args = parser.parse_args()
     results = {}
     for name, robots in CASES.items():
@@ -127,7 +125,7 @@ def main() -> int:
             f"load {r['load_average_1min']:.1f}"
         )
     suffix = "_moving" if args.moving else ""
-    default = REPO / "docs" / "notes" / f"viewer_measure_{args.rate:g}hz{suffix}.json"
+    default = REPO / "out" / f"viewer_measure_{args.rate:g}hz{suffix}.json"
     out = Path(args.out or default)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(

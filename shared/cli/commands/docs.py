@@ -20,16 +20,25 @@ CLI_REFERENCE, OPENAPI, REST = "cli-reference.md", "openapi.json", "rest.md"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
+    from shared.bus.options import add_env_argument
+    from shared.cli.parser import Switch
+
     parser = subparsers.add_parser(
         "docs",
         help="write the generated reference pages: docs/cli-reference.md, docs/rest.md, "
         "docs/openapi.json",
     )
-    parser.add_argument(
-        "--out", default=str(OUT_DIR), metavar="DIR", help=f"the docs folder (default {OUT_DIR})"
+    add_env_argument(
+        parser,
+        "--out",
+        default=str(OUT_DIR),
+        metavar="DIR",
+        help=f"the docs folder (ATTRACTOR_OUT; {OUT_DIR})",
     )
     parser.add_argument(
-        "--check", action="store_true", help="write nothing; exit 1 if a file is out of date"
+        "--check",
+        action=Switch,
+        help="write nothing; exit 1 if a file is out of date (ATTRACTOR_CHECK)",
     )
     parser.set_defaults(handler=run)
 

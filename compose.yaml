@@ -5,7 +5,7 @@
 # same name (ATTRACTOR_ZENOH_CONNECT is --zenoh-connect). tests/launch/test_compose.py
 # checks that every command and variable named here exists in the CLI.
 # The services meet through the Zenoh router as clients; on several hosts, point
-# ATTRACTOR_ZENOH_CONNECT at the router's address instead (README, "Containers and several hosts").
+# ATTRACTOR_ZENOH_CONNECT at the router's address instead (docs/architecture.md, "Containers and several hosts").
 
 x-attractor: &attractor
   image: attractor:latest

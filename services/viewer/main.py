@@ -34,7 +34,7 @@ SCREENSHOT_LATEST_S = 30.0  # with no robot by then, the shot shows the scene as
 
 @dataclass
 class ViewerStats:
-    """Measured over the whole run: what docs/viewer.md reports."""
+    """Measured over the whole run: what `--json` writes (scripts/viewer_measure.py reads it)."""
 
     url: str = ""
     frames: int = 0

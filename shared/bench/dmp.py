@@ -237,7 +237,7 @@ def run_dataset(ds, seed: int) -> tuple[dict, Overlay]:
             })  # fmt: skip
 
     cross = {}
-    if len(methods) == 4:  # compared over the demonstrated duration (see the README)
+    if len(methods) == 4:  # compared over the demonstrated duration (docs/learning.md)
         for key, per in paths.items():
             a, b = per["dmp"], per["dmp (movement_primitives)"]
             n = min(len(a), len(b), int(round(tau / DT)) + 1)

@@ -168,7 +168,7 @@ def run_service(
     except zenoh.ZError as exc:  # a taken port, a bad endpoint or config: one clear line
         reason = " ".join(str(exc).split(" at /")[0].split())  # one line (JSON5 errors span many)
         log.error("%s could not open its Zenoh session: %s", service, reason)
-        return 2  # the environment (README: exit 2), not a failure while running
+        return 2  # the environment (docs/cli.md: exit 2), not a failure while running
     watchdog: threading.Timer | None = None
     try:
         with bus:

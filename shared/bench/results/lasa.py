@@ -9,7 +9,7 @@ from shared.bench.results.figures import Figure, figures
 from shared.bench.results.markdown import Block, count, fixed, num, table, yes
 from shared.bench.results.source import bench_command, provenance, reproduce
 
-# The LASA goals of the learning core (the README's LASA section), over the 26 single
+# The LASA goals of the learning core (docs/results/accuracy.md), over the 26 single
 # shapes' test reproductions; the worst-shape ratio is the bench's own MAX_RMSE_RATIO.
 E_DOT_GOAL = 0.05
 DTWD_GOAL = 2000.0

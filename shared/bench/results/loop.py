@@ -11,7 +11,7 @@ from shared.bench.runtime.scaling import LATENESS_GOAL_S
 
 TITLE = "The 50 Hz loop and the speed of its parts"
 COMMAND = bench_command("runtime")
-# The runtime's goals besides the lateness one (the README's Performance section).
+# The runtime's goals besides the lateness one (rendered in docs/results/loop.md).
 STATE_TO_COMMAND_GOAL_MS = 2.0
 TICK_GOAL_S = 0.5e-3
 RUNS = (  # the loop's runs -> as the page names them

@@ -12,7 +12,7 @@ from shared.bench.runtime.scaling import LATENESS_GOAL_S
 
 TITLE = "Scaling: robots per process"
 COMMAND = bench_command("runtime")
-ROBOTS_GOAL = 100  # the runtime's goal: 100 robots at 50 Hz in one process (README Performance)
+ROBOTS_GOAL = 100  # the runtime's goal: 100 robots at 50 Hz in one process
 RATE_HZ = 50
 FIGURE = Figure(
     "docs/img/runtime/scaling_quiet.png",

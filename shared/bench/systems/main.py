@@ -31,7 +31,7 @@ from shared.cli.values import integer, number
 from shared.files import write_json
 
 QUICK_TESTS = 5
-DEFAULT_SIGMA2 = 1.0  # see the README: the printed 20 swamps the signal
+DEFAULT_SIGMA2 = 1.0  # docs/learning.md: the printed 20 swamps the signal
 PRINTED_SIGMA2 = 20.0
 FIG15_K_MAX = 8
 FIG15_TESTS = 8  # test starts per attractor

@@ -561,6 +561,10 @@ CASES = [
     ("bench-runtime-robots-text", "bench runtime --robots 1,x", {}, {}, 2, "--robots"),
     ("bench-dmp-seed-text", "bench dmp --seed x", {}, {}, 2, "--seed"),
     ("bench-bus-json-under-file", "bench bus --json f/b.json", {"f": "x"}, {}, 2, "not a folder"),
+    # ---- docs (refused before anything is rendered)
+    ("docs-out-file", "docs --out f", {"f": "x"}, {}, 2, "not a folder"),
+    ("docs-check-out-file", "docs --check --out f", {"f": "x"}, {}, 2, "not a folder"),
+    ("docs-check-env", "docs --out d", {}, {"ATTRACTOR_CHECK": "maybe"}, 2, "--check"),
     # ---- the command line itself
     ("no-command", "", {}, {}, 2, "COMMAND"),
     ("unknown-command", "frobnicate", {}, {}, 2, "frobnicate"),

@@ -44,10 +44,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from shared.cli.paths import check_folder
+    from shared.cli.paths import UsageError, check_folder
     from shared.files import write_text
 
     out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out}: is a file, not a folder")
+    if not args.check:
+        check_folder("--out", out)
     files = render_all()
     if args.check:
         stale = [name for name, text in files.items() if _read(out / name) != text]
@@ -61,7 +65,6 @@ def run(args: argparse.Namespace) -> int:
             return 1
         print(f"{out}: {', '.join(files)} are what the code renders")
         return 0
-    check_folder("--out", out)
     for name, text in files.items():
         write_text(out / name, text)
     print(f"wrote {', '.join(files)} to {out}")

@@ -10,10 +10,8 @@ COPY requirements.lock .
 RUN pip install -r requirements.lock
 
 COPY pyproject.toml README.md ./
-COPY cli cli
 COPY shared shared
 COPY services services
-COPY bench bench
 COPY examples examples
 RUN pip install --no-deps --no-build-isolation . \
     && useradd --create-home attractor \

@@ -4,27 +4,19 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
+from shared.launch.environment import REPO, child_env
+from shared.launch.ports import free_port
 
-
-def free_port() -> int:
-    # Bind port 0 and release it: the kernel does not hand the same port out again soon.
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+__all__ = ["REPO", "Procs", "bus_env", "free_port", "stop"]
 
 
 def bus_env(endpoint: str, **extra: str) -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
-    env.update(ATTRACTOR_ZENOH_CONNECT=endpoint, ATTRACTOR_LOG_LEVEL="INFO", **extra)
-    env["PYTHONPATH"] = str(REPO)
-    return env
+    return child_env(endpoint, isolated=True, **extra)
 
 
 class Procs:

@@ -20,6 +20,7 @@ from pydantic import BaseModel
 
 from shared.bus.mcap_log import read_log
 from shared.bus.settings import BusSettings
+from shared.launch.environment import child_env
 from shared.launch.placement import PlacementError, place_arm
 from shared.launch.services import (
     ServiceSpec,
@@ -31,8 +32,8 @@ from shared.launch.services import (
 from shared.launch.stack import (
     Stack,
     available,
-    child_env,
     install_launcher_signals,
+    launcher_settings,
     open_launcher_bus,
 )
 from shared.launch.supervisor import ServiceStartError, Supervisor
@@ -114,7 +115,7 @@ def run_demo(
     if missing:
         raise DemoError(f"this build lacks: {', '.join(sorted(missing))}")
     stop, hurry = install_launcher_signals()
-    env = child_env(settings)
+    env = child_env(launcher_settings(settings))
     supervisor = Supervisor(env, out, grace_s=options.grace_s)
     viewer_url = None
     with open_launcher_bus(settings) as bus:

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import logging
-import os
 import signal
 import threading
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from types import FrameType
 
 from shared.bus.lifecycle import alive_services
@@ -40,17 +39,10 @@ def install_launcher_signals() -> tuple[threading.Event, threading.Event]:
     return stop, hurry
 
 
-def child_env(settings: BusSettings, base: Mapping[str, str] | None = None) -> dict[str, str]:
-    """The environment of every service: the launcher's, joined to the same bus."""
-    env = dict(os.environ if base is None else base)
-    env["ATTRACTOR_ZENOH_CONNECT"] = ",".join(settings.connect)
-    env["ATTRACTOR_PREFIX"] = settings.prefix
-    if settings.config_file is not None:
-        env["ATTRACTOR_ZENOH_CONFIG"] = str(settings.config_file)
-    # The hub is started (or found) first: nobody else should try to take its port.
-    env["ATTRACTOR_HUB_FALLBACK"] = "0"
-    env.setdefault("PYTHONUNBUFFERED", "1")
-    return env
+def launcher_settings(settings: BusSettings) -> BusSettings:
+    """The bus as the launcher and its services join it: the hub is started (or found)
+    first, so nobody else tries to take its port."""
+    return settings.model_copy(update={"hub_fallback": False})
 
 
 def hub_endpoint(settings: BusSettings) -> str:
@@ -62,7 +54,7 @@ def hub_endpoint(settings: BusSettings) -> str:
 
 def open_launcher_bus(settings: BusSettings) -> Bus:
     """The launcher's own session: it connects to the hub and never takes its port."""
-    return Bus.open(settings.model_copy(update={"hub_fallback": False}))
+    return Bus.open(launcher_settings(settings))
 
 
 def available(specs: Iterable[ServiceSpec], commands: set[str]) -> list[ServiceSpec]:

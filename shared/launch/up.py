@@ -7,12 +7,13 @@ import sys
 from typing import IO
 
 from shared.bus.settings import BusSettings
+from shared.launch.environment import child_env
 from shared.launch.services import StackOptions, stack_services
 from shared.launch.stack import (
     Stack,
     available,
-    child_env,
     install_launcher_signals,
+    launcher_settings,
     open_launcher_bus,
 )
 from shared.launch.supervisor import ServiceStartError, Supervisor
@@ -35,7 +36,7 @@ def run_up(
     out = out or sys.stdout
     stop, hurry = install_launcher_signals()
     specs = available(stack_services(options), commands)
-    supervisor = Supervisor(child_env(settings), out, grace_s=grace_s)
+    supervisor = Supervisor(child_env(launcher_settings(settings)), out, grace_s=grace_s)
     code = 0
     with open_launcher_bus(settings) as bus:
         stack = Stack(supervisor, bus, stop)

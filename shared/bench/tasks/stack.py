@@ -17,7 +17,6 @@ import io
 import logging
 import os
 import signal
-import socket
 import threading
 import time
 from collections.abc import Callable
@@ -37,8 +36,10 @@ from shared.bus.messages import (
 from shared.bus.messages import Vector3 as Vec3
 from shared.bus.settings import BusSettings
 from shared.control import TargetFrame
+from shared.launch.environment import child_env
+from shared.launch.ports import free_port
 from shared.launch.services import ServiceSpec
-from shared.launch.stack import Stack, child_env, open_launcher_bus
+from shared.launch.stack import Stack, open_launcher_bus
 from shared.launch.supervisor import Running, Supervisor
 from shared.launch.teach import teach
 from shared.launch.trainer_client import TrainerClient
@@ -51,12 +52,6 @@ REACH_M = 0.005  # a reproduction reached its goal when the hand came this close
 REST_RAD_S = 0.01  # joint speed below which the arm counts as at rest
 CONVERGED_TICKS = 3  # zero commands in a row after the start: the controller converged
 STALL_M, STALL_S = 0.001, 2.0  # the hand moved less than this in that long: stuck
-
-
-def free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @dataclass(frozen=True)

@@ -18,12 +18,13 @@ from pathlib import Path
 
 import numpy as np
 
-from shared.bench.procs import REPO, free_port
 from shared.bus.lifecycle import alive_services
 from shared.bus.settings import BusSettings
 from shared.ds import Demonstration, FitOptions, fit
+from shared.launch.environment import REPO, child_env
+from shared.launch.ports import free_endpoint
 from shared.launch.services import ServiceSpec
-from shared.launch.stack import Stack, child_env, open_launcher_bus
+from shared.launch.stack import Stack, open_launcher_bus
 from shared.launch.supervisor import Supervisor
 from shared.robots.tasks import get_task
 
@@ -50,7 +51,7 @@ def fit_model(path: Path) -> None:
 
 
 def record(log_path: Path, model: Path) -> None:
-    hub = f"tcp/127.0.0.1:{free_port()}"
+    hub = free_endpoint()
     settings = BusSettings(connect=[hub], hub_fallback=False)
     goal = ",".join(f"{c:.6f}" for c in get_task(TASK).goal)
     topics = f"attractor/robots/{ROBOT}/joint_state,attractor/robots/{ROBOT}/command," + (

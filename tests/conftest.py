@@ -1,5 +1,6 @@
-"""Fixtures every test folder may use: processes ended by pid, a fresh bus endpoint per
-test, its environment, the test's own session, and a hub on that endpoint."""
+"""Fixtures every test folder may use: processes started by the launcher's supervisor and
+killed by pid at the end (`procs`, and `module_procs` for a module), a fresh bus endpoint
+per test, its environment, the test's own session, and a hub on that endpoint."""
 
 from __future__ import annotations
 
@@ -8,29 +9,47 @@ from pathlib import Path
 
 import pytest
 
-from shared.bench.procs import Procs, bus_env, free_port
 from shared.bus.lifecycle import wait_for_services
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
+from shared.launch.environment import REPO, child_env
+from shared.launch.ports import free_endpoint
+from shared.launch.supervisor import Supervisor
+
+
+def _supervisor(env: dict[str, str], log_dir: Path) -> Iterator[Supervisor]:
+    """Each process's log in `log_dir` (`procs.log(name)`); what is left is killed."""
+    supervisor = Supervisor(env, cwd=REPO, log_dir=log_dir)
+    try:
+        yield supervisor
+    finally:
+        supervisor.kill_all()
 
 
 @pytest.fixture
-def procs(tmp_path: Path) -> Iterator[Procs]:
-    p = Procs(tmp_path)
-    try:
-        yield p
-    finally:
-        p.cleanup()
+def procs(tmp_path: Path, env: dict[str, str]) -> Iterator[Supervisor]:
+    yield from _supervisor(env, tmp_path)
 
 
 @pytest.fixture
 def endpoint() -> str:
-    return f"tcp/127.0.0.1:{free_port()}"
+    return free_endpoint()
 
 
 @pytest.fixture
 def env(endpoint: str) -> dict[str, str]:
-    return bus_env(endpoint)
+    return child_env(endpoint, isolated=True)
+
+
+@pytest.fixture(scope="module")
+def module_env() -> dict[str, str]:
+    """A bus of its own for a module (no hub: the first service takes the endpoint)."""
+    return child_env(free_endpoint(), isolated=True)
+
+
+@pytest.fixture(scope="module")
+def module_procs(tmp_path_factory, module_env: dict[str, str]) -> Iterator[Supervisor]:
+    yield from _supervisor(module_env, tmp_path_factory.mktemp("procs"))
 
 
 @pytest.fixture
@@ -41,7 +60,7 @@ def bus(endpoint: str) -> Iterator[Bus]:
 
 
 @pytest.fixture
-def hub(procs: Procs, env: dict[str, str], bus: Bus) -> None:
+def hub(procs: Supervisor, env: dict[str, str], bus: Bus) -> None:
     """`attractor bus` on the test's endpoint, alive before the test starts."""
-    procs.start(["-m", "shared.cli", "bus"], env, "hub")
+    procs.spawn(["-m", "shared.cli", "bus"], env, "hub")
     assert wait_for_services(bus, ["bus"], timeout_s=20), procs.log("hub")

@@ -80,7 +80,7 @@ class Stack:
 
     def started_is_alive(self, running: Running) -> bool:
         """Whether this very process has its token (instances are named HOST-PID)."""
-        instances = alive_services(self.bus, timeout_s=0.3).get(running.name, [])
+        instances = alive_services(self.bus, timeout_s=0.3).get(running.alive_as, [])
         return any(i.endswith(f"-{running.proc.pid}") for i in instances)
 
     def bring_up(self, specs: Iterable[ServiceSpec]) -> None:
@@ -111,7 +111,7 @@ class Stack:
             self.supervisor.wait_ready(running, self.started_is_alive, self.stop)
 
     def find(self, name: str) -> Running | None:
-        return next((r for r in self.supervisor.running if r.name == name), None)
+        return self.supervisor.find(name)
 
     def url_of(self, name: str, timeout_s: float = 5.0) -> str | None:
         """The first http(s) URL a started service printed, waiting a little for it."""

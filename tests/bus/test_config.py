@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import json
 
-from shared.bench.procs import free_port
 from shared.bus.messages import SimClock
 from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
 from shared.bus.zenoh_config import zenoh_config
+from shared.launch.ports import free_port
 
 
 def _get(config, key):

@@ -7,17 +7,16 @@ import time
 
 import pytest
 
-from shared.bench.procs import stop
 from shared.bus.lifecycle import alive_services, wait_for_services
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
 def test_recorder_exits_within_2s_and_its_token_goes(procs, env, bus, hub, tmp_path, sig):
-    recorder = procs.start(
+    recorder = procs.spawn(
         ["-m", "services.recorder", "--out", str(tmp_path / "r.mcap")], env, "recorder"
     )
     assert wait_for_services(bus, ["recorder"], timeout_s=20), procs.log("recorder")
-    took = stop(recorder, sig)
+    took = recorder.stop(sig)
     assert recorder.returncode == 0, procs.log("recorder")
     assert took < 2.0, f"took {took:.2f} s"
     deadline = time.monotonic() + 5
@@ -28,15 +27,15 @@ def test_recorder_exits_within_2s_and_its_token_goes(procs, env, bus, hub, tmp_p
 
 
 def test_hub_exits_within_2s(procs, env, bus, hub):
-    (hub_proc,) = procs.started
-    took = stop(hub_proc)
+    (hub_proc,) = procs.running
+    took = hub_proc.stop()
     assert hub_proc.returncode == 0 and took < 2.0, procs.log("hub")
 
 
 def test_a_stuck_service_is_still_ended_within_2s(procs, env, bus, hub):
-    stuck = procs.start(["-m", "tests.support.peer", "stuck"], env, "stuck")
+    stuck = procs.spawn(["-m", "tests.support.peer", "stuck"], env, "stuck")
     assert wait_for_services(bus, ["stuck"], timeout_s=20), procs.log("stuck")
-    took = stop(stuck)
+    took = stuck.stop()
     assert took < 2.5, f"took {took:.2f} s"  # watchdog at 1.8 s, then a hard exit
     assert stuck.returncode != 0
     assert "did not stop" in procs.log("stuck")

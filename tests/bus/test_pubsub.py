@@ -12,7 +12,7 @@ def test_typed_exchange_between_processes_without_a_hub(procs, env, bus):
     # No hub is running: the first process to start binds the hub endpoint itself
     # (hub fallback), the other connects to it. No configuration beyond the port.
     key_in, key_out = bus.keys.command("ping"), bus.keys.command("pong")
-    procs.start(["-m", "tests.support.peer", "echo", key_in, key_out], env, "echo")
+    procs.spawn(["-m", "tests.support.peer", "echo", key_in, key_out], env, "echo")
     inbox = bus.inbox(key_out)
     assert wait_for_services(bus, ["echo-ready"], timeout_s=20), procs.log("echo")
     publisher = bus.publisher(key_in)
@@ -32,7 +32,7 @@ def test_typed_exchange_between_processes_without_a_hub(procs, env, bus):
 def test_latest_value_keeps_only_the_newest(procs, env, bus, hub):
     key = bus.keys.joint_state("burst")
     latest = bus.latest(key)
-    procs.start(["-m", "tests.support.peer", "publish", key, "200"], env, "publish")
+    procs.spawn(["-m", "tests.support.peer", "publish", key, "200"], env, "publish")
     assert wait_for_services(bus, ["publish-done"], timeout_s=20), procs.log("publish")
     time.sleep(0.3)  # let the last samples land
     newest = latest.take()

@@ -63,7 +63,7 @@ def test_replay_reproduces_sequence_and_timing(procs, env, bus, hub, tmp_path):
     path = tmp_path / "in.mcap"
     rows = _write(path, bus.keys)
     received, _sub = _collect(bus)
-    replayer = procs.start(["-m", "shared.cli", "replay", str(path)], env, "replay")
+    replayer = procs.spawn(["-m", "shared.cli", "replay", str(path)], env, "replay")
     got = _drain(received, len(rows))
     replayer.wait(20)
     assert replayer.returncode == 0, procs.log("replay")
@@ -80,7 +80,7 @@ def test_replay_max_with_topic_filter(procs, env, bus, hub, tmp_path):
     rows = _write(path, bus.keys)
     received, _sub = _collect(bus)
     wanted = bus.keys.command("r")
-    replayer = procs.start(
+    replayer = procs.spawn(
         [
             "-m",
             "shared.cli",

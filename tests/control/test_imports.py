@@ -5,7 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from shared.bench.procs import REPO
+from shared.launch.environment import REPO
 
 
 def test_the_loop_imports_no_training_code() -> None:

@@ -8,21 +8,23 @@ from pathlib import Path
 
 import pytest
 
-from shared.bench.procs import Procs, bus_env, free_port
 from shared.bus.mcap_log import read_log
+from shared.launch.environment import child_env
+from shared.launch.ports import free_endpoint, free_port
+from shared.launch.supervisor import Supervisor
 
 ROBOTS = ["katana", "hoap3", "icub"]
 _RUNS: dict[str, tuple[dict, str]] = {}
 
 
-def _run(robot: str, procs: Procs, tmp: Path) -> tuple[dict, str]:
+def _run(robot: str, procs: Supervisor, tmp: Path) -> tuple[dict, str]:
     if robot not in _RUNS:
         summary_path = tmp / f"{robot}.json"
-        proc = procs.start(
+        proc = procs.spawn(
             ["-m", "shared.cli", "demo", "--robot", robot, "--headless", "--lockstep"]
             + ["--record", str(tmp / f"{robot}.mcap"), "--json", str(summary_path)]
             + ["--trainer-port", str(free_port()), "--data-dir", str(tmp / "trainer")],
-            bus_env(f"tcp/127.0.0.1:{free_port()}"),
+            child_env(free_endpoint(), isolated=True),
             f"demo-{robot}",
         )
         proc.wait(300)
@@ -31,15 +33,6 @@ def _run(robot: str, procs: Procs, tmp: Path) -> tuple[dict, str]:
         _RUNS[robot] = (json.loads(summary_path.read_text()), log)
         print(summary_path.read_text())  # the figures, with pytest -s
     return _RUNS[robot]
-
-
-@pytest.fixture(scope="module")
-def module_procs(tmp_path_factory):
-    procs = Procs(tmp_path_factory.mktemp("demo"))
-    try:
-        yield procs
-    finally:
-        procs.cleanup()
 
 
 @pytest.mark.parametrize("robot", ROBOTS)

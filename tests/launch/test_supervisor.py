@@ -10,14 +10,14 @@ import time
 
 import psutil
 
-from shared.bench.procs import REPO, bus_env
+from shared.launch.environment import REPO, child_env
 from shared.launch.services import ServiceSpec
 from shared.launch.supervisor import ServiceStartError, Supervisor
 
 
 def _supervisor(out: io.StringIO, grace_s: float = 0.5) -> Supervisor:
     return Supervisor(
-        bus_env("tcp/127.0.0.1:1"),
+        child_env("tcp/127.0.0.1:1", isolated=True),
         out,
         grace_s=grace_s,
         launcher=(sys.executable, "-m", "tests.support.stubborn"),

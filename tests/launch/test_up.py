@@ -6,13 +6,15 @@ import signal
 import time
 from pathlib import Path
 
-from shared.bench.procs import Procs, bus_env, free_port
+from shared.launch.environment import child_env
+from shared.launch.ports import free_endpoint, free_port
 from shared.launch.processes import ProcessTree
+from shared.launch.supervisor import Supervisor
 
 
-def test_ctrl_c_on_up_leaves_no_process_behind(procs: Procs, tmp_path: Path):
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
-    up = procs.start(
+def test_ctrl_c_on_up_leaves_no_process_behind(procs: Supervisor, tmp_path: Path):
+    endpoint = free_endpoint()
+    up = procs.spawn(
         [
             "-m",
             "shared.cli",
@@ -24,7 +26,7 @@ def test_ctrl_c_on_up_leaves_no_process_behind(procs: Procs, tmp_path: Path):
             "--data-dir",
             str(tmp_path / "trainer"),
         ],
-        bus_env(endpoint),
+        child_env(endpoint, isolated=True),
         "up",
     )
     deadline = time.monotonic() + 120

@@ -6,11 +6,12 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from shared.bench.procs import REPO, bus_env, free_port
+from shared.launch.environment import REPO, child_env
+from shared.launch.ports import free_endpoint
 
 
 def run(args: list[str]) -> subprocess.CompletedProcess[str]:
-    env = bus_env(f"tcp/127.0.0.1:{free_port()}")
+    env = child_env(free_endpoint(), isolated=True)
     return subprocess.run(
         [sys.executable, *args], env=env, cwd=REPO, capture_output=True, text=True, timeout=60
     )

@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from shared.bench.procs import REPO
 from shared.bus.lifecycle import wait_for_services
 from shared.ds import FitOptions, fit
 from shared.ds.demos import Demonstration, load_demos
 from shared.ds.region import RegionOptions
+from shared.launch.environment import REPO
 from shared.robots.demo_paths import PathNoise
 from shared.robots.tasks import get_task
 from shared.teach.paths import resample
@@ -57,7 +57,7 @@ def test_teach_then_extract_returns_the_path_and_fit_learns_it(
     task_name, procs, env, bus, hub, tmp_path: Path
 ) -> None:
     robot = get_task(task_name).robot
-    procs.start(
+    procs.spawn(
         ["-m", "services.simulator", "--robot", robot, "--task", task_name, "--lockstep"],
         env,
         "sim",

@@ -5,7 +5,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from shared.bench.procs import REPO, bus_env, free_port
+from shared.launch.environment import REPO, child_env
+from shared.launch.ports import free_endpoint
 
 
 def assert_start_up_error(args: list[str], expected: str) -> None:
@@ -13,7 +14,7 @@ def assert_start_up_error(args: list[str], expected: str) -> None:
     run = subprocess.run(
         [sys.executable, "-m", "shared.cli", "controller", *args],
         cwd=REPO,
-        env=bus_env(f"tcp/127.0.0.1:{free_port()}"),
+        env=child_env(free_endpoint(), isolated=True),
         capture_output=True,
         text=True,
         timeout=60,

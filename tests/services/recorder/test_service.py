@@ -9,7 +9,6 @@ import time
 import pytest
 from mcap.reader import make_reader
 
-from shared.bench.procs import stop
 from shared.bus.lifecycle import wait_for_services
 from shared.bus.mcap_log import LogWriter, read_log
 from shared.bus.messages import (
@@ -24,7 +23,7 @@ from shared.bus.messages import (
 
 
 def _start_recorder(procs, env, bus, out, *extra):
-    recorder = procs.start(
+    recorder = procs.spawn(
         ["-m", "shared.cli", "record", "--out", str(out), *extra], env, "recorder"
     )
     assert wait_for_services(bus, ["recorder"], timeout_s=20), procs.log("recorder")
@@ -58,7 +57,7 @@ def test_record_then_read_returns_equal_messages(procs, env, bus, hub, tmp_path)
     bus.session.put(k.command("iiwa"), b'{"header": {"stamp_ns": 1}}')  # malformed: dropped
     bus.session.put(k.key("custom/thing"), b'{"header": {"stamp_ns": 42}, "v": 1}')
     time.sleep(0.5)
-    stop(recorder)
+    recorder.stop()
     assert recorder.returncode == 0, procs.log("recorder")
 
     messages, report = read_log(out)
@@ -102,7 +101,7 @@ def test_kill_9_loses_at_most_the_last_chunk(procs, env, bus, hub, tmp_path):
     burst(300)
     time.sleep(1.2)  # several flush intervals: these 300 are on disk in closed chunks
     burst(300)
-    stop(recorder, signal.SIGKILL)
+    recorder.stop(signal.SIGKILL)
 
     messages, report = read_log(out)
     recovered = [m.message for m in messages]

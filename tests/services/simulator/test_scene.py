@@ -7,7 +7,6 @@ import threading
 
 import numpy as np
 
-from shared.bench.procs import stop
 from shared.bus.lifecycle import wait_for_services
 from shared.bus.mcap_log import LogReader
 from shared.bus.messages import SceneDescription
@@ -21,7 +20,7 @@ from tests.services.simulator.test_service import start_simulator
 def test_scene_names_bases_and_task_objects_and_is_recorded(procs, env, bus, hub, tmp_path):
     scenes = bus.inbox(bus.keys.sim_scene())
     out = tmp_path / "scene.mcap"
-    recorder = procs.start(["-m", "shared.cli", "record", "--out", str(out)], env, "recorder")
+    recorder = procs.spawn(["-m", "shared.cli", "record", "--out", str(out)], env, "recorder")
     assert wait_for_services(bus, ["recorder"], timeout_s=20), procs.log("recorder")
     # The katana second: it stands 1.5 m along y and its task's objects move with it.
     sim = start_simulator(
@@ -47,7 +46,7 @@ def test_scene_names_bases_and_task_objects_and_is_recorded(procs, env, bus, hub
     np.testing.assert_allclose([at.x, at.y], [x, y + 1.5], atol=0.01)  # resting, shifted
     sim.wait(20)
     assert sim.returncode == 0, procs.log("simulator")
-    stop(recorder)
+    recorder.stop()
     assert recorder.returncode == 0, procs.log("recorder")
 
     recorded = [

@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 
-from shared.bench.procs import stop
 from shared.bus.lifecycle import wait_for_services
 from shared.bus.messages import Perturbation, SimClock, Vector3
 from shared.robots.catalogue import get_robot
@@ -16,7 +15,7 @@ from tests.support.commander import Commander, nan_command
 
 
 def start_simulator(procs, env, bus, *args: str, name: str = "simulator"):
-    proc = procs.start(["-m", "services.simulator", *args], env, name)
+    proc = procs.spawn(["-m", "services.simulator", *args], env, name)
     assert wait_for_services(bus, ["simulator"], timeout_s=30), procs.log(name)
     return proc
 
@@ -58,7 +57,7 @@ def test_real_time_states_commands_hold_push_and_sigterm(procs, env, bus, hub):
     after = commander.run(lambda s: None, ticks=15)
     assert np.abs(np.array(after[-1].position) - before).max() > 0.005
 
-    took = stop(sim)
+    took = sim.stop()
     assert sim.returncode == 0 and took < 2.0, procs.log("simulator")
 
 
@@ -143,7 +142,7 @@ def test_lock_step_nan_is_rejected_and_a_silent_commander_is_held(procs, env, bu
     assert "command rejected (non-finite velocity for lbr_iiwa_joint_1)" in log
     dropped = [line for line in log.splitlines() if "no answer to t=" in line]
     assert dropped and "panda" in dropped[0] and "t=0.200 s" in dropped[0], dropped
-    stop(sim)
+    sim.stop()
     counts = json.loads((tmp_path / "run.json").read_text())["commands"]
     assert counts["kuka_iiwa"] == {"accepted": 20, "rejected": 2}
     assert counts["panda"] == {"accepted": 10, "rejected": 0}
@@ -165,5 +164,5 @@ def test_the_papers_arms_run_side_by_side_as_one_service(procs, env, bus, hub):
         seen.append(pose.pose.position.y - spec.base_position[1])
     # placed 1.5 m apart along y, in the order given
     assert np.all(np.diff(seen) > 1.0), seen
-    took = stop(sim)
+    took = sim.stop()
     assert sim.returncode == 0 and took < 2.0

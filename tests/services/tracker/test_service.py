@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 
-from shared.bench.procs import stop
 from shared.bus.lifecycle import wait_for_services
 from tests.support.commander import Commander
 from tests.support.commands import assert_one_clear_line, run
@@ -30,7 +29,7 @@ def first_stamp_at(poses: list, x: float) -> int:
 
 def test_shifts_publish_at_50_hz_and_jump_on_time(procs, env, bus, hub):
     poses = bus.inbox(bus.keys.target_pose("cup"))
-    tracker = procs.start(["-m", "services.tracker", *SHIFTS, "--target", "cup"], env, "tracker")
+    tracker = procs.spawn(["-m", "services.tracker", *SHIFTS, "--target", "cup"], env, "tracker")
     assert wait_for_services(bus, ["tracker"], timeout_s=30), procs.log("tracker")
     got = collect(poses, 60)
     stamps = np.array([p.header.stamp_ns for p in got])
@@ -43,15 +42,15 @@ def test_shifts_publish_at_50_hz_and_jump_on_time(procs, env, bus, hub):
     t0 = stamps[0] - 20_000_000 * got[0].header.seq
     assert abs(first_stamp_at(got, 1.0) - t0 - 400_000_000) <= 1
     assert abs(first_stamp_at(got, 2.0) - t0 - 800_000_000) <= 1
-    took = stop(tracker)
+    took = tracker.stop()
     assert tracker.returncode == 0 and took < 2.0
 
 
 def test_with_the_simulation_clock_shifts_happen_at_exact_simulation_times(procs, env, bus, hub):
     poses = bus.inbox(bus.keys.target_pose("target"))
-    procs.start(["-m", "services.tracker", *SHIFTS, "--clock", "sim"], env, "tracker")
+    procs.spawn(["-m", "services.tracker", *SHIFTS, "--clock", "sim"], env, "tracker")
     assert wait_for_services(bus, ["tracker"], timeout_s=30), procs.log("tracker")
-    procs.start(["-m", "services.simulator", "--robot", "hoap3", "--lockstep"], env, "sim")
+    procs.spawn(["-m", "services.simulator", "--robot", "hoap3", "--lockstep"], env, "sim")
     assert wait_for_services(bus, ["simulator"], timeout_s=30), procs.log("sim")
     Commander(bus, "hoap3").run(lambda s: [0.0] * 4, ticks=60)  # drives t = 0 .. 1.18 s
     got = collect(poses, 59)
@@ -77,8 +76,8 @@ def test_the_camera_finds_the_simulated_ball(procs, env, bus, hub, tmp_path: Pat
         lambda m: arrivals.append(time.time_ns() - m.header.stamp_ns),
     )
     truth = bus.inbox(bus.keys.object_pose("ball"))
-    procs.start(["-m", "services.simulator", "--scene", str(scene)], env, "sim")
-    procs.start(
+    procs.spawn(["-m", "services.simulator", "--scene", str(scene)], env, "sim")
+    procs.spawn(
         ["-m", "services.tracker", "--source", "camera", "--scene", str(scene), "--latency", "0.1"],
         env,
         "tracker",

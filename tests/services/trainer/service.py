@@ -7,13 +7,14 @@ from pathlib import Path
 
 import httpx
 
-from shared.bench.procs import Procs, free_port
+from shared.launch.ports import free_port
+from shared.launch.supervisor import Supervisor
 
 
 class Trainer:
     """One trainer process on a data directory; `restart()` keeps the directory."""
 
-    def __init__(self, procs: Procs, env: dict[str, str], data_dir: Path, *flags: str) -> None:
+    def __init__(self, procs: Supervisor, env: dict[str, str], data_dir: Path, *flags: str) -> None:
         self.procs = procs
         self.env = env
         self.data_dir = data_dir
@@ -33,7 +34,7 @@ class Trainer:
             "--data-dir",
             str(self.data_dir),
         ]
-        self.proc = self.procs.start([*args, *self.flags], self.env, f"trainer{self.starts}")
+        self.proc = self.procs.spawn([*args, *self.flags], self.env, f"trainer{self.starts}")
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
             assert self.proc.poll() is None, self.log()

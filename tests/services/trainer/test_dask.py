@@ -7,7 +7,8 @@ from collections.abc import Iterator
 
 import pytest
 
-from shared.bench.procs import REPO, free_port
+from shared.launch.environment import REPO
+from shared.launch.ports import free_port
 from tests.services.trainer.service import Trainer, wait_for_job
 from tests.support.small_demos import demos_json, quick_options_json, slow_options_json, sshape
 

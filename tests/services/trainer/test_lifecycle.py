@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import signal
 
-from shared.bench.procs import stop
 from shared.bus.messages import ModelEvent
 from shared.distribution import fetch_model, fetch_model_bytes, fetch_served
 from shared.ds import fit, loads_model
@@ -122,7 +121,7 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
     v2 = http.get("/v1/models/sshape/versions/2/artifact").content
 
     # Restart (SIGTERM, then the same data directory): everything is still there.
-    assert stop(trainer.proc, signal.SIGTERM) < 2.5
+    assert trainer.proc.stop(signal.SIGTERM) < 2.5
     trainer.start()
     http = trainer.client()
     assert [d["id"] for d in http.get("/v1/datasets").json()] == [dataset["id"]]

@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from shared.bench.procs import Procs, stop
 from shared.bus.messages import Perturbation
 from shared.bus.session import Bus
+from shared.launch.supervisor import Supervisor
 from shared.robots.catalogue import get_robot
 from shared.viewer.browser import find_chromium, screenshot
 from tests.support.recordings import record_joint_states
@@ -30,7 +30,7 @@ SIZE = (960, 640)
 ROBOT_BOX = (0.35, 0.24, 0.65, 0.56)
 
 
-def wait_for(predicate, timeout_s: float, what: str, procs: Procs, name: str) -> None:
+def wait_for(predicate, timeout_s: float, what: str, procs: Supervisor, name: str) -> None:
     deadline = time.monotonic() + timeout_s
     while not predicate():
         if time.monotonic() > deadline:
@@ -55,9 +55,9 @@ def chromium() -> None:
 
 
 def test_robot_drawn_and_moving_in_chromium(
-    procs: Procs, env: dict[str, str], bus: Bus, hub: None, tmp_path: Path
+    procs: Supervisor, env: dict[str, str], bus: Bus, hub: None, tmp_path: Path
 ) -> None:
-    viewer = procs.start(["-m", "shared.cli", "viewer", "--rate", "20"], env, "viewer")
+    viewer = procs.spawn(["-m", "shared.cli", "viewer", "--rate", "20"], env, "viewer")
     url: list[str] = []
 
     def url_printed() -> bool:
@@ -69,7 +69,7 @@ def test_robot_drawn_and_moving_in_chromium(
 
     empty = screenshot(url[0], tmp_path / "empty.png", size=SIZE)
 
-    procs.start(["-m", "shared.cli", "simulator", "--robot", "kuka_iiwa"], env, "simulator")
+    procs.spawn(["-m", "shared.cli", "simulator", "--robot", "kuka_iiwa"], env, "simulator")
     wait_for(
         lambda: "first robot drawn" in procs.log("viewer"),
         30,
@@ -94,13 +94,13 @@ def test_robot_drawn_and_moving_in_chromium(
     moved = screenshot(url[0], tmp_path / "moved.png", size=SIZE)
     assert changed_fraction(drawn, moved) > 0.03, "the picture did not change as the arm moved"
 
-    assert stop(viewer) < 5 and viewer.returncode == 0, procs.log("viewer")
+    assert viewer.stop() < 5 and viewer.returncode == 0, procs.log("viewer")
     with pytest.raises(ProcessLookupError):
         os.kill(server_pid, 0)  # the viewer stopped its Meshcat server
     assert "Traceback" not in procs.log("viewer")
 
 
-def test_viewer_refuses_bad_flags(procs: Procs, env: dict[str, str], tmp_path: Path) -> None:
+def test_viewer_refuses_bad_flags(procs: Supervisor, env: dict[str, str], tmp_path: Path) -> None:
     (tmp_path / "bad.json").write_text("not a model")
     (tmp_path / "bad.csv").write_text("demo,t,x1\n")
     for args, message in (
@@ -110,14 +110,14 @@ def test_viewer_refuses_bad_flags(procs: Procs, env: dict[str, str], tmp_path: P
         (["--model-file", str(tmp_path / "bad.json")], "not JSON"),
         (["--demos", str(tmp_path / "bad.csv")], "bad.csv: no samples"),
     ):
-        name = f"bad{len(procs.started)}"
-        proc = procs.start(["-m", "shared.cli", "viewer", *args], env, name)
+        name = f"bad{len(procs.running)}"
+        proc = procs.spawn(["-m", "shared.cli", "viewer", *args], env, name)
         assert proc.wait(30) == 2
         log = procs.log(name)
         assert message in log and "Traceback" not in log
 
 
-def test_viewer_plays_a_recording(procs: Procs, env: dict[str, str], tmp_path: Path) -> None:
+def test_viewer_plays_a_recording(procs: Supervisor, env: dict[str, str], tmp_path: Path) -> None:
     """`--log REC.mcap`: the robot of a recording is drawn and shot, no bus needed."""
     spec = get_robot("kuka_iiwa")
     positions = [[spec.home[0] + i * 0.01, *spec.home[1:]] for i in range(100)]  # 2 s, 50 Hz
@@ -126,7 +126,7 @@ def test_viewer_plays_a_recording(procs: Procs, env: dict[str, str], tmp_path: P
     )
     shot = tmp_path / "replay.png"
     args = ["--log", str(path), "--screenshot", str(shot), "--screenshot-delay", "0.5"]
-    proc = procs.start(["-m", "shared.cli", "viewer", *args], env, "replay")
+    proc = procs.spawn(["-m", "shared.cli", "viewer", *args], env, "replay")
     assert proc.wait(90) == 0, procs.log("replay")
     log = procs.log("replay")
     assert "first robot drawn" in log and "Traceback" not in log

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from shared.bench.procs import Procs, bus_env
+from shared.launch.environment import child_env
+from shared.launch.supervisor import Supervisor
 from shared.viewer.meshcat_server import MeshcatServer
 
 
@@ -44,14 +45,14 @@ def test_web_port_on_loopback_only_and_url_reported() -> None:
     assert server.process.poll() is not None
 
 
-def test_server_ends_when_its_parent_is_killed(procs: Procs, tmp_path: Path) -> None:
+def test_server_ends_when_its_parent_is_killed(procs: Supervisor, tmp_path: Path) -> None:
     script = (
         "import time\n"
         "from shared.viewer.meshcat_server import MeshcatServer\n"
         "print(MeshcatServer.start().pid, flush=True)\n"
         "time.sleep(60)\n"
     )
-    parent = procs.start(["-c", script], bus_env("tcp/127.0.0.1:1"), "parent")
+    parent = procs.spawn(["-c", script], child_env("tcp/127.0.0.1:1", isolated=True), "parent")
     deadline = time.monotonic() + 30
     while not procs.log("parent").strip():
         assert time.monotonic() < deadline and parent.poll() is None, procs.log("parent")

@@ -1,5 +1,5 @@
 """The 50 Hz loop with one robot, through the real services: hub, real-time PyBullet
-simulator and controller processes over Zenoh (the controller tests' `Stack`).
+simulator and controller processes over Zenoh (a `shared.launch.robot_stack.RobotStack`).
 
 The arm does reach after reach: every few seconds this process displaces it to one of
 the task's start postures (a `Perturbation`), so the controller drives it most of the
@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from shared.bench.spread import Spread, percentiles
+from shared.launch.robot_stack import StackError
 
 WINDOW_S = 10.0  # state-to-command p99 per window of this length: the spread
 # The states that queued while the controller was starting are answered in a burst at
@@ -37,7 +38,7 @@ RESET_EVERY_S = 2.5  # a new reach this often
 
 
 def run_loop(stack, task, model_path: Path, seconds: float, event_seconds: float) -> dict:
-    """The three runs on a started `Stack` (hub and real-time simulator up)."""
+    """The three runs on a started `RobotStack` (hub and real-time simulator up)."""
     arrivals: list[tuple[int, int]] = []  # (arrival ns, answered state stamp ns)
     subscriber = stack.bus.subscribe(
         stack.bus.keys.command(stack.robot),
@@ -69,7 +70,7 @@ def _reach_again(stack, task, stop: threading.Event) -> None:
     k = 0
     while not stop.wait(RESET_EVERY_S):
         # No state for a moment (the machine is busy): the next reach, next time.
-        with contextlib.suppress(AssertionError):
+        with contextlib.suppress(StackError):
             stack.displace_to(starts[k % len(starts)])
         k += 1
 
@@ -77,10 +78,10 @@ def _reach_again(stack, task, stop: threading.Event) -> None:
 def _one_run(
     stack, model_path: Path, name: str, flags: list[str], seconds: float, arrivals
 ) -> dict:
-    out = stack.procs.log_dir / f"controller-{name}.json"
+    out = stack.work_dir / f"controller-{name}.json"
     first_status = len(stack.trace.statuses)
     stack.start_controller(
-        ["--model-file", str(model_path)], *flags, "--duration", str(seconds), "--json", str(out)
+        "--model-file", str(model_path), *flags, "--duration", str(seconds), "--json", str(out)
     )
     begin = time.time_ns()
     stack.controller.wait(seconds + 60)

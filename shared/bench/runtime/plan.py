@@ -78,15 +78,12 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
     from shared.bench import bus as bus_bench
     from shared.bench import trainer as trainer_bench
     from shared.bench.arms import ArmTask
-    from shared.bench.procs import Procs, bus_env, free_port
     from shared.bench.runtime.loadgen import LoadTask
     from shared.bench.runtime.loop import run_loop
     from shared.bench.runtime.scaling import max_robots, max_robots_within_period, measure_point
     from shared.bench.runtime.task_model import task_model
     from shared.bench.runtime.tick_cost import measure as tick_cost
-    from shared.bench.stack import Stack
-    from shared.bus.session import Bus
-    from shared.bus.settings import BusSettings
+    from shared.launch.robot_stack import RobotStack
     from shared.robots.icub import cache_dir
 
     load_before = os.getloadavg()
@@ -100,46 +97,39 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
         f"model of the {ARM} task: " + ("cached" if fit_s is None else f"fitted in {fit_s:.1f} s")
     )
     task = ArmTask.of(ARM)
-    with tempfile.TemporaryDirectory(prefix="bench-runtime-") as tmp:
-        procs = Procs(Path(tmp))
-        hub = f"tcp/127.0.0.1:{free_port()}"
-        env = bus_env(hub)
-        try:
-            with Bus.open(BusSettings(connect=[hub], hub_fallback=False)) as bus:
-                stack = Stack(procs, bus, env, ARM)
-                stack.start_hub()
-                say_when("one tick, piece by piece")
-                ticks = tick_cost(model_path, repeats, inner=100 if plan.quick else 300, bus=bus)
-                say_when(
-                    f"the loop, one robot: {plan.loop_s:g} s deadline, {plan.loop_s:g} s sleep, "
-                    f"{plan.event_s:g} s answering on arrival (real-time simulator)"
+    with (
+        tempfile.TemporaryDirectory(prefix="bench-runtime-") as tmp,
+        RobotStack(ARM, Path(tmp)) as stack,
+    ):
+        stack.start_hub()
+        say_when("one tick, piece by piece")
+        ticks = tick_cost(model_path, repeats, inner=100 if plan.quick else 300, bus=stack.bus)
+        say_when(
+            f"the loop, one robot: {plan.loop_s:g} s deadline, {plan.loop_s:g} s sleep, "
+            f"{plan.event_s:g} s answering on arrival (real-time simulator)"
+        )
+        stack.start_simulator()
+        runs = run_loop(stack, task, model_path, plan.loop_s, plan.event_s)
+        stack.stop_target()
+        stack.simulator.stop(signal.SIGTERM, 15)
+        task_path = stack.work_dir / "loadgen-task.json"
+        LoadTask.of_arm(ARM).save(task_path)
+        points = []
+        for batch in (True, False):
+            for n in plan.robots:
+                say_when(f"scaling: {n} robots, batching {'on' if batch else 'off'}")
+                points.append(
+                    measure_point(
+                        stack.supervisor,
+                        stack.bus,
+                        model_path,
+                        task_path,
+                        ARM,
+                        n,
+                        batch,
+                        plan.scaling_s,
+                    )
                 )
-                stack.start_simulator()
-                runs = run_loop(stack, task, model_path, plan.loop_s, plan.event_s)
-                stack.close()
-                os.kill(stack.simulator.pid, signal.SIGTERM)
-                stack.simulator.wait(15)
-                task_path = procs.log_dir / "loadgen-task.json"
-                LoadTask.of_arm(ARM).save(task_path)
-                points = []
-                for batch in (True, False):
-                    for n in plan.robots:
-                        say_when(f"scaling: {n} robots, batching {'on' if batch else 'off'}")
-                        points.append(
-                            measure_point(
-                                procs,
-                                bus,
-                                env,
-                                model_path,
-                                task_path,
-                                ARM,
-                                n,
-                                batch,
-                                plan.scaling_s,
-                            )
-                        )
-        finally:
-            procs.cleanup()
     say_when("the bus (attractor bench bus)")
     bus_figures = bus_bench.measure(plan.quick)
     say_when("the trainer (attractor bench trainer)")
@@ -168,8 +158,9 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
 
 def _code_version() -> dict:
     from shared.bench.provenance import code_version
+    from shared.launch.environment import REPO
 
-    with contextlib.chdir(Path(__file__).resolve().parents[3]):  # git runs where the code is
+    with contextlib.chdir(REPO):  # git runs where the code is
         return code_version()
 
 

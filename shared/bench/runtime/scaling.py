@@ -9,7 +9,6 @@ ticks (the controller's statistics) and state-to-command latency (the generator'
 from __future__ import annotations
 
 import json
-import os
 import signal
 import time
 from collections import Counter
@@ -67,9 +66,8 @@ def max_robots_within_period(points: list[Point], batch: bool = True) -> int:
 
 
 def measure_point(
-    procs,
+    supervisor,
     bus,
-    env,
     model_path: Path,
     task_path: Path,
     arm: str,
@@ -77,31 +75,34 @@ def measure_point(
     batch: bool,
     seconds: float,
 ) -> Point:
+    """One point: a load generator and a controller for `robots` robots, started by the
+    stack's `supervisor` (in its environment, their files in its log_dir)."""
     from shared.bus.lifecycle import wait_for_services
 
     tag = f"{robots}-{'batch' if batch else 'nobatch'}"
-    load_out = procs.log_dir / f"loadgen-{tag}.json"
-    status_out = procs.log_dir / f"controller-{tag}.json"
-    generator = procs.start(
+    load_out = supervisor.log_dir / f"loadgen-{tag}.json"
+    status_out = supervisor.log_dir / f"controller-{tag}.json"
+    generator = supervisor.spawn(
         ["-m", "shared.bench.runtime.loadgen", "--task", str(task_path), "--robots", str(robots)]
         + ["--out", str(load_out)],
-        env,
+        None,
         f"loadgen-{tag}",
     )
     try:
         if not wait_for_services(bus, ["bench-loadgen"], timeout_s=60):
-            raise RuntimeError(f"the load generator did not come up: {procs.log(f'loadgen-{tag}')}")
+            raise RuntimeError(
+                f"the load generator did not come up: {supervisor.log(f'loadgen-{tag}')}"
+            )
         command = ["-m", "shared.cli", "controller", "--model-file", str(model_path)]
         command += controller_args(arm, robots) + ["--duration", str(seconds)]
         command += ["--json", str(status_out)] + ([] if batch else ["--no-batch"])
-        controller = procs.start(command, env, f"controller-{tag}")
+        controller = supervisor.spawn(command, None, f"controller-{tag}")
         controller.wait(seconds + 120)
     finally:
         if generator.poll() is None:
-            os.kill(generator.pid, signal.SIGTERM)
-            generator.wait(30)
+            generator.stop(signal.SIGTERM, 30)
     if not status_out.exists():
-        raise RuntimeError(f"the controller wrote no status: {procs.log(f'controller-{tag}')}")
+        raise RuntimeError(f"the controller wrote no status: {supervisor.log(f'controller-{tag}')}")
     statuses = json.loads(status_out.read_text())
     load = json.loads(load_out.read_text())
     ticks = next(iter(statuses.values()))["ticks"]

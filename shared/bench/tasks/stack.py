@@ -1,55 +1,41 @@
 """The robot experiments' stack: the real services in lock-step, on a bus of their own.
 
-`TaskStack` starts hub, trainer and simulator (`--lockstep --task T`) as `attractor`
-processes (shared.launch's supervisor, own free ports), teaches the task with `attractor
-teach`, trains through the trainer's REST API, then runs a tracker (`--clock sim`) and a
-controller (`--lockstep --model T@production`). `reproduce(q0)` puts the resting arm at
-the joint posture q0 (a simulator displacement) and watches the closed loop until the
-controller converges or the simulation time runs out; the returned `Reproduction` holds
-the end effector's path with its simulation times. `pause()` stops the controller so that
-the simulator holds its tick (lock-step with nobody commanding) while a tracker with a
-scenario timed from that tick is started.
+`TaskStack` (a `shared.launch.robot_stack.RobotStack`: own free ports) starts hub,
+trainer and simulator (`--lockstep --task T`) as `attractor` processes, teaches the task
+with `attractor teach`, trains through the trainer's REST API, then runs a tracker
+(`--clock sim`) and a controller (`--lockstep --model T@production`). `reproduce(q0)` puts
+the resting arm at the joint posture q0 (a simulator displacement) and watches the closed
+loop until the controller converges or the simulation time runs out; the returned
+`Reproduction` holds the end effector's path with its simulation times. `pause()` stops
+the controller so that the simulator holds its tick (lock-step with nobody commanding)
+while a tracker with a scenario timed from that tick is started.
 """
 
 from __future__ import annotations
 
 import io
 import logging
-import os
-import signal
-import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from shared.bus.lifecycle import alive_services
-from shared.bus.messages import (
-    ControllerStatus,
-    EndEffectorPose,
-    JointState,
-    JointVelocityCommand,
-    Perturbation,
-)
-from shared.bus.messages import Vector3 as Vec3
-from shared.bus.settings import BusSettings
 from shared.control import TargetFrame
 from shared.launch.environment import child_env
 from shared.launch.ports import free_port
+from shared.launch.robot_stack import REST_RAD_S, RobotStack, StackError
 from shared.launch.services import ServiceSpec
-from shared.launch.stack import Stack, open_launcher_bus
-from shared.launch.supervisor import Running, Supervisor
+from shared.launch.supervisor import Running
 from shared.launch.teach import teach
 from shared.launch.trainer_client import TrainerClient
-from shared.robots import Kinematics, get_robot
+from shared.robots import Kinematics
 from shared.robots.tasks import Task, get_task
 
 log = logging.getLogger("shared.bench.tasks.main")
 
 REACH_M = 0.005  # a reproduction reached its goal when the hand came this close
-REST_RAD_S = 0.01  # joint speed below which the arm counts as at rest
 CONVERGED_TICKS = 3  # zero commands in a row after the start: the controller converged
 STALL_M, STALL_S = 0.001, 2.0  # the hand moved less than this in that long: stuck
 
@@ -63,30 +49,6 @@ class Model:
     K: int  # noqa: N815 - the paper's name
     attractor: np.ndarray  # in the target's frame
     passed: bool
-
-
-@dataclass
-class Trace:
-    """What the bench watches, compactly, appended on Zenoh's threads."""
-
-    poses: list[tuple[int, np.ndarray]] = field(default_factory=list)  # (stamp, ee xyz)
-    states: list[tuple[int, np.ndarray, float]] = field(default_factory=list)  # (stamp, q, max|v|)
-    commands: list[tuple[int, float]] = field(default_factory=list)  # (state stamp, max|q_dot|)
-    statuses: list[tuple[float, str]] = field(default_factory=list)  # (monotonic s, state)
-
-    def on_pose(self, m: EndEffectorPose) -> None:
-        p = m.pose.position
-        self.poses.append((m.header.stamp_ns, np.array([p.x, p.y, p.z])))
-
-    def on_state(self, m: JointState) -> None:
-        speed = max((abs(v) for v in m.velocity), default=0.0)
-        self.states.append((m.header.stamp_ns, np.array(m.position), speed))
-
-    def on_status(self, m: ControllerStatus) -> None:
-        self.statuses.append((time.monotonic(), m.state))
-
-    def on_command(self, m: JointVelocityCommand) -> None:
-        self.commands.append((m.state_stamp_ns, max((abs(v) for v in m.velocities), default=0.0)))
 
 
 @dataclass
@@ -130,34 +92,23 @@ class Reproduction:
         return np.gradient(self.x, self.t, axis=0)
 
 
-class StackError(RuntimeError):
-    """A service failed, or the loop did not do what the bench waited for."""
-
-
-class TaskStack:
+class TaskStack(RobotStack):
     """The services of one task's experiments. Use as a context manager."""
 
     def __init__(self, task: str, work_dir: Path, log_file: Path | None = None) -> None:
         self.task: Task = get_task(task)
-        self.robot = self.task.robot
-        self.spec = get_robot(self.robot)
-        self.kinematics = Kinematics(self.spec)
-        self.work_dir = Path(work_dir)
-        self.work_dir.mkdir(parents=True, exist_ok=True)
-        self.hub = f"tcp/127.0.0.1:{free_port()}"
-        self.trainer_port = free_port()
-        self.settings = BusSettings(connect=[self.hub], hub_fallback=False)
-        self.env = child_env(self.settings)
-        self.env.setdefault("ATTRACTOR_LOG_LEVEL", "INFO")
         self._log = open(log_file, "a") if log_file else io.StringIO()  # noqa: SIM115
-        self.stop_event = threading.Event()
-        self.supervisor = Supervisor(self.env, self._log, grace_s=5.0)
-        self.trace = Trace()
+        # The bench's own directory (relative paths), no log file per process: the
+        # services' prefixed lines go to `log_file`.
+        super().__init__(
+            self.task.robot, work_dir, out=self._log, logs=False, cwd=None, compact=True
+        )
+        self.kinematics = Kinematics(self.spec)
+        self.trainer_port = free_port()
         self.model: Model | None = None
         self.frame = TargetFrame.from_pose(
             np.array(self.task.target_position), np.array(self.task.target_orientation)
         )
-        self._controller: Running | None = None
         self.controller_args: tuple = ()  # what the running controller was started with
         self.tracker_args: tuple = ()
         self.rest_posture: np.ndarray | None = None  # at the goal, converged
@@ -165,27 +116,20 @@ class TaskStack:
         self._stuck = False
         self._tracker: Running | None = None
         self._recorder: Running | None = None
-        self._bus = None
-        self._subscribers: list = []
+
+    def environment(self) -> dict[str, str]:
+        """The bench's own environment (its ATTRACTOR_* settings too) on the task's bus."""
+        env = child_env(self.settings)
+        env.setdefault("ATTRACTOR_LOG_LEVEL", "INFO")
+        return env
 
     # -- lifecycle -------------------------------------------------------------------
 
     def __enter__(self) -> TaskStack:
-        self._bus = open_launcher_bus(self.settings)
-        self.stack = Stack(self.supervisor, self._bus, self.stop_event)
-        keys = self._bus.keys
-        t = self.trace
-        self._subscribers = [
-            self._bus.subscribe(keys.ee_pose(self.robot), t.on_pose),
-            self._bus.subscribe(keys.joint_state(self.robot), t.on_state),
-            self._bus.subscribe(keys.command(self.robot), t.on_command),
-            self._bus.subscribe(keys.controller_status(self.robot), t.on_status),
-        ]
-        self._perturb = self._bus.publisher(keys.perturbation(self.robot))
         try:
-            self.stack.bring_up(
+            self.bring_up(
                 [
-                    ServiceSpec("bus", ("--listen", self.hub), stage=0, reuse=False),
+                    self.hub_spec(),
                     ServiceSpec(
                         "trainer",
                         (
@@ -199,12 +143,7 @@ class TaskStack:
                         stage=1,
                         reuse=False,
                     ),
-                    ServiceSpec(
-                        "simulator",
-                        ("--robot", self.robot, "--task", self.task.name, "--lockstep"),
-                        stage=1,
-                        reuse=False,
-                    ),
+                    self.simulator_spec("--task", self.task.name, "--lockstep"),
                 ]
             )
         except BaseException:
@@ -212,49 +151,16 @@ class TaskStack:
             raise
         return self
 
-    def __exit__(self, *_exc: object) -> None:
-        self.close()
-
     def close(self) -> None:
-        for subscriber in self._subscribers:
-            subscriber.undeclare()
-        self._subscribers = []
-        report = self.supervisor.stop_all()
-        if report.left_behind:
-            log.error("processes left behind: %s", report.left_behind)
-        if self._bus is not None:
-            self._bus.close()
-            self._bus = None
+        super().close()
         self._log.close()
-
-    def _start(self, spec: ServiceSpec) -> Running:
-        running = self.supervisor.start(spec)
-        self.stack.wait_ready([running])
-        return running
-
-    def _stop(self, running: Running | None) -> None:
-        """SIGTERM one service's process group, wait for it and its liveliness token."""
-        if running is None or running.exited():
-            return
-        running.reported = True  # an exit we asked for, not a death
-        try:
-            os.killpg(running.proc.pid, signal.SIGTERM)
-            running.proc.wait(10)
-        except ProcessLookupError:
-            pass
-        deadline = time.monotonic() + 5
-        while time.monotonic() < deadline:
-            instances = alive_services(self._bus, timeout_s=0.3).get(running.name, [])
-            if not any(i.endswith(f"-{running.proc.pid}") for i in instances):
-                return
-            time.sleep(0.05)
 
     # -- teaching and training -------------------------------------------------------
 
     def teach(self, n_demos: int | None = None):
         """`attractor teach` on the simulator, then `demos-from-log`: demonstrations in the
         target's frame (as taught), and the same in the world frame."""
-        demos = teach(self.robot, self.task.name, self.env, self.stop_event, demos=n_demos)
+        demos = teach(self.robot, self.task.name, self.env, self.stop, demos=n_demos)
         return demos
 
     def train(
@@ -291,37 +197,25 @@ class TaskStack:
 
     def start_tracker(self, *scenario: str) -> None:
         """A tracker on the simulation clock (default: the target held still)."""
-        self._stop(self._tracker)
+        self.stop_service(self._tracker)
         scenario = scenario or ("--scenario", "static")
         self.tracker_args = scenario
-        self._tracker = self._start(
+        self._tracker = self.start_service(
             ServiceSpec(
                 "tracker", ("--task", self.task.name, "--clock", "sim", *scenario), reuse=False
             )
         )
 
-    def start_controller(self, *extra: str, model: tuple[str, ...] | None = None) -> None:
+    def start_controller(self, *extra: str, model: tuple[str, ...] | None = None) -> Running:
         """A lock-step controller following `TASK@production` (after stopping the last);
         `extra` flags are added (e.g. `--velocity-scale 0.5`), `model` replaces
         `--model TASK@production` (e.g. `("--model", "other@production")`)."""
-        self._stop(self._controller)
+        self.stop_controller()
         self.controller_args = (model, extra)
         self._controller_started = time.monotonic()
-        self._controller = self._start(
-            ServiceSpec(
-                "controller",
-                (
-                    "--robot",
-                    self.robot,
-                    *(model or ("--model", f"{self.task.name}@production")),
-                    "--lockstep",
-                    "--wait-for-model",
-                    "--status-rate",
-                    "10",
-                    *extra,
-                ),
-                reuse=False,
-            )
+        model = model or ("--model", f"{self.task.name}@production")
+        return super().start_controller(
+            *model, "--lockstep", "--wait-for-model", *extra, status_rate=10
         )
 
     def start_recorder(self, path: Path) -> None:
@@ -329,21 +223,21 @@ class TaskStack:
         self.stop_recorder()
         p = self.settings.prefix.rstrip("/")
         topics = f"{p}/robots/**,{p}/targets/**,{p}/controllers/**,{p}/sim/**"
-        self._recorder = self._start(
+        self._recorder = self.start_service(
             ServiceSpec(
                 "recorder", ("--out", str(path), "--force", "--topics", topics), reuse=False
             )
         )
 
     def stop_recorder(self) -> None:
-        self._stop(self._recorder)
+        self.stop_service(self._recorder)
         self._recorder = None
 
     def pause(self) -> int:
         """Stop the controller; the lock-step simulator then holds its tick. Returns the
         stamp of the tick it holds (ns of simulation time)."""
-        self._stop(self._controller)
-        self._controller = None
+        self.stop_controller()
+        self.controller = None
         self.controller_args = ("paused",)
         # The simulator drops a silent commander after its --lockstep-timeout (1 s), then,
         # nobody commanding, re-sends the held tick every 0.1 s.
@@ -380,11 +274,6 @@ class TaskStack:
     def period_s(self) -> float:
         """The simulator's control period (its default 50 Hz)."""
         return 0.02
-
-    def latest_posture(self) -> np.ndarray:
-        if not self.trace.states:
-            raise StackError("no joint state yet")
-        return self.trace.states[-1][1]
 
     def _last_state_stamp(self) -> int:
         return self.trace.states[-1][0] if self.trace.states else -1
@@ -438,32 +327,9 @@ class TaskStack:
         self._stuck = False
         self.wait_rest(timeout_s)
 
-    def displace_to(self, q: np.ndarray) -> None:
-        """Displace the resting arm's joints to q (the simulator takes offsets)."""
-        if not self.trace.states:
-            raise StackError("no joint state yet")
-        offsets = np.asarray(q, dtype=float) - self.trace.states[-1][1]
-        self._perturb.put(
-            Perturbation(
-                header=self._perturb.header(),
-                kind="displace",
-                joint_names=list(self.spec.joint_names),
-                joint_offsets=offsets.tolist(),
-            )
-        )
-
-    def push(self, force: tuple[float, float, float], duration_s: float) -> None:
-        """Push the end-effector link with `force` (N, world) for `duration_s`."""
-        fx, fy, fz = force
-        self._perturb.put(
-            Perturbation(
-                header=self._perturb.header(),
-                kind="push",
-                link=self.spec.ee_link,
-                force=Vec3(x=fx, y=fy, z=fz),
-                duration_s=duration_s,
-            )
-        )
+    def displace_to(self, q: np.ndarray, *, settle_s: float = 0.0) -> None:
+        """Displace the joints to q now (`reproduce` and `settle` wait for rest first)."""
+        super().displace_to(q, settle_s=settle_s)
 
     def _first_state_at(self, q: np.ndarray, since: int, timeout_s: float = 20.0) -> int:
         found: list[int] = []

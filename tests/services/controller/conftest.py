@@ -28,29 +28,17 @@ def arm_models(tmp_path_factory) -> Iterator[dict[str, tuple[ArmTask, StableDS, 
 @pytest.fixture(scope="module", params=ARMS)
 def lockstep(request, tmp_path_factory, arm_models):
     """Hub, simulator and controller in lock-step for one arm, shared by a module's tests."""
-    from shared.bench.procs import Procs, bus_env, free_port
-    from shared.bench.stack import Stack
-    from shared.bus.session import Bus
-    from shared.bus.settings import BusSettings
+    from tests.support.controller_stack import ControllerStack
 
     name = request.param
     task, model, path = arm_models[name]
-    processes = Procs(tmp_path_factory.mktemp(f"lockstep-{name}"))
-    hub = f"tcp/127.0.0.1:{free_port()}"
-    try:
-        with Bus.open(BusSettings(connect=[hub], hub_fallback=False)) as session:
-            stack = Stack(processes, session, bus_env(hub), name)
-            stack.start_hub()
-            stack.start_simulator("--lockstep")
-            # The arm stays where the simulator starts it, at its catalogue home: the
-            # module's first test reaches the goal from there.
-            stack.goal_offset = task.goal - task.target
-            stack.set_target(task.target)
-            stack.model_args = ["--model-file", str(path)]
-            stack.start_controller(stack.model_args, "--lockstep")
-            try:
-                yield stack, task, model
-            finally:
-                stack.close()
-    finally:
-        processes.cleanup()
+    with ControllerStack(name, tmp_path_factory.mktemp(f"lockstep-{name}")) as stack:
+        stack.start_hub()
+        stack.start_simulator("--lockstep")
+        # The arm stays where the simulator starts it, at its catalogue home: the
+        # module's first test reaches the goal from there.
+        stack.goal_offset = task.goal - task.target
+        stack.set_target(task.target)
+        stack.model_args = ["--model-file", str(path)]
+        stack.start_controller(*stack.model_args, "--lockstep")
+        yield stack, task, model

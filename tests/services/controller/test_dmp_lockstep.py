@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 
 from shared.bench.arms import ArmTask
-from shared.bench.procs import bus_env, free_port
-from shared.bench.stack import position
 from shared.ds import Demonstration
 from shared.ds.dmp import fit_dmp
 from tests.services.controller.startup import assert_start_up_error
+from tests.support.controller_stack import ControllerStack, position
 
 REACH_ERROR = 0.005  # m
 
@@ -29,29 +28,15 @@ def icub_dmp(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def dmp_stack(tmp_path_factory, icub_dmp):
-    from shared.bench.procs import Procs
-    from shared.bench.stack import Stack
-    from shared.bus.session import Bus
-    from shared.bus.settings import BusSettings
-
     task, dmp, path = icub_dmp
-    processes = Procs(tmp_path_factory.mktemp("dmp-lockstep"))
-    hub = f"tcp/127.0.0.1:{free_port()}"
-    try:
-        with Bus.open(BusSettings(connect=[hub], hub_fallback=False)) as session:
-            stack = Stack(processes, session, bus_env(hub), "icub")
-            stack.start_hub()
-            stack.start_simulator("--lockstep")
-            stack.displace_to(task.q_goal)
-            stack.goal_offset = task.frame.to_world(dmp.goal_) - task.target
-            stack.set_target(task.target)
-            stack.start_controller(["--policy", "dmp", "--model-file", str(path)], "--lockstep")
-            try:
-                yield stack, task, dmp
-            finally:
-                stack.close()
-    finally:
-        processes.cleanup()
+    with ControllerStack("icub", tmp_path_factory.mktemp("dmp-lockstep")) as stack:
+        stack.start_hub()
+        stack.start_simulator("--lockstep")
+        stack.displace_to(task.q_goal)
+        stack.goal_offset = task.frame.to_world(dmp.goal_) - task.target
+        stack.set_target(task.target)
+        stack.start_controller("--policy", "dmp", "--model-file", str(path), "--lockstep")
+        yield stack, task, dmp
 
 
 def test_the_dmp_reproduces_its_demonstration_through_the_real_loop(dmp_stack) -> None:

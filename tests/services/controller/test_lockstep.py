@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from shared.bench.arms import velocity_limits
-from shared.bench.stack import position
+from tests.support.controller_stack import position
 
 REACH_ERROR = 0.005  # m
 
@@ -64,7 +64,7 @@ def test_push_recovers_and_still_reaches(lockstep) -> None:
     stack.wait_status(lambda s: s.state == "converged", time.time_ns())
     seen = len(stack.trace.poses)
     pushed = time.time_ns()
-    stack.push(task.spec.ee_link, (0.0, 0.0, 40.0), 0.3)
+    stack.push((0.0, 0.0, 40.0), 0.3, link=task.spec.ee_link)
     stack.wait_status(lambda s: s.state == "converged", pushed + 100_000_000)
     distances = [np.linalg.norm(position(p) - task.goal) for p in stack.trace.poses[seen:]]
     assert max(distances) > 0.01, "the push did not move the arm"
@@ -83,11 +83,11 @@ def test_slowed_robot_is_slower_on_the_same_path(lockstep, record_property) -> N
     # Limits at a third of what the unslowed reach needs on a typical tick: they bind for
     # most of the way.
     scale = np.median(np.max(np.abs(normal.commands()) / limits, axis=1)) / 3
-    stack.start_controller(stack.model_args, "--lockstep", "--velocity-scale", f"{scale:.4f}")
+    stack.start_controller(*stack.model_args, "--lockstep", "--velocity-scale", f"{scale:.4f}")
     try:
         slowed = stack.reach(q0, timeout_s=60)
     finally:
-        stack.start_controller(stack.model_args, "--lockstep")
+        stack.start_controller(*stack.model_args, "--lockstep")
     assert np.all(np.abs(slowed.commands()) <= round(scale, 4) * limits + 1e-9)
     most = 0.2 * np.linalg.norm(normal.start - task.goal)  # the main motion, not the final creep
     assert slowed.time_to(most) > 1.5 * normal.time_to(most)
@@ -101,7 +101,7 @@ def test_outside_region_with_stop_holds(lockstep) -> None:
     # Last in the module: it leaves the `stop` controller running. The target moves so far
     # that the arm, at rest at the old goal, lies outside region C in the target's frame.
     stack, task, model = lockstep
-    stack.start_controller(stack.model_args, "--lockstep", "--outside", "stop")
+    stack.start_controller(*stack.model_args, "--lockstep", "--outside", "stop")
     lower, upper = (np.array(model.report.regions[0][k]) for k in ("lower", "upper"))
     stack.wait_status(lambda s: s.state == "converged", time.time_ns())
     moved = time.time_ns()

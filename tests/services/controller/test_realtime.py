@@ -13,11 +13,8 @@ import time
 
 import pytest
 
-from shared.bench.procs import Procs, bus_env, free_port
-from shared.bench.stack import Stack
-from shared.bus.session import Bus
-from shared.bus.settings import BusSettings
 from shared.distribution import ModelAnnouncer, ServedModel, serve_models
+from tests.support.controller_stack import ControllerStack
 
 PERIOD_NS = 20_000_000
 
@@ -33,25 +30,18 @@ def realtime(tmp_path_factory, arm_models):
         content = served.get((name, version))
         return ServedModel(content, int(version)) if content and version.isdigit() else content
 
-    processes = Procs(tmp_path_factory.mktemp("realtime"))
-    hub = f"tcp/127.0.0.1:{free_port()}"
-    try:
-        with Bus.open(BusSettings(connect=[hub], hub_fallback=False)) as session:
-            stack = Stack(processes, session, bus_env(hub), "katana")
-            queryable = serve_models(session, lookup)
-            stack.start_hub()
-            stack.start_simulator()
-            stack.displace_to(task.q_goal)  # the demonstrations' branch, as after teaching
-            stack.goal_offset = task.goal - task.target
-            stack.set_target(task.target)
-            stack.start_controller(["--model", "reach@prod"])
-            try:
-                yield stack, task, served, ModelAnnouncer(session)
-            finally:
-                stack.close()
-                queryable.undeclare()
-    finally:
-        processes.cleanup()
+    with ControllerStack("katana", tmp_path_factory.mktemp("realtime")) as stack:
+        queryable = serve_models(stack.bus, lookup)
+        stack.start_hub()
+        stack.start_simulator()
+        stack.displace_to(task.q_goal)  # the demonstrations' branch, as after teaching
+        stack.goal_offset = task.goal - task.target
+        stack.set_target(task.target)
+        stack.start_controller("--model", "reach@prod")
+        try:
+            yield stack, task, served, ModelAnnouncer(stack.bus)
+        finally:
+            queryable.undeclare()
 
 
 def test_hot_swap_mid_run_misses_no_tick(realtime) -> None:
@@ -94,7 +84,7 @@ def test_a_bad_model_at_run_time_holds_and_says_why(realtime) -> None:
     time.sleep(0.3)
     later = [c for c in stack.trace.commands if c.header.stamp_ns > status.header.stamp_ns]
     assert later and all(not any(c.velocities) for c in later), "the robot did not hold"
-    log = stack.procs.log(stack.controller_log)
+    log = stack.controller.log()
     assert log.count("model reach@3 cannot be used") == 1
     # A good version again: it drives again.
     sent = time.time_ns()

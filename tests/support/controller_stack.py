@@ -1,39 +1,18 @@
-"""A real stack for the controller's tests: hub, PyBullet simulator, controller, over Zenoh.
-
-The test process plays the tracker (it publishes the target pose) and watches every
-state, command and status through callbacks that only append to lists.
+"""The controller tests' stack: a `RobotStack` (hub, simulator, controller on a bus of
+their own) with what the tests wait for and measure: a status, a pose near a point, a
+whole reach from a start posture (`Reach`), a target jump mid-motion.
 """
 
 from __future__ import annotations
 
-import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from shared.bench.procs import Procs
-from shared.bus.lifecycle import wait_for_services
-from shared.bus.messages import (
-    ControllerStatus,
-    EndEffectorPose,
-    JointState,
-    JointVelocityCommand,
-    Perturbation,
-    Pose,
-    TargetPose,
-    Vector3,
-)
-from shared.bus.session import Bus
-
-
-@dataclass
-class Trace:
-    states: list[JointState] = field(default_factory=list)
-    poses: list[EndEffectorPose] = field(default_factory=list)
-    commands: list[JointVelocityCommand] = field(default_factory=list)
-    statuses: list[ControllerStatus] = field(default_factory=list)
+from shared.bus.messages import ControllerStatus, EndEffectorPose
+from shared.launch.robot_stack import RobotStack
 
 
 def position(pose: EndEffectorPose) -> np.ndarray:
@@ -41,145 +20,19 @@ def position(pose: EndEffectorPose) -> np.ndarray:
     return np.array([p.x, p.y, p.z])
 
 
-class Stack:
-    def __init__(self, procs: Procs, bus: Bus, env: dict[str, str], robot: str) -> None:
-        self.procs, self.bus, self.env, self.robot = procs, bus, env, robot
-        keys = bus.keys
-        self.trace = Trace()
-        self._subscribers = [
-            bus.subscribe(keys.joint_state(robot), self.trace.states.append),
-            bus.subscribe(keys.ee_pose(robot), self.trace.poses.append),
-            bus.subscribe(keys.command(robot), self.trace.commands.append),
-            bus.subscribe(keys.controller_status(robot), self.trace.statuses.append),
-        ]
-        self.target_pub = bus.publisher(keys.target_pose("target"))
-        self.perturb_pub = bus.publisher(keys.perturbation(robot))
-        self.controller = None
-        self.simulator = None
-        self._n_controllers = 0
+class ControllerStack(RobotStack):
+    """The test process plays the tracker (`set_target`) and watches every state,
+    command and status (the trace keeps the messages)."""
+
+    def __init__(self, robot: str, work_dir: Path) -> None:
+        super().__init__(robot, work_dir)
         self.goal_offset = np.zeros(3)  # the goal from the target (world axes)
-        self._closed = threading.Event()
-        self._target_thread: threading.Thread | None = None
-
-    def start_hub(self) -> None:
-        self.procs.start(["-m", "shared.cli", "bus"], self.env, "hub")
-        assert wait_for_services(self.bus, ["bus"], timeout_s=20), self.procs.log("hub")
-
-    def start_simulator(self, *args: str) -> None:
-        self.simulator = self.procs.start(
-            ["-m", "shared.cli", "simulator", "--robot", self.robot, *args], self.env, "simulator"
-        )
-        assert wait_for_services(self.bus, ["simulator"], timeout_s=30), self.procs.log("simulator")
-
-    def start_controller(self, model_args: list[str], *args: str) -> str:
-        """Start a controller (after stopping the last one); returns its log's name."""
-        self.stop_controller()
-        self._n_controllers += 1
-        name = f"controller{self._n_controllers}"
-        self.controller = self.procs.start(
-            [
-                "-m",
-                "shared.cli",
-                "controller",
-                "--robot",
-                self.robot,
-                *model_args,
-                "--status-rate",
-                "20",
-                *args,
-            ],
-            self.env,
-            name,
-        )
-        self.controller_log = name
-        assert wait_for_services(self.bus, ["controller"], timeout_s=30), self.procs.log(name)
-        return name
-
-    def stop_controller(self) -> None:
-        if self.controller is not None and self.controller.poll() is None:
-            self.controller.terminate()
-            self.controller.wait(10)
-            # Until the liveliness token is gone, a new controller would look alive at once.
-            deadline = time.monotonic() + 5
-            while "controller" in _alive(self.bus) and time.monotonic() < deadline:
-                time.sleep(0.05)
-
-    # -- acting ----------------------------------------------------------------------
-
-    def set_target(self, target: np.ndarray) -> None:
-        """Publish the target now and then every 50 ms, as the tracker does."""
-        self.target = np.asarray(target, dtype=float)
-        self._publish_target()
-        if self._target_thread is None:
-            self._target_thread = threading.Thread(target=self._keep_target, daemon=True)
-            self._target_thread.start()
 
     @property
     def goal(self) -> np.ndarray:
         """Where the arm should end: the model's attractor beside the target."""
-        return self.target + self.goal_offset
-
-    def _publish_target(self) -> None:
-        x, y, z = (float(v) for v in self.target)
-        self.target_pub.put(
-            TargetPose(
-                header=self.target_pub.header("world"),
-                pose=Pose(position=Vector3(x=x, y=y, z=z)),
-            )
-        )
-
-    def _keep_target(self) -> None:
-        while not self._closed.wait(0.05):
-            self._publish_target()
-
-    def close(self) -> None:
-        self._closed.set()
-        if self._target_thread is not None:
-            self._target_thread.join(1.0)
-
-    def wait_rest(self, speed: float = 0.01, timeout_s: float = 3.0) -> None:
-        """Until the last joint state's velocities are all below `speed` (rad/s)."""
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if self.trace.states and (
-                not self.trace.states[-1].velocity
-                or max(abs(v) for v in self.trace.states[-1].velocity) < speed
-            ):
-                return
-            time.sleep(0.005)
-
-    def latest_q(self, timeout_s: float = 10.0) -> np.ndarray:
-        deadline = time.monotonic() + timeout_s
-        while not self.trace.states:
-            assert time.monotonic() < deadline, "no joint state"
-            time.sleep(0.01)
-        return np.array(self.trace.states[-1].position)
-
-    def displace_to(self, q: np.ndarray) -> None:
-        """Displace the joints to q (the simulator takes offsets: from the arm at rest)."""
-        self.wait_rest()
-        names = self.trace.states[-1].names if self.trace.states else None
-        offsets = np.asarray(q) - self.latest_q()
-        self.perturb_pub.put(
-            Perturbation(
-                header=self.perturb_pub.header(),
-                kind="displace",
-                joint_names=names,
-                joint_offsets=offsets.tolist(),
-            )
-        )
-
-    def push(self, link: str, force: tuple[float, float, float], duration_s: float) -> None:
-        fx, fy, fz = force
-        self.perturb_pub.put(
-            Perturbation(
-                header=self.perturb_pub.header(),
-                kind="push",
-                link=link,
-                force=Vector3(x=fx, y=fy, z=fz),
-                duration_s=duration_s,
-            )
-        )
+        assert self.published_target is not None, "no target set"
+        return self.published_target + self.goal_offset
 
     def jump_target_halfway(self, q0: np.ndarray, start: np.ndarray, target: np.ndarray) -> int:
         """From rest, displace the arm to q0 (hand at `start`) and move the target to
@@ -203,9 +56,8 @@ class Stack:
                     return status
             time.sleep(0.01)
         last = self.trace.statuses[-1] if self.trace.statuses else None
-        raise AssertionError(
-            f"status never matched; last {last}\n{self.procs.log(self.controller_log)[-3000:]}"
-        )
+        log = self.controller.log()[-3000:] if self.controller is not None else ""
+        raise AssertionError(f"status never matched; last {last}\n{log}")
 
     def wait_pose_near(self, point: np.ndarray, tolerance: float, timeout_s: float = 10.0) -> int:
         """Index of the first ee pose (from now on) within `tolerance` of `point`."""
@@ -283,7 +135,7 @@ class Stack:
 
 @dataclass
 class Reach:
-    stack: Stack
+    stack: ControllerStack
     first: int  # index into trace.poses
     last: int
     start: np.ndarray
@@ -318,14 +170,3 @@ class Reach:
         return np.array(
             [s.velocity for s in self.stack.trace.states if lo < s.header.stamp_ns <= hi]
         )
-
-
-def _alive(bus: Bus) -> set[str]:
-    from shared.bus.lifecycle import alive_services
-
-    return set(alive_services(bus, timeout_s=0.3))
-
-
-def write_model(model, path: Path) -> Path:
-    model.save(path)
-    return path

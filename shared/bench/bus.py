@@ -13,10 +13,8 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import signal
 import statistics
-import subprocess
 import sys
 import tempfile
 import threading
@@ -24,23 +22,6 @@ import time
 from pathlib import Path
 
 from shared.cli.paths import check_files
-
-REPO = Path(__file__).resolve().parents[2]
-
-
-def _free_endpoint() -> str:
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return f"tcp/127.0.0.1:{s.getsockname()[1]}"
-
-
-def _spawn(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen[bytes]:
-    with open(log, "wb") as out:
-        return subprocess.Popen(
-            [sys.executable, *args], env=env, cwd=REPO, stdout=out, stderr=subprocess.STDOUT
-        )
 
 
 def _percentile(values: list[float], q: float) -> float:
@@ -77,14 +58,14 @@ def _wait_until_written(path: Path, count: int, t0: float, timeout_s: float = 12
     return time.monotonic()
 
 
-def _latency(bus, env, workdir: Path, count: int) -> dict[str, float]:
+def _latency(bus, supervisor, count: int) -> dict[str, float]:
     from shared.bus.lifecycle import wait_for_services
     from shared.bus.messages import JointVelocityCommand
 
     key = bus.keys.command("bench_latency")
-    out = workdir / "latency.json"
-    sink = _spawn(
-        ["-m", "shared.bench.bus", "sink", key, str(count), str(out)], env, workdir / "sink.log"
+    out = supervisor.log_dir / "latency.json"
+    sink = supervisor.spawn(
+        ["-m", "shared.bench.bus", "sink", key, str(count), str(out)], None, "sink"
     )
     try:
         if not wait_for_services(bus, ["bench-sink"], timeout_s=30):
@@ -99,8 +80,7 @@ def _latency(bus, env, workdir: Path, count: int) -> dict[str, float]:
         sink.wait(30)
     finally:
         if sink.poll() is None:
-            os.kill(sink.pid, signal.SIGKILL)
-            sink.wait()
+            sink.stop(signal.SIGKILL, None)
     latencies_us = json.loads(out.read_text())["latencies_us"]
     return {
         "messages": count,
@@ -112,16 +92,16 @@ def _latency(bus, env, workdir: Path, count: int) -> dict[str, float]:
     }
 
 
-def _throughput(bus, env, workdir: Path, count: int) -> dict[str, float]:
+def _throughput(bus, supervisor, count: int) -> dict[str, float]:
     from shared.bus.lifecycle import wait_for_services
     from shared.bus.mcap_log import read_log
     from shared.bus.messages import JointVelocityCommand
 
-    log = workdir / "throughput.mcap"
-    recorder = _spawn(
+    log = supervisor.log_dir / "throughput.mcap"
+    recorder = supervisor.spawn(
         ["-m", "services.recorder", "--out", str(log), "--flush-interval", "0.1"],
-        env,
-        workdir / "recorder.log",
+        None,
+        "recorder",
     )
     try:
         if not wait_for_services(bus, ["recorder"], timeout_s=30):
@@ -142,12 +122,10 @@ def _throughput(bus, env, workdir: Path, count: int) -> dict[str, float]:
             publisher.put_raw(payload)
         published_s = time.monotonic() - t0
         on_disk_s = _wait_until_written(log, count, t0) - t0
-        os.kill(recorder.pid, signal.SIGTERM)
-        recorder.wait(10)
+        recorder.stop(signal.SIGTERM, 10)
     finally:
         if recorder.poll() is None:
-            os.kill(recorder.pid, signal.SIGKILL)
-            recorder.wait()
+            recorder.stop(signal.SIGKILL, None)
     messages, report = read_log(log)
     seqs = [m.message.header.seq for m in messages if m.message is not None]
     lost = count - len(messages)
@@ -167,21 +145,23 @@ def measure(quick: bool) -> dict:
     """Hop latency and recorder throughput, on a hub of their own."""
     from shared.bus.session import Bus
     from shared.bus.settings import BusSettings
+    from shared.launch.environment import REPO, child_env
+    from shared.launch.ports import free_endpoint
+    from shared.launch.supervisor import Supervisor
 
     lat_n, rec_n = (500, 5000) if quick else (3000, 30000)
-    endpoint = _free_endpoint()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
-    env.update(ATTRACTOR_ZENOH_CONNECT=endpoint, ATTRACTOR_LOG_LEVEL="WARNING")
+    endpoint = free_endpoint()
+    env = child_env(endpoint, isolated=True, ATTRACTOR_LOG_LEVEL="WARNING")
     with tempfile.TemporaryDirectory(prefix="bench-bus-") as tmp:
-        workdir = Path(tmp)
-        hub = _spawn(["-m", "shared.cli", "bus"], env, workdir / "hub.log")
+        supervisor = Supervisor(env, cwd=REPO, log_dir=Path(tmp))
+        hub = supervisor.spawn(["-m", "shared.cli", "bus"], None, "hub")
         try:
             with Bus.open(BusSettings(connect=[endpoint], hub_fallback=False)) as bus:
-                latency = _latency(bus, env, workdir, lat_n)
-                throughput = _throughput(bus, env, workdir, rec_n)
+                latency = _latency(bus, supervisor, lat_n)
+                throughput = _throughput(bus, supervisor, rec_n)
         finally:
-            os.kill(hub.pid, signal.SIGTERM)
-            hub.wait(10)
+            hub.stop(signal.SIGTERM, 10)
+            supervisor.kill_all()
     return {"quick": quick, "latency": latency, "recorder": throughput}
 
 

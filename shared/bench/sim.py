@@ -14,18 +14,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import signal
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-
-REPO = Path(__file__).resolve().parents[2]
-
 
 WINDOW = 50  # ticks per timed window; the machine is shared, so the best and the median
 # window are reported (the best is the closest to an idle machine)
@@ -64,52 +57,28 @@ def physics_only(name: str, ticks: int) -> dict[str, object]:
     }
 
 
-def _endpoint() -> str:
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return f"tcp/127.0.0.1:{s.getsockname()[1]}"
-
-
 def with_publishing(name: str, ticks: int, workdir: Path) -> dict[str, float]:
     """Lock-step service and a commander here; steps/s as the commander sees them."""
     from shared.bus.lifecycle import wait_for_services
     from shared.bus.messages import JointVelocityCommand
     from shared.bus.session import Bus
     from shared.bus.settings import BusSettings
+    from shared.launch.environment import REPO, child_env
+    from shared.launch.ports import free_endpoint
+    from shared.launch.supervisor import Supervisor
     from shared.sim.schedule import StepSchedule
 
-    endpoint = _endpoint()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
-    env.update(ATTRACTOR_ZENOH_CONNECT=endpoint, PYTHONPATH=str(REPO))
-    procs = []
+    endpoint = free_endpoint()
+    supervisor = Supervisor(child_env(endpoint, isolated=True), cwd=REPO, log_dir=workdir)
     try:
-        with open(workdir / f"hub-{name}.log", "wb") as log:
-            procs.append(
-                subprocess.Popen(
-                    [sys.executable, "-m", "shared.cli", "bus"],
-                    env=env,
-                    cwd=REPO,
-                    stdout=log,
-                    stderr=subprocess.STDOUT,
-                )
-            )
+        supervisor.spawn(["-m", "shared.cli", "bus"], None, f"hub-{name}")
         with Bus.open(BusSettings(connect=[endpoint], hub_fallback=False)) as bus:
             states = bus.inbox(bus.keys.joint_state(name))
             command = bus.publisher(bus.keys.command(name))
-            with open(workdir / f"sim-{name}.log", "wb") as log:
-                procs.append(
-                    subprocess.Popen(
-                        [sys.executable, "-m", "services.simulator", "--robot", name, "--lockstep"],
-                        env=env,
-                        cwd=REPO,
-                        stdout=log,
-                        stderr=subprocess.STDOUT,
-                    )
-                )
+            simulator = ["-m", "services.simulator", "--robot", name, "--lockstep"]
+            supervisor.spawn(simulator, None, f"sim-{name}")
             if not wait_for_services(bus, ["simulator"], timeout_s=60):
-                raise RuntimeError((workdir / f"sim-{name}.log").read_text()[-2000:])
+                raise RuntimeError(supervisor.log(f"sim-{name}")[-2000:])
             last, answered, windows, t0 = -1, 0, [], None
             while answered <= ticks:
                 state = states.get(timeout=10)
@@ -134,14 +103,7 @@ def with_publishing(name: str, ticks: int, workdir: Path) -> dict[str, float]:
                 )
                 answered += 1
     finally:
-        for proc in reversed(procs):
-            if proc.poll() is None:
-                os.kill(proc.pid, signal.SIGTERM)
-                try:
-                    proc.wait(5)
-                except subprocess.TimeoutExpired:
-                    os.kill(proc.pid, signal.SIGKILL)
-                    proc.wait(5)
+        supervisor.stop_all()  # SIGTERM, SIGKILL after 5 s
     steps = StepSchedule().steps_at(ticks) / ticks * WINDOW
     return {
         "lockstep_steps_per_s": _rates(windows, steps),

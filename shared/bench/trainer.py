@@ -16,15 +16,11 @@ import argparse
 import json
 import os
 import signal
-import socket
 import statistics
-import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[2]
 QUICK = {"k_max": 4, "restarts": 1, "region": {"mesh_per_dim": 4, "max_steps": 300}}
 # Every K up to 25 is tried (the path tolerance is out of reach), each on a dense mesh.
 SLOW = {
@@ -37,15 +33,10 @@ SLOW = {
 
 def _dataset(n_demos: int, name: str) -> dict:
     from shared.ds import load_demos
+    from shared.launch.environment import REPO
 
     demos = load_demos(REPO / "examples" / "sshape_2d.csv")[:n_demos]
     return {"name": name, "demos": [{"t": d.t.tolist(), "x": d.x.tolist()} for d in demos]}
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _percentile(values: list[float], q: float) -> float:
@@ -114,17 +105,17 @@ def measure(count: int, seconds: float) -> dict:
     """A trainer process of its own: `count` small fits, then /healthz for `seconds`."""
     import httpx
 
-    port = _free_port()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
-    env.update(
-        PYTHONPATH=str(REPO),
-        ATTRACTOR_ZENOH_CONNECT=f"tcp/127.0.0.1:{_free_port()}",
-        ATTRACTOR_LOG_LEVEL="WARNING",
-    )
-    with tempfile.TemporaryDirectory() as data, open(Path(data) / "trainer.log", "wb") as log:
-        command = [sys.executable, "-m", "services.trainer", "--port", str(port)]
+    from shared.launch.environment import REPO, child_env
+    from shared.launch.ports import free_endpoint, free_port
+    from shared.launch.supervisor import Supervisor
+
+    port = free_port()
+    env = child_env(free_endpoint(), isolated=True, ATTRACTOR_LOG_LEVEL="WARNING")
+    with tempfile.TemporaryDirectory() as data:
+        supervisor = Supervisor(env, cwd=REPO, log_dir=Path(data))
+        command = ["-m", "services.trainer", "--port", str(port)]
         command += ["--data-dir", str(Path(data) / "registry"), "--max-queued", str(count)]
-        proc = subprocess.Popen(command, env=env, cwd=REPO, stdout=log, stderr=subprocess.STDOUT)
+        proc = supervisor.spawn(command, None, "trainer")
         try:
             http = httpx.Client(base_url=f"http://127.0.0.1:{port}", timeout=30)
             deadline = time.monotonic() + 60
@@ -148,8 +139,8 @@ def measure(count: int, seconds: float) -> dict:
                 "healthz_while_two_jobs_run": _healthz_while_two_jobs_run(http, large, seconds),
             }
         finally:
-            os.kill(proc.pid, signal.SIGTERM)
-            proc.wait(10)
+            proc.stop(signal.SIGTERM, 10)
+            supervisor.kill_all()
     return result
 
 

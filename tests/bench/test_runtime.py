@@ -4,9 +4,9 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from shared.launch.environment import REPO
+
 PIECES = ("state decode", "FK + Jacobian", "frame transform", "IK solve (ik_step)")
 
 
@@ -14,7 +14,7 @@ def test_bench_runtime_quick(tmp_path):
     out, png = tmp_path / "runtime.json", tmp_path / "scaling.png"
     # One BLAS thread: on a shared machine the baselines' threads otherwise cost minutes.
     env = {k: v for k, v in os.environ.items() if not k.startswith("ATTRACTOR_")}
-    env.update(PYTHONPATH=str(ROOT), OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    env.update(PYTHONPATH=str(REPO), OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     run = subprocess.run(
         [sys.executable, "-m", "shared.cli", "bench", "runtime", "--quick", "--shape", "Line"]
         + ["--json", str(out), "--png", str(png)],

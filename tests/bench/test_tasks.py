@@ -18,8 +18,7 @@ import psutil
 
 from shared.bus.mcap_log import read_log
 from shared.eval.table_iv import METRIC_NAMES
-
-REPO = Path(__file__).resolve().parents[2]
+from shared.launch.environment import REPO
 
 
 def _bench(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:

@@ -21,8 +21,7 @@ from pathlib import Path
 import pytest
 
 from shared.cli.main import main
-
-ROOT = Path(__file__).resolve().parents[2]
+from shared.launch.environment import REPO
 
 
 def mutated(change):
@@ -712,7 +711,7 @@ def attractor(*args, cwd, env=None):
         capture_output=True,
         text=True,
         timeout=60,
-        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", **(env or {})},
+        env={"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin", **(env or {})},
     )
 
 
@@ -735,7 +734,7 @@ def test_a_long_rollout_shows_progress_and_sigterm_leaves_no_temporary_file(work
         cwd=workdir,
         stderr=subprocess.PIPE,
         text=True,
-        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+        env={"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"},
     )  # fmt: skip
     watchdog = threading.Timer(90, process.kill)  # never hang the suite
     watchdog.start()

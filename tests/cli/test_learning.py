@@ -3,12 +3,12 @@
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
-EXAMPLE = ROOT / "examples" / "sshape_2d.csv"
+from shared.launch.environment import REPO
+
+EXAMPLE = REPO / "examples" / "sshape_2d.csv"
 
 
 def attractor(*args, cwd):
@@ -18,7 +18,7 @@ def attractor(*args, cwd):
         capture_output=True,
         text=True,
         timeout=240,
-        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+        env={"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"},
     )
 
 

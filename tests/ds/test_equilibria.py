@@ -4,6 +4,7 @@ import numpy as np
 
 from shared.ds.equilibria import spurious_attractors
 from shared.ds.gmr import GMRDynamics
+from shared.launch.environment import REPO
 
 
 def _sink(centre, spread: float) -> tuple[np.ndarray, np.ndarray]:
@@ -40,11 +41,9 @@ def test_a_flow_with_one_sink_has_none():
 def test_the_loop_refuses_a_fit_with_a_sink_among_the_data_when_asked():
     """Two S-shape demonstrations on a coarse mesh: the K = 4 fit passes the region check
     with a stable equilibrium near (11, 9), which only the Newton check sees."""
-    from pathlib import Path
-
     from shared.ds import FitOptions, RegionOptions, fit, load_demos
 
-    demos = load_demos(Path(__file__).resolve().parents[2] / "examples" / "sshape_2d.csv")[:2]
+    demos = load_demos(REPO / "examples" / "sshape_2d.csv")[:2]
     coarse = FitOptions(k_max=4, restarts=1, region=RegionOptions(mesh_per_dim=4, max_steps=300))
     assert fit(demos, coarse).report_.passed
     checked = fit(demos, coarse.with_overrides({"spurious_check": True})).report_

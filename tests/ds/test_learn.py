@@ -1,12 +1,11 @@
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from shared.ds import DemoError, FitOptions, OptionsError, fit, load_demos
+from shared.launch.environment import REPO
 from tests.support.curves import curve_demos
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+EXAMPLES = REPO / "examples"
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from shared.launch.environment import REPO
 
 
 def test_bench_kinematics_quick_writes_json(tmp_path: Path) -> None:
@@ -15,7 +15,7 @@ def test_bench_kinematics_quick_writes_json(tmp_path: Path) -> None:
     subprocess.run(
         [sys.executable, "-m", "shared.cli", "bench", "kinematics", "--quick", "--robots", "katana",
          "--json", str(out)],
-        cwd=ROOT, check=True, capture_output=True,
+        cwd=REPO, check=True, capture_output=True,
     )  # fmt: skip
     rows = json.loads(out.read_text())["rows"]
     assert [r["robot"] for r in rows] == ["katana"]

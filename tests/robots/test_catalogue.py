@@ -11,12 +11,11 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from shared.launch.environment import REPO
 from shared.robots import Kinematics, get_robot, robot_names
 from shared.robots.catalogue import CATALOGUE, RobotEntry, build_spec
 from shared.robots.urdf_limits import URDFError, read_joints
 from shared.sim.pybullet_body import loaded
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize("name", robot_names())
@@ -92,7 +91,7 @@ def test_cli_prints_the_table_and_writes_the_json(tmp_path: Path) -> None:
     out = tmp_path / "robots.json"
     result = subprocess.run(
         [sys.executable, "-m", "shared.cli", "robots", "--json", str(out)],
-        cwd=ROOT,
+        cwd=REPO,
         capture_output=True,
         text=True,
         check=True,
@@ -110,7 +109,7 @@ def test_cli_prints_the_table_and_writes_the_json(tmp_path: Path) -> None:
 def test_cli_unknown_robot_names_the_known_ones() -> None:
     result = subprocess.run(
         [sys.executable, "-m", "shared.cli", "robots", "--robot", "r2d2"],
-        cwd=ROOT,
+        cwd=REPO,
         capture_output=True,
         text=True,
     )

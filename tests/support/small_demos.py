@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from shared.ds import Demonstration, FitOptions, RegionOptions, load_demos
+from shared.launch.environment import REPO
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+EXAMPLES = REPO / "examples"
 SSHAPE = EXAMPLES / "sshape_2d.csv"
 
 

@@ -9,10 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from shared.launch.environment import REPO
 from shared.teach.extract import RecordingError, demos_from_log
 from tests.support.recordings import write_recording
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_demonstrations_in_the_target_frame_between_the_markers(tmp_path: Path) -> None:
@@ -51,11 +50,11 @@ def test_cli_writes_the_csv_fit_reads_and_exits_2_on_bad_input(tmp_path: Path) -
     out = tmp_path / "demos.csv"
     run = [sys.executable, "-m", "shared.cli", "demos-from-log", str(path), "--robot"]
     ok = subprocess.run([*run, "katana", "--target-frame", "box", "--out", str(out)],
-                        cwd=ROOT, capture_output=True, text=True)  # fmt: skip
+                        cwd=REPO, capture_output=True, text=True)  # fmt: skip
     assert ok.returncode == 0, ok.stderr
     assert [d.label for d in load_demos(out)] == [1, 2]
     bad = subprocess.run([*run, "hoap3", "--target-frame", "box", "--out", str(out)],
-                         cwd=ROOT, capture_output=True, text=True)  # fmt: skip
+                         cwd=REPO, capture_output=True, text=True)  # fmt: skip
     assert bad.returncode == 2
     assert bad.stderr.strip().splitlines() == [
         f"error: {path}: no robots/hoap3/ee_pose messages; robots recorded: katana"

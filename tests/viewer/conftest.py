@@ -6,8 +6,8 @@ import pytest
 
 from shared.ds import FitOptions, fit, load_demos
 from shared.ds.model import StableDS
+from shared.launch.environment import REPO
 
-REPO = Path(__file__).resolve().parents[2]
 PINGPONG = REPO / "examples" / "pingpong_3d.csv"
 
 

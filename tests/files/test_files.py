@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from shared import files
-from shared.bench.procs import REPO
+from shared.launch.environment import REPO
 from shared.registry.files import remove_stale_temporaries
 
 DATA = {"name": "reach", "values": [1.5, 2, None], "nested": {"ok": True}}

@@ -31,14 +31,6 @@ def start(args: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
     )
 
 
-def free_port() -> int:
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def drive(robots: list[str], endpoint: str, stop: threading.Event) -> None:
     """Joint-velocity commands at 50 Hz: the first two joints of each robot swing."""
     from shared.bus.messages import JointVelocityCommand
@@ -62,7 +54,9 @@ def drive(robots: list[str], endpoint: str, stop: threading.Event) -> None:
 
 
 def measure(robots: list[str], seconds: float, rate: float, tmp: Path, moving: bool) -> dict:
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    from shared.launch.ports import free_endpoint
+
+    endpoint = free_endpoint()
     env = dict(os.environ, ATTRACTOR_ZENOH_CONNECT=endpoint, PYTHONPATH=str(REPO))
     started: list[subprocess.Popen] = []
     stop_driving = threading.Event()

@@ -7,8 +7,10 @@ Environment variables (the same names the CLI flags map to):
   `tcp/127.0.0.1:0`, a free port, so that gossip can link peers directly);
 - `ATTRACTOR_ZENOH_CONFIG`: a full Zenoh JSON5 file instead (routers, TLS, multi-host);
 - `ATTRACTOR_ZENOH_MODE`: `peer` (default) or `client`;
-- `ATTRACTOR_HUB_FALLBACK`: `1` (default) lets a process also try to listen on the hub
-  endpoint, so that two services find each other even when no hub is running;
+- `ATTRACTOR_HUB_FALLBACK`: on (default) lets a process also try to listen on the hub
+  endpoint, so that two services find each other even when no hub is running; on/off
+  as every on/off variable (`shared.cli.values.on_off`: 1/true/yes/on, 0/false/no/off),
+  anything else is a ValueError naming it;
 - `ATTRACTOR_PREFIX`: the key prefix (default `attractor`).
 """
 
@@ -23,6 +25,7 @@ from typing import Literal
 from pydantic import BaseModel, Field, field_validator
 
 from shared.bus.defaults import DEFAULT_HUB, DEFAULT_PREFIX
+from shared.cli.values import on_off
 
 
 def _split(value: str) -> list[str]:
@@ -62,7 +65,11 @@ class BusSettings(BaseModel):
         if env.get("ATTRACTOR_ZENOH_MODE"):
             values["mode"] = env["ATTRACTOR_ZENOH_MODE"]
         if env.get("ATTRACTOR_HUB_FALLBACK"):
-            values["hub_fallback"] = env["ATTRACTOR_HUB_FALLBACK"].lower() in ("1", "true", "yes")
+            text = env["ATTRACTOR_HUB_FALLBACK"]
+            try:
+                values["hub_fallback"] = on_off(text)
+            except ValueError as error:
+                raise ValueError(f"ATTRACTOR_HUB_FALLBACK={text!r}: {error}") from None
         for name, value in overrides.items():
             if value is None:
                 continue

@@ -2,7 +2,8 @@
 
 0 success; 1 the command ran and no model passed (or a service failed while running);
 2 bad input or environment: one line, `error: ...`, on stderr. An unexpected exception is
-also one line (exit 2); ATTRACTOR_DEBUG=1 re-raises it, with its traceback.
+also one line (exit 2); ATTRACTOR_DEBUG=1 re-raises it, with its traceback (an on/off
+variable: `values.on_off`, checked before the command runs).
 """
 
 from __future__ import annotations
@@ -26,11 +27,11 @@ def run_handler(handler: Callable[[argparse.Namespace], int | None], args) -> in
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except (ValueError, OSError, MemoryError, RecursionError) as error:
-        if os.environ.get("ATTRACTOR_DEBUG"):
+        if debugging():
             raise
         return fail(describe(error))
     except Exception as error:  # a bug: still one line for the user
-        if os.environ.get("ATTRACTOR_DEBUG"):
+        if debugging():
             raise
         return fail(f"unexpected {describe(error)} (ATTRACTOR_DEBUG=1 shows where)")
     finally:
@@ -46,10 +47,25 @@ def parse_and_run(
     """`handler` on `parser`'s reading of `argv`, inside `run_handler`: what `attractor` and
     each `python -m services.NAME` do. --help, or a parse error, exits before any work."""
     try:
+        debugging()
+    except ValueError as error:
+        return fail(str(error))
+    try:
         args = parser.parse_args(argv)
     except SystemExit as done:  # --help, or a parse error already printed as one line
         return int(done.code or 0)
     return run_handler(handler, args)
+
+
+def debugging() -> bool:
+    """ATTRACTOR_DEBUG, on or off (not set or empty: off); ValueError naming it otherwise."""
+    from shared.cli.values import on_off
+
+    text = os.environ.get("ATTRACTOR_DEBUG", "")
+    try:
+        return text != "" and on_off(text)
+    except ValueError as error:
+        raise ValueError(f"ATTRACTOR_DEBUG={text!r}: {error}") from None
 
 
 def describe(error: BaseException) -> str:

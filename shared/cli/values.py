@@ -2,8 +2,9 @@
 
 `type=number(gt=0)`, `type=integer(ge=1, le=10**8)` and `type=vector` refuse NaN,
 infinity, text and values out of range with argparse's one-line error (exit 2), so no
-command starts work on a value it cannot use. They also apply to a default taken from
-`ATTRACTOR_<FLAG>` (argparse converts string defaults with the flag's type).
+command starts work on a value it cannot use. They also apply to a value taken from
+`ATTRACTOR_<FLAG>` (`shared.cli.parser.Parser` converts it with the flag's type).
+`on_off` is the one reading of an on/off value (flags' variables and the bus's own).
 """
 
 from __future__ import annotations
@@ -91,11 +92,25 @@ def vector(text: str) -> tuple[float, ...]:
     return values
 
 
-def switch_value(text: str) -> bool:
-    """An on/off flag's value from the environment (`ATTRACTOR_MAX=1`)."""
+ON = ("1", "true", "yes", "on")
+OFF = ("0", "false", "no", "off")
+
+
+def on_off(text: str) -> bool:
+    """The one reading of an on/off value, wherever it comes from (`ATTRACTOR_MAX=1`,
+    `ATTRACTOR_HUB_FALLBACK=off`): 1/true/yes/on or 0/false/no/off, any case and spaces
+    around; anything else is a ValueError naming the text."""
     lowered = text.strip().lower()
-    if lowered in ("1", "true", "yes", "on"):
+    if lowered in ON:
         return True
-    if lowered in ("", "0", "false", "no", "off"):
+    if lowered in OFF:
         return False
-    raise argparse.ArgumentTypeError(f"must be 1/true/yes/on or 0/false/no/off, got {text!r}")
+    raise ValueError(f"must be {'/'.join(ON)} or {'/'.join(OFF)}, got {text!r}")
+
+
+def switch_value(text: str) -> bool:
+    """argparse's type for an on/off flag's variable: `on_off`, as argparse's error."""
+    try:
+        return on_off(text)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None

@@ -1,5 +1,6 @@
-"""Command-line options every bus process shares, each also settable as `ATTRACTOR_<FLAG>`.
+"""Command-line options every bus process shares.
 
+Like every flag, each is also settable as its `ATTRACTOR_<FLAG>` (`shared.cli.parser`):
 `--zenoh-connect` is `ATTRACTOR_ZENOH_CONNECT`, `--log-level` is `ATTRACTOR_LOG_LEVEL`,
 and so on: that is how compose files configure services.
 """
@@ -11,20 +12,20 @@ import logging
 import os
 from typing import TYPE_CHECKING, Any
 
+from shared.cli.parser import Help, env_name
+
 if TYPE_CHECKING:
     from shared.bus.settings import BusSettings
 
 LOG_LEVELS = ("DEBUG", "INFO", "WARNING", "ERROR")
+DEFAULT_LOG_LEVEL = "INFO"
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
-
-
-def env_name(flag: str) -> str:
-    return "ATTRACTOR_" + flag.lstrip("-").upper().replace("-", "_")
+SETTINGS = "shared.bus.settings:BusSettings"  # the owner of the bus flags' defaults
 
 
 def env_default(flag: str, default: Any = None) -> Any:
-    """The flag's environment variable if set and not empty (a compose file's `VAR=`),
-    else `default` (argparse converts strings)."""
+    """The flag's variable if set and not empty, else `default`: for the call sites that
+    still read it themselves (the Parser applies every flag's variable when it parses)."""
     return os.environ.get(env_name(flag)) or default
 
 
@@ -35,46 +36,41 @@ def add_env_argument(
     default: Any = None,
     **kwargs: Any,
 ) -> argparse.Action:
-    """`parser.add_argument(flag, **kwargs)` with the default `env_default(flag, default)`:
-    the flag is named once, so its variable cannot drift from it."""
-    return parser.add_argument(flag, default=env_default(flag, default), **kwargs)
+    """`parser.add_argument(flag, default=default, **kwargs)`: the Parser reads the flag's
+    variable itself now."""
+    return parser.add_argument(flag, default=default, **kwargs)
 
 
 def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
+    """The bus flags: None when not given, so that `BusSettings` applies its own defaults
+    (and the bus's own variables, ATTRACTOR_ZENOH_MODE and ATTRACTOR_HUB_FALLBACK)."""
     group = parser.add_argument_group("bus")
-    group.add_argument("--prefix", default=None, help="key prefix (ATTRACTOR_PREFIX; attractor)")
+    group.add_argument("--prefix", help=Help("key prefix", owner=f"{SETTINGS}.prefix"))
     group.add_argument(
         "--zenoh-connect",
-        default=None,
-        help="comma-separated endpoints to connect to (ATTRACTOR_ZENOH_CONNECT; "
-        "tcp/127.0.0.1:7447, the hub)",
+        help=Help("comma-separated endpoints to connect to, the hub", owner=f"{SETTINGS}.connect"),
     )
     group.add_argument(
         "--zenoh-listen",
-        default=None,
-        help="comma-separated endpoints to listen on (ATTRACTOR_ZENOH_LISTEN; tcp/127.0.0.1:0)",
+        help=Help(
+            "comma-separated endpoints to listen on (port 0: a free one)",
+            owner=f"{SETTINGS}.listen",
+        ),
     )
-    group.add_argument(
-        "--zenoh-config",
-        default=None,
-        help="a Zenoh JSON5 config file used instead (ATTRACTOR_ZENOH_CONFIG)",
-    )
+    group.add_argument("--zenoh-config", help="a Zenoh JSON5 config file used instead")
     parser.add_argument(
         "--log-level",
-        default=env_default("--log-level", "INFO"),
+        default=DEFAULT_LOG_LEVEL,
         metavar="{" + ",".join(LOG_LEVELS) + "}",
         type=log_level,
-        help="logging level (ATTRACTOR_LOG_LEVEL; INFO)",
+        help="logging level",
     )
 
 
 def log_level(text: str) -> str:
-    """A level name, any case; checked also when it comes from ATTRACTOR_LOG_LEVEL, which
-    argparse's `choices` would not."""
+    """A level name, any case."""
     if text.strip().upper() not in LOG_LEVELS:
-        raise argparse.ArgumentTypeError(
-            f"must be one of {', '.join(LOG_LEVELS)} (ATTRACTOR_LOG_LEVEL too), got {text!r}"
-        )
+        raise argparse.ArgumentTypeError(f"must be one of {', '.join(LOG_LEVELS)}, got {text!r}")
     return text.strip().upper()
 
 
@@ -95,18 +91,19 @@ def key_expressions(text: str) -> list[str]:
 
 
 def settings_from_args(args: argparse.Namespace) -> BusSettings:
-    """Environment first, then the flags given on the command line."""
+    """The bus's own variables (`BusSettings.from_env`), then the flags, which hold their
+    own variables already (the parser's)."""
     from shared.bus.settings import BusSettings  # pydantic: not needed for --help
 
-    config = args.zenoh_config or os.environ.get("ATTRACTOR_ZENOH_CONFIG")
-    if config and not os.path.isfile(config):
-        raise ValueError(f"--zenoh-config {config}: no such file")
-    return BusSettings.from_env(
+    settings = BusSettings.from_env(
         prefix=args.prefix,
         connect=args.zenoh_connect,
         listen=args.zenoh_listen,
         config_file=args.zenoh_config,
     )
+    if settings.config_file is not None and not settings.config_file.is_file():
+        raise ValueError(f"--zenoh-config {settings.config_file}: no such file")
+    return settings
 
 
 def setup_logging(level: str) -> None:

@@ -106,11 +106,3 @@ def on_off(text: str) -> bool:
     if lowered in OFF:
         return False
     raise ValueError(f"must be {'/'.join(ON)} or {'/'.join(OFF)}, got {text!r}")
-
-
-def switch_value(text: str) -> bool:
-    """argparse's type for an on/off flag's variable: `on_off`, as argparse's error."""
-    try:
-        return on_off(text)
-    except ValueError as error:
-        raise argparse.ArgumentTypeError(str(error)) from None

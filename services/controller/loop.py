@@ -52,9 +52,9 @@ class Runner:
         lockstep: bool,
         status_rate_hz: float,
         loader: ModelLoader | None,
+        timer: str,
+        batch: bool,
         duration_s: float | None = None,
-        timer: str = "deadline",
-        batch: bool = True,
     ) -> None:
         self.ctx = ctx
         self.slots = slots

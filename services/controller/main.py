@@ -14,20 +14,18 @@ import logging
 from collections.abc import Sequence
 from pathlib import Path
 
-from shared.bus.options import (
-    add_bus_arguments,
-    add_env_argument,
-    env_default,
-    settings_from_args,
-    setup_logging,
-)
+from shared.bus.defaults import DEFAULT_TARGET
+from shared.bus.options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.boundary import parse_and_run
-from shared.cli.parser import OnOff, Parser, Switch
+from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import write_json
+from shared.sim.defaults import DEFAULT_SPACING
 
 log = logging.getLogger("services.controller")
 
 PER_ROBOT = ("model", "model_file", "target")
+# The owner of the control law flags' defaults (--rate, --speed-factor, ...).
+OPTIONS = "shared.control.controller:ControllerOptions"
 
 
 class PerRobot(argparse.Action):
@@ -52,123 +50,109 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--robot",
         action=PerRobot,
         help="robot to control, repeatable; KIND:NAME for a catalogue robot under a bus name "
-        "of its own (ATTRACTOR_ROBOT, comma-separated)",
+        "of its own (the variable: comma-separated)",
     )
-    add_env_argument(
-        parser,
-        "--model-file",
-        action=PerRobot,
-        help="model JSON to drive with (ATTRACTOR_MODEL_FILE)",
-    )
-    add_env_argument(
-        parser,
+    parser.add_argument("--model-file", action=PerRobot, help="model JSON to drive with")
+    parser.add_argument(
         "--model",
         action=PerRobot,
         help="NAME@ALIAS or NAME@VERSION from the trainer, over the bus; follows the alias "
-        "(or @latest) as it moves (ATTRACTOR_MODEL)",
+        "(or @latest) as it moves",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--target",
         action=PerRobot,
-        default="target",
-        help="target whose pose to reach, targets/NAME/pose (ATTRACTOR_TARGET; target)",
+        default=DEFAULT_TARGET,
+        help="target whose pose to reach, targets/NAME/pose",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--policy",
         choices=["ds", "dmp"],
         default="ds",
         help="what the model files hold: ds, a learned stable DS (attractor fit, the "
-        "trainer); dmp, the DMP baseline (attractor dmp-fit), read from --model-file only "
-        "(ATTRACTOR_POLICY; ds)",
+        "trainer); dmp, the DMP baseline (attractor dmp-fit), read from --model-file only",
     )
-    add_env_argument(parser, "--rate", type=float, default="50", help="loop rate, Hz (50)")
+    parser.add_argument(
+        "--rate", type=float, help=Help("loop rate, Hz", owner=f"{OPTIONS}.rate_hz")
+    )
     parser.add_argument(
         "--lockstep",
-        action=Switch,
+        action="store_true",
         help="answer each joint state at once (the simulator's lock-step mode)",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--timer",
         choices=["deadline", "sleep"],
         default="deadline",
         help="absolute deadlines t0 + k / rate, or a plain time.sleep(1 / rate) after each "
-        "tick (the baseline a user would write; it drifts) (ATTRACTOR_TIMER; deadline)",
+        "tick (the baseline a user would write; it drifts)",
     )
     parser.add_argument(
         "--batch",
-        action=OnOff,
+        action=argparse.BooleanOptionalAction,
         default=True,
         help="robots sharing a model share one GMR evaluation per tick; --no-batch steps "
-        "them one by one (ATTRACTOR_BATCH; on)",
+        "them one by one",
     )
     parser.add_argument(
         "--wait-for-model",
-        action=Switch,
+        action="store_true",
         help="with --model NAME@ALIAS: if the alias is not set yet, hold and load the model "
-        "when its ModelEvent comes, instead of exiting 2 (ATTRACTOR_WAIT_FOR_MODEL; "
-        "a fresh stack: attractor up)",
+        "when its ModelEvent comes, instead of exiting 2 (a fresh stack: attractor up)",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--outside",
         choices=["stop", "fallback"],
         default="fallback",
         help="out of region C or below the confidence threshold: hold, or drive with the "
-        "attractor's globally stable linear system (ATTRACTOR_OUTSIDE; fallback)",
+        "attractor's globally stable linear system",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--speed-factor",
         type=float,
-        default="1.0",
-        help="scales the model's velocity (1.0)",
+        help=Help("scales the model's velocity", owner=f"{OPTIONS}.speed_factor"),
     )
-    add_env_argument(
-        parser, "--max-speed", type=float, default="0.3", help="Cartesian speed clamp, m/s (0.3)"
+    parser.add_argument(
+        "--max-speed",
+        type=float,
+        help=Help("Cartesian speed clamp, m/s", owner=f"{OPTIONS}.max_speed"),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--tolerance",
         type=float,
-        default="0.002",
-        help="converged within this distance of the target, m; moves again beyond twice it",
+        help=Help(
+            "converged within this distance of the target, m; moves again beyond twice it",
+            owner=f"{OPTIONS}.tolerance",
+        ),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--velocity-scale",
         type=float,
-        default="1.0",
-        help="factor on the joint velocity limits (below 1: a slowed robot) (1.0)",
+        help=Help(
+            "factor on the joint velocity limits (below 1: a slowed robot)",
+            owner=f"{OPTIONS}.velocity_scale",
+        ),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--confidence-threshold",
         type=float,
-        help="confidence map threshold (Eq. 18; default: the model's own)",
+        help=Help("confidence map threshold (Eq. 18)", "the model's own"),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--spacing",
         type=float,
-        default="1.5",
-        help="robot i sits i * SPACING m along y from its catalogue base, as in the "
-        "simulator (1.5)",
+        default=DEFAULT_SPACING,
+        help="robot i sits i * SPACING m along y from its catalogue base, as in the simulator",
     )
-    add_env_argument(
-        parser, "--status-rate", type=float, default="4", help="status messages per second (4)"
-    )
-    add_env_argument(
-        parser,
+    parser.add_argument("--status-rate", type=float, default=4.0, help="status messages per second")
+    parser.add_argument(
         "--fetch-timeout",
         type=float,
-        default="3",
-        help="wait this long for the trainer's answer to a model query, s (3)",
+        default=3.0,
+        help="wait this long for the trainer's answer to a model query, s",
     )
-    add_env_argument(parser, "--duration", type=float, help="stop after, s")
-    parser.add_argument("--json", default=None, help="write the final status as JSON on exit")
+    parser.add_argument("--duration", type=float, help="stop after, s")
+    parser.add_argument("--json", help="write the final status as JSON on exit")
     add_bus_arguments(parser)
 
 
@@ -177,8 +161,9 @@ class StartupError(ValueError):
 
 
 def robot_entries(args: argparse.Namespace) -> list[dict[str, str]]:
+    # ATTRACTOR_ROBOT=a,b is --robot's default (the parser's): --robot a --robot b.
     entries = args.robots or [
-        {"robot": n.strip()} for n in (env_default("--robot") or "").split(",") if n.strip()
+        {"robot": n.strip()} for n in (args.robot or "").split(",") if n.strip()
     ]
     if not entries:
         raise StartupError("give --robot NAME")
@@ -205,6 +190,33 @@ def robot_kind_and_name(text: str) -> tuple[str, str]:
     return kind, name or kind
 
 
+def controller_options(args: argparse.Namespace):  # -> ControllerOptions
+    """The control law's options: the flags given, ControllerOptions' defaults for the rest."""
+    from shared.control import ControllerOptions
+
+    if (args.rate is not None and not args.rate > 0) or not args.status_rate > 0:
+        raise StartupError("--rate and --status-rate must be positive")
+    options = given(
+        period_s=None if args.rate is None else 1.0 / args.rate,
+        speed_factor=args.speed_factor,
+        max_speed=args.max_speed,
+        tolerance=args.tolerance,
+        resume_distance=None if args.tolerance is None else 2 * args.tolerance,
+        velocity_scale=args.velocity_scale,
+    )
+    try:
+        return ControllerOptions(**options)
+    except ValueError as exc:
+        raise StartupError(str(exc)) from None
+
+
+def rate_hz(args: argparse.Namespace) -> float:
+    """--rate, or the rate of ControllerOptions' period."""
+    from shared.control import ControllerOptions
+
+    return args.rate if args.rate is not None else ControllerOptions().rate_hz
+
+
 def build(args: argparse.Namespace):
     """Controllers, model sources and the file models, or StartupError."""
     from services.controller.loop import RobotSlot
@@ -214,26 +226,15 @@ def build(args: argparse.Namespace):
         PolicySettings,
         load_file_policy,
     )
-    from shared.control import Controller, ControllerOptions, UnsuitableModelError
+    from shared.control import Controller, UnsuitableModelError
     from shared.control.dmp_policy import load_dmp_policy
     from shared.ds import ModelFileError
     from shared.robots import Kinematics, get_robot
     from shared.robots.catalogue import UnknownRobotError
     from shared.robots.urdf_limits import URDFError
 
-    if not args.rate > 0 or not args.status_rate > 0:
-        raise StartupError("--rate and --status-rate must be positive")
-    try:
-        options = ControllerOptions(
-            period_s=1.0 / args.rate,
-            speed_factor=args.speed_factor,
-            max_speed=args.max_speed,
-            tolerance=args.tolerance,
-            resume_distance=2 * args.tolerance,
-            velocity_scale=args.velocity_scale,
-        )
-    except ValueError as exc:
-        raise StartupError(str(exc)) from None
+    options = controller_options(args)
+    rate = rate_hz(args)
     settings = PolicySettings(args.outside, args.confidence_threshold)
     slots, sources, file_policies = [], [], {}
     loaded: dict[Path, object] = {}  # one policy per file: robots sharing it are batched
@@ -259,7 +260,7 @@ def build(args: argparse.Namespace):
         try:
             if args.policy == "dmp":
                 source = ModelSource(file=Path(entry["model_file"]))
-                file_policies[i] = load_dmp_policy(source.file, 1.0 / args.rate, args.outside)
+                file_policies[i] = load_dmp_policy(source.file, 1.0 / rate, args.outside)
             elif entry["model_file"]:
                 source = ModelSource(file=Path(entry["model_file"]))
                 key = source.file.resolve()
@@ -322,7 +323,7 @@ def run(args: argparse.Namespace) -> int:
                 slot.controller.model_label,
                 slot.target,
                 "lock-step" if args.lockstep else f"{args.timer} timer",
-                args.rate,
+                rate_hz(args),
                 args.outside,
                 "on" if args.batch else "off",
             )
@@ -333,7 +334,7 @@ def run(args: argparse.Namespace) -> int:
         runner = Runner(
             ctx,
             slots,
-            rate_hz=args.rate,
+            rate_hz=rate_hz(args),
             lockstep=args.lockstep,
             status_rate_hz=args.status_rate,
             loader=loader,

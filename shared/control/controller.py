@@ -79,6 +79,11 @@ class ControllerOptions:
         if self.resume_distance < self.tolerance:
             raise ValueError("resume_distance must be at least the tolerance")
 
+    @property
+    def rate_hz(self) -> float:
+        """The loop's nominal rate, 1 / period_s (`--rate`)."""
+        return 1.0 / self.period_s
+
 
 @dataclass(frozen=True)
 class Observation:

@@ -16,6 +16,7 @@ import pybullet_data
 
 from shared.bus.messages import Perturbation
 from shared.robots.catalogue import RobotSpec
+from shared.sim.defaults import DEFAULT_SPACING
 from shared.sim.objects import SceneBody, add_object
 from shared.sim.perturbations import Push, resolve
 from shared.sim.pybullet_quiet import p
@@ -40,7 +41,7 @@ class World:
         specs: Sequence[RobotSpec],
         schedule: StepSchedule | None = None,
         objects: Sequence = (),
-        spacing: float = 1.5,
+        spacing: float = DEFAULT_SPACING,
         gui: bool = False,
     ) -> None:
         names = [s.name for s in specs]

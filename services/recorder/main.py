@@ -12,66 +12,58 @@ from pathlib import Path
 from shared.bus.defaults import DEFAULT_CHUNK_BYTES, DEFAULT_FLUSH_INTERVAL_S
 from shared.bus.options import (
     add_bus_arguments,
-    add_env_argument,
-    env_default,
     key_expressions,
     settings_from_args,
     setup_logging,
 )
 from shared.cli.boundary import parse_and_run
-from shared.cli.parser import Parser, Switch
+from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import check_files, write_json
 from shared.cli.values import integer, number
 
 log = logging.getLogger("services.recorder")
 
 
+DEFAULT_OUT = "recordings/attractor-%Y%m%d-%H%M%S.mcap"  # strftime: the start's date, time
+
+
 def default_out() -> str:
-    return time.strftime("recordings/attractor-%Y%m%d-%H%M%S.mcap")
+    return time.strftime(DEFAULT_OUT)
 
 
 def add_arguments(parser: argparse.ArgumentParser, *, out_required: bool) -> None:
-    out_default = env_default("--out")
     parser.add_argument(
         "--out",
-        required=out_required and out_default is None,
-        default=out_default,
-        help="MCAP file to write (ATTRACTOR_OUT)"
-        + ("" if out_required else "; default recordings/attractor-DATE-TIME.mcap"),
+        required=out_required,
+        help=Help("MCAP file to write", None if out_required else DEFAULT_OUT),
     )
     parser.add_argument(
-        "--force",
-        action=Switch,
-        help="replace an existing recording at --out (ATTRACTOR_FORCE)",
+        "--force", action="store_true", help="replace an existing recording at --out"
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--topics",
         type=key_expressions,
-        help="comma-separated key expressions (ATTRACTOR_TOPICS; default PREFIX/**)",
+        help=Help("comma-separated key expressions", "PREFIX/**"),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--duration",
         type=number(gt=0),
-        help="stop after this many seconds (ATTRACTOR_DURATION; default: until SIGTERM)",
+        help=Help("stop after this many seconds", "until SIGTERM"),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--chunk-bytes",
         type=integer(ge=1, le=2**31),
-        default=str(DEFAULT_CHUNK_BYTES),
-        help="MCAP chunk size before compression (ATTRACTOR_CHUNK_BYTES)",
+        help=Help("MCAP chunk size before compression", DEFAULT_CHUNK_BYTES),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--flush-interval",
         type=number(gt=0, le=3600),
-        default=str(DEFAULT_FLUSH_INTERVAL_S),
-        help="close a chunk at least this often, s: what a crash can lose "
-        "(ATTRACTOR_FLUSH_INTERVAL)",
+        help=Help(
+            "close a chunk at least this often, s: what a crash can lose",
+            DEFAULT_FLUSH_INTERVAL_S,
+        ),
     )
-    add_env_argument(parser, "--json", help="write the recording's counts as JSON (ATTRACTOR_JSON)")
+    parser.add_argument("--json", help="write the recording's counts as JSON")
     add_bus_arguments(parser)
 
 
@@ -95,9 +87,8 @@ def run(args: argparse.Namespace) -> int:
             ctx.stop,
             duration_s=args.duration,
             topics=topics,
-            chunk_bytes=args.chunk_bytes,
-            flush_interval_s=args.flush_interval,
             on_ready=ctx.ready,
+            **given(chunk_bytes=args.chunk_bytes, flush_interval_s=args.flush_interval),
         )
         result.update(asdict(stats), out=str(out))
 

@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import argparse
 
-from shared.cli.parser import Switch
+from shared.cli.parser import Help, given
 from shared.cli.paths import UsageError, check_files, write_json
 from shared.cli.values import number
+
+REPLAY = "shared.bus.replay:replay"  # the owner of --rate's and --settle's defaults
 
 
 def _bus_handler(args: argparse.Namespace) -> int:
@@ -52,19 +54,14 @@ def _replay_handler(args: argparse.Namespace) -> int:
         logging.disable(logging.NOTSET)
     if empty and reader.report.damaged:
         raise UsageError(f"{args.log}: damaged, no message could be read ({reader.report.error})")
-    given = args.topics or []
-    topics = [key for item in given for key in (item if isinstance(item, list) else [item])]
+    topics = [key for item in args.topics or [] for key in item]  # each item: a list of keys
     result: dict[str, object] = {}
 
     def body(ctx: ServiceContext) -> None:
-        report = replay(
-            ctx.bus,
-            args.log,
-            ctx.stop,
-            rate=None if args.max else args.rate,
-            topics=topics or None,
-            settle_s=args.settle,
-        )
+        options = given(rate=args.rate, settle_s=args.settle)
+        if args.max:
+            options["rate"] = None  # as fast as possible
+        report = replay(ctx.bus, args.log, ctx.stop, topics=topics or None, **options)
         result.update(asdict(report))
 
     code = run_service("replay", body, settings_from_args(args))
@@ -76,17 +73,12 @@ def _replay_handler(args: argparse.Namespace) -> int:
 def register(subparsers: argparse._SubParsersAction) -> None:
     from services.recorder.main import add_arguments as add_recorder_arguments
     from services.recorder.main import run as recorder_run
-    from shared.bus.options import add_bus_arguments, add_env_argument, key_expressions
+    from shared.bus.options import add_bus_arguments, key_expressions
 
     bus = subparsers.add_parser(
         "bus", help="run the bus hub (tcp/127.0.0.1:7447) that other processes connect to"
     )
-    add_env_argument(
-        bus,
-        "--listen",
-        help="hub endpoint (ATTRACTOR_LISTEN; default the first of --zenoh-connect, "
-        "tcp/127.0.0.1:7447)",
-    )
+    bus.add_argument("--listen", help=Help("hub endpoint", "the first of --zenoh-connect"))
     add_bus_arguments(bus)
     bus.set_defaults(handler=_bus_handler)
 
@@ -101,29 +93,26 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     rep = subparsers.add_parser("replay", help="replay an MCAP log on the bus")
     rep.add_argument("log", metavar="LOG.mcap", help="recording to replay")
     speed = rep.add_mutually_exclusive_group()
-    add_env_argument(
-        speed,
+    speed.add_argument(
         "--rate",
         type=number(gt=0, le=1e6),
-        default="1.0",
-        help="speed factor on the recorded timing (ATTRACTOR_RATE; 1.0)",
+        help=Help("speed factor on the recorded timing", owner=f"{REPLAY}.rate"),
     )
-    speed.add_argument("--max", action=Switch, help="as fast as possible, in order (ATTRACTOR_MAX)")
-    add_env_argument(
-        rep,
+    speed.add_argument("--max", action="store_true", help="as fast as possible, in order")
+    rep.add_argument(
         "--topics",
         nargs="+",
         type=key_expressions,
         metavar="KEYEXPR",
-        help="replay only keys matching these key expressions (ATTRACTOR_TOPICS, comma-separated)",
+        help="replay only keys matching these key expressions (the variable: comma-separated)",
     )
-    add_env_argument(
-        rep,
+    rep.add_argument(
         "--settle",
         type=number(ge=0, le=3600),
-        default="2.0",
-        help="wait up to this long for subscribers before starting, s (ATTRACTOR_SETTLE)",
+        help=Help(
+            "wait up to this long for subscribers before starting, s", owner=f"{REPLAY}.settle_s"
+        ),
     )
-    add_env_argument(rep, "--json", help="write the replay's counts as JSON (ATTRACTOR_JSON)")
+    rep.add_argument("--json", help="write the replay's counts as JSON")
     add_bus_arguments(rep)
     rep.set_defaults(handler=_replay_handler)

@@ -17,16 +17,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shared.bus.options import (
-    add_bus_arguments,
-    add_env_argument,
-    env_default,
-    settings_from_args,
-    setup_logging,
-)
+from shared.bus.options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.boundary import parse_and_run
-from shared.cli.parser import Parser, Switch
+from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import write_json
+from shared.sim.defaults import DEFAULT_SPACING
 
 if TYPE_CHECKING:
     from shared.bus.lifecycle import ServiceContext
@@ -36,6 +31,7 @@ if TYPE_CHECKING:
 log = logging.getLogger("services.simulator")
 
 MAX_RATE_HZ = 240
+DEFAULT_ROBOT = "kuka_iiwa"  # with neither --robot nor --task
 LATE_NS = 100_000_000  # further behind than this (or 5 periods): resynchronise, no burst
 REPUBLISH_S = 0.1  # a paused or waiting lock-step tick is re-sent this often (late joiners)
 SCENE_PERIOD_S = 1.0  # the scene description's period (robots' bases, objects' shapes)
@@ -50,63 +46,61 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot",
         action="append",
-        default=None,
-        help="robot to simulate, repeatable or comma-separated (ATTRACTOR_ROBOT; the task's "
-        "robot with --task, else kuka_iiwa)",
+        help=Help(
+            "robot to simulate, repeatable or comma-separated",
+            f"the task's robot with --task, else {DEFAULT_ROBOT}",
+        ),
     )
-    add_env_argument(
-        parser,
-        "--task",
-        help="add a task's objects: katana_brick, hoap3_box, icub_pingpong (ATTRACTOR_TASK)",
+    parser.add_argument(
+        "--task", help="add a task's objects: katana_brick, hoap3_box, icub_pingpong"
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--scene",
         help="YAML/JSON file with more objects: {objects: [{name, shape, size, position, "
-        "orientation, colour, mass}]} (ATTRACTOR_SCENE)",
+        "orientation, colour, mass}]}",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--spacing",
         type=float,
-        default="1.5",
-        help="robot i is placed i * SPACING m along y from its catalogue base (1.5)",
+        default=DEFAULT_SPACING,
+        help="robot i is placed i * SPACING m along y from its catalogue base",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--rate",
         type=int,
-        default="50",
-        help=f"state rate, Hz, up to {MAX_RATE_HZ} (physics runs at 240 Hz) (ATTRACTOR_RATE; 50)",
+        help=Help(
+            f"state rate, Hz, up to {MAX_RATE_HZ} (physics runs at 240 Hz)",
+            owner="shared.sim.schedule:StepSchedule.rate_hz",
+        ),
     )
     parser.add_argument(
         "--lockstep",
-        action=Switch,
-        help="advance one period per answered state, as fast as possible (ATTRACTOR_LOCKSTEP)",
+        action="store_true",
+        help="advance one period per answered state, as fast as possible",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--lockstep-timeout",
         type=float,
-        default="1.0",
-        help="wall seconds to wait for a commander's answer before it counts as holding (1.0)",
+        default=1.0,
+        help="wall seconds to wait for a commander's answer before it counts as holding",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--command-timeout",
         type=float,
-        default="0.1",
+        default=0.1,
         help="hold a robot whose last command is this old, s (simulation time in lock-step)",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--duration",
         type=float,
-        help="stop after this many seconds of simulation time (in real time, about as many "
-        "wall seconds; default: until SIGTERM) (ATTRACTOR_DURATION)",
+        help=Help(
+            "stop after this many seconds of simulation time (in real time, about as many "
+            "wall seconds)",
+            "until SIGTERM",
+        ),
     )
     parser.add_argument("--gui", action="store_true", help="PyBullet's GUI (needs a display)")
-    parser.add_argument("--json", default=None, help="write the run's counts as JSON on exit")
+    parser.add_argument("--json", help="write the run's counts as JSON on exit")
     add_bus_arguments(parser)
 
 
@@ -350,11 +344,12 @@ def run(args: argparse.Namespace) -> int:
 
     setup_logging(args.log_level)
     try:
-        names = robot_list(args.robot) or robot_list([env_default("--robot", "")])
+        names = robot_list(args.robot)  # ATTRACTOR_ROBOT=a,b is --robot a --robot b
         if not names:  # a task alone brings its own robot
-            names = [task_robot(args.task) if args.task else "kuka_iiwa"]
-        if not 0 < args.rate <= MAX_RATE_HZ:
+            names = [task_robot(args.task) if args.task else DEFAULT_ROBOT]
+        if args.rate is not None and not 0 < args.rate <= MAX_RATE_HZ:
             raise ValueError(f"--rate must be in 1..{MAX_RATE_HZ} Hz, got {args.rate}")
+        schedule = StepSchedule(**given(rate_hz=args.rate))
         if args.gui and not os.environ.get("DISPLAY"):
             raise ValueError("--gui needs a display (DISPLAY is not set); run without --gui")
         if args.lockstep_timeout <= 0 or args.command_timeout <= 0:
@@ -362,7 +357,7 @@ def run(args: argparse.Namespace) -> int:
         specs = [get_robot(n) for n in names]
         scene = Path(args.scene) if args.scene else None
         objects = scene_objects(args.task, scene, specs, args.spacing)
-        world = World(specs, StepSchedule(rate_hz=args.rate), objects, args.spacing, gui=args.gui)
+        world = World(specs, schedule, objects, args.spacing, gui=args.gui)
     except (UnknownRobotError, URDFError, SceneError, ValueError) as exc:
         log.error("%s", exc)
         return 2

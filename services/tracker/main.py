@@ -15,14 +15,10 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shared.bus.options import (
-    add_bus_arguments,
-    add_env_argument,
-    settings_from_args,
-    setup_logging,
-)
+from shared.bus.defaults import DEFAULT_TARGET
+from shared.bus.options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.boundary import parse_and_run
-from shared.cli.parser import Parser
+from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import write_json
 
 if TYPE_CHECKING:
@@ -32,6 +28,9 @@ if TYPE_CHECKING:
     from shared.targets.scenario import ScenarioBase
 
 log = logging.getLogger("services.tracker")
+
+CAMERA = "shared.targets.camera:PinholeCamera"  # the owners of the camera flags' defaults
+CAMERA_TRACKER = "shared.targets.camera_tracker:CameraTracker"
 
 SCENARIO_FLAGS = {
     # flag -> (scenario field, parser): each given flag overrides the kind's default
@@ -62,17 +61,14 @@ def parse_value(text: str, kind: str) -> object:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--scenario",
         default="static",
-        help="static | shifts | line | circle | random-walk, or a YAML/JSON scenario file "
-        "(ATTRACTOR_SCENARIO; static)",
+        help="static | shifts | line | circle | random-walk, or a YAML/JSON scenario file",
     )
-    add_env_argument(parser, "--target", default="target", help="target name")
-    add_env_argument(parser, "--rate", type=float, default="50", help="Hz (50)")
-    add_env_argument(
-        parser,
+    parser.add_argument("--target", default=DEFAULT_TARGET, help="target name")
+    parser.add_argument("--rate", type=float, default=50.0, help="Hz")
+    parser.add_argument(
         "--clock",
         choices=["wall", "sim"],
         default="wall",
@@ -81,32 +77,50 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group = parser.add_argument_group("scenario options (override the kind's defaults)")
     for flag, (name, kind) in SCENARIO_FLAGS.items():
         hint = {"vec": "X,Y,Z", "vecs": "X,Y,Z;X,Y,Z;...", "floats": "T1,T2,..."}.get(kind, "")
-        group.add_argument(flag, default=None, metavar=hint or None, help=f"scenario {name}")
+        group.add_argument(flag, metavar=hint or None, help=Help(f"scenario {name}", "the kind's"))
     cam = parser.add_argument_group("camera source")
-    add_env_argument(
-        cam,
+    cam.add_argument(
         "--source",
         choices=["scenario", "camera"],
         default="scenario",
-        help="scripted positions, or a simulated camera finding the ball (scenario)",
+        help="scripted positions, or a simulated camera finding the ball",
     )
-    add_env_argument(
-        parser,
-        "--task",
-        help="a task: scenarios centre on its target; the camera builds its objects",
+    parser.add_argument(
+        "--task", help="a task: scenarios centre on its target; the camera builds its objects"
     )
-    add_env_argument(cam, "--scene", help="scene file (as simulator)")
-    add_env_argument(cam, "--ball", default="ball", help="ball object (ball)")
-    cam.add_argument("--camera-position", default=None, metavar="X,Y,Z", help="default: 1 m off")
-    cam.add_argument("--camera-target", default=None, metavar="X,Y,Z", help="default: the ball")
-    cam.add_argument("--camera-fov", type=float, default=60.0, help="vertical, degrees (60)")
-    cam.add_argument("--camera-size", default="320x240", help="WIDTHxHEIGHT pixels (320x240)")
-    cam.add_argument("--noise", type=float, default=0.0, help="measurement noise std, m (0)")
-    cam.add_argument("--latency", type=float, default=0.0, help="measurement latency, s (0)")
-    cam.add_argument("--noise-seed", type=int, default=0, help="seed of the noise (0)")
-    add_env_argument(parser, "--duration", type=float)
-    parser.add_argument("--json", default=None, help="write the run's counts as JSON on exit")
+    cam.add_argument("--scene", help="scene file (as simulator)")
+    cam.add_argument("--ball", default="ball", help="ball object")
+    cam.add_argument(
+        "--camera-position", metavar="X,Y,Z", help=Help("camera position", "1 m off the ball")
+    )
+    cam.add_argument("--camera-target", metavar="X,Y,Z", help=Help("looked at", "the ball"))
+    cam.add_argument(
+        "--camera-fov", type=float, help=Help("vertical, degrees", owner=f"{CAMERA}.fov_deg")
+    )
+    cam.add_argument(
+        "--camera-size", metavar="WIDTHxHEIGHT", help=Help("pixels", default_camera_size)
+    )
+    cam.add_argument(
+        "--noise",
+        type=float,
+        help=Help("measurement noise std, m", owner=f"{CAMERA_TRACKER}.noise_m"),
+    )
+    cam.add_argument("--latency", type=float, default=0.0, help="measurement latency, s")
+    cam.add_argument(
+        "--noise-seed",
+        type=int,
+        help=Help("seed of the noise", owner=f"{CAMERA_TRACKER}.random_state"),
+    )
+    parser.add_argument("--duration", type=float, help=Help("stop after, s", "until SIGTERM"))
+    parser.add_argument("--json", help="write the run's counts as JSON on exit")
     add_bus_arguments(parser)
+
+
+def default_camera_size() -> str:
+    """PinholeCamera's WIDTHxHEIGHT (imported only when asked: PyBullet)."""
+    from shared.cli.parser import owner_default
+
+    return f"{owner_default(f'{CAMERA}.width')}x{owner_default(f'{CAMERA}.height')}"
 
 
 def build_scenario(args: argparse.Namespace) -> ScenarioBase:
@@ -157,15 +171,16 @@ def build_camera_source(args: argparse.Namespace):
         if args.camera_position
         else tuple(np.add(ball.position, DEFAULT_CAMERA_OFFSET))
     )
-    width, _, height = args.camera_size.partition("x")
+    size = {}
+    if args.camera_size is not None:
+        width, _, height = args.camera_size.partition("x")
+        size = {"width": int(width), "height": int(height)}
     camera = PinholeCamera(
-        position=position,
-        target=target,
-        fov_deg=args.camera_fov,
-        width=int(width),
-        height=int(height),
+        position=position, target=target, **given(fov_deg=args.camera_fov), **size
     )
-    return CameraTracker(objects, args.ball, camera, args.noise, args.noise_seed)
+    return CameraTracker(
+        objects, args.ball, camera, **given(noise_m=args.noise, random_state=args.noise_seed)
+    )
 
 
 def wall_ticks(ctx: ServiceContext, period_s: float) -> Iterator[tuple[float, int]]:
@@ -282,7 +297,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         if not 0 < args.rate <= 1000:
             raise ValueError(f"--rate must be in (0, 1000] Hz, got {args.rate}")
-        if args.noise < 0 or args.latency < 0:
+        if (args.noise or 0.0) < 0 or args.latency < 0:
             raise ValueError("--noise and --latency must not be negative")
         if args.source == "camera":
             source = build_camera_source(args)

@@ -14,19 +14,15 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from shared.bus.options import (
-    add_bus_arguments,
-    add_env_argument,
-    settings_from_args,
-    setup_logging,
-)
+from shared.bus.options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.boundary import parse_and_run
-from shared.cli.parser import Parser
+from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import write_json
 
 log = logging.getLogger("services.viewer")
 
 RATE_RANGE = (10.0, 30.0)
+DEFAULT_RATE_HZ = 20.0
 STATS_PERIOD_S = 10.0
 SCREENSHOT_SETTLE_S = 1.5  # after the first robot is drawn, let a few frames go out
 SCREENSHOT_LATEST_S = 30.0  # with no robot by then, the shot shows the scene as it is
@@ -50,63 +46,73 @@ class ViewerStats:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--rate",
         type=float,
-        default="20",
-        help="scene updates per second, 10-30 (ATTRACTOR_RATE; 20)",
+        default=DEFAULT_RATE_HZ,
+        help=f"scene updates per second, {RATE_RANGE[0]:g}-{RATE_RANGE[1]:g}",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--host",
-        default="127.0.0.1",
-        help="interface the web page is served on (ATTRACTOR_HOST; 127.0.0.1)",
+        help=Help(
+            "interface the web page is served on",
+            owner="shared.viewer.meshcat_server:MeshcatServer.start.host",
+        ),
     )
-    add_env_argument(
-        parser,
-        "--log",
-        metavar="REC.mcap",
-        help="play this recording instead of the live bus (ATTRACTOR_LOG)",
+    parser.add_argument(
+        "--log", metavar="REC.mcap", help="play this recording instead of the live bus"
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--model-file",
-        help="draw this model's field instead of fetching what the controller reports "
-        "(ATTRACTOR_MODEL_FILE)",
+        help="draw this model's field instead of fetching what the controller reports",
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--demos",
         metavar="DEMOS.csv",
-        help="demonstrations of the model, in its coordinates (ATTRACTOR_DEMOS; the model "
-        "file holds none)",
+        help=Help("demonstrations of the model, in its coordinates", "the model file holds none"),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--trail-seconds",
         type=float,
-        default="5",
-        help="how much of the end effector's past to draw, s (ATTRACTOR_TRAIL_SECONDS; 5)",
+        help=Help(
+            "how much of the end effector's past to draw, s",
+            owner="shared.viewer.world:WorldState.trail_seconds",
+        ),
     )
     parser.add_argument(
         "--screenshot",
-        default=None,
         metavar="PATH.png",
         help="take one headless-Chromium screenshot once a robot is drawn, then exit",
     )
     parser.add_argument(
-        "--screenshot-size", default="960x640", help="WIDTHxHEIGHT of --screenshot (960x640)"
+        "--screenshot-size",
+        metavar="WIDTHxHEIGHT",
+        help=Help("of --screenshot", default_screenshot_size),
     )
     parser.add_argument(
         "--screenshot-delay",
         type=float,
         default=SCREENSHOT_SETTLE_S,
-        help=f"seconds after the first robot is drawn to take it ({SCREENSHOT_SETTLE_S:g})",
+        help="seconds after the first robot is drawn to take it",
     )
-    parser.add_argument("--duration", type=float, default=None, help="stop after this many seconds")
-    parser.add_argument("--json", default=None, help="write the run's measurements as JSON")
+    parser.add_argument("--duration", type=float, help="stop after this many seconds")
+    parser.add_argument("--json", help="write the run's measurements as JSON")
     add_bus_arguments(parser)
+
+
+def default_screenshot_size() -> str:
+    """`screenshot`'s own size, WIDTHxHEIGHT (imported only when asked)."""
+    from shared.cli.parser import owner_default
+
+    return "x".join(map(str, owner_default("shared.viewer.browser:screenshot.size")))
+
+
+def screenshot_size(args: argparse.Namespace) -> dict[str, tuple[int, int]]:
+    """{"size": (WIDTH, HEIGHT)} from --screenshot-size, {} without it; ValueError if bad."""
+    if args.screenshot_size is None:
+        return {}
+    width, height = (int(v) for v in args.screenshot_size.lower().split("x"))
+    return {"size": (width, height)}
 
 
 def _check(args: argparse.Namespace) -> str | None:
@@ -121,13 +127,13 @@ def _check(args: argparse.Namespace) -> str | None:
         return f"--demos {args.demos}: no such file"
     if args.screenshot_delay < 0:
         return "--screenshot-delay must not be negative"
-    if args.trail_seconds <= 0:
+    if args.trail_seconds is not None and args.trail_seconds <= 0:
         return "--trail-seconds must be positive"
     try:
-        width, height = (int(v) for v in args.screenshot_size.lower().split("x"))
+        size = screenshot_size(args).get("size", (64, 64))
     except ValueError:
         return f"--screenshot-size {args.screenshot_size}: expected WIDTHxHEIGHT"
-    if width < 64 or height < 64:
+    if min(size) < 64:
         return "--screenshot-size: at least 64x64"
     return None
 
@@ -143,8 +149,8 @@ class Viewer:
         from shared.viewer.world import WorldState
 
         self.args = args
-        self.world = WorldState(trail_seconds=args.trail_seconds)
-        self.server = MeshcatServer.start(host=args.host)
+        self.world = WorldState(**given(trail_seconds=args.trail_seconds))
+        self.server = MeshcatServer.start(**given(host=args.host))
         try:
             self.scene = MeshcatScene(self.server.zmq_url)
             self.scene.setup()
@@ -206,9 +212,8 @@ class Viewer:
         return drawn is not None and elapsed >= drawn + self.args.screenshot_delay
 
     def _screenshot(self, take, stop: threading.Event, errors: list[str]) -> None:
-        width, height = (int(v) for v in self.args.screenshot_size.lower().split("x"))
         try:
-            path = take(self.server.web_url, self.args.screenshot, size=(width, height))
+            path = take(self.server.web_url, self.args.screenshot, **screenshot_size(self.args))
             log.info("screenshot written to %s", path)
         except Exception as exc:
             errors.append(f"screenshot failed: {exc}")

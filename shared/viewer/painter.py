@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from shared.bus.defaults import DEFAULT_TARGET
 from shared.robots.catalogue import RobotSpec
 from shared.viewer.model_source import FieldDrawing, ModelFetcher, field_drawing
 from shared.viewer.objects import object_shapes, robot_bases
@@ -26,7 +27,6 @@ from shared.viewer.world import RobotView, Snapshot
 
 log = logging.getLogger(__name__)
 
-DEFAULT_TARGET = "target"
 DEFAULT_FIELD = "model"  # the field of --model-file while no controller reports a model
 STATUS_PERIOD_S = 0.5  # the panel is a picture: redraw it at most this often
 SAME_INSTANT_NS = 1_000_000  # a joint state and an EE pose this close belong together

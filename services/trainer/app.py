@@ -54,6 +54,11 @@ class TrainerSettings:
     max_samples: int = 1_000_000
     token: str | None = None
 
+    @property
+    def max_upload_mb(self) -> float:
+        """`--max-upload-mb`: the largest body in MB (2**20 bytes)."""
+        return self.max_upload_bytes / 2**20
+
 
 class Problem(BaseModel):
     """Every 4xx answer: one line naming the field at fault, and pydantic's details."""

@@ -10,80 +10,53 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shared.bus.options import (
-    add_bus_arguments,
-    add_env_argument,
-    settings_from_args,
-    setup_logging,
-)
+from shared.bus.defaults import DEFAULT_TRAINER_HOST, DEFAULT_TRAINER_PORT
+from shared.bus.options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.boundary import parse_and_run
-from shared.cli.parser import Parser
+from shared.cli.parser import Help, Parser, given
 
 if TYPE_CHECKING:
     from shared.bus.lifecycle import ServiceContext
 
 log = logging.getLogger("services.trainer")
 
-DEFAULT_PORT = 8000
+SETTINGS = "services.trainer.app:TrainerSettings"  # the owner of the request limits
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--host",
-        default="127.0.0.1",
-        help="address to bind (ATTRACTOR_HOST; 127.0.0.1: this machine only)",
+        default=DEFAULT_TRAINER_HOST,
+        help="address to bind (127.0.0.1: this machine only)",
     )
-    add_env_argument(
-        parser,
-        "--port",
-        type=int,
-        default=str(DEFAULT_PORT),
-        help=f"HTTP port (ATTRACTOR_PORT; {DEFAULT_PORT})",
-    )
-    add_env_argument(
-        parser,
-        "--data-dir",
-        default="trainer-data",
-        help="registry and artifacts (ATTRACTOR_DATA_DIR; ./trainer-data)",
-    )
-    add_env_argument(
-        parser,
+    parser.add_argument("--port", type=int, default=DEFAULT_TRAINER_PORT, help="HTTP port")
+    parser.add_argument("--data-dir", default="trainer-data", help="registry and artifacts")
+    parser.add_argument(
         "--executor",
         default="process",
-        help="'process' (a local pool) or dask://HOST:PORT (ATTRACTOR_EXECUTOR; process)",
+        help="'process' (a local pool) or dask://HOST:PORT",
     )
-    add_env_argument(
-        parser,
-        "--workers",
-        type=int,
-        help="local pool size (ATTRACTOR_WORKERS; the number of cores)",
-    )
-    add_env_argument(
-        parser,
+    parser.add_argument("--workers", type=int, help=Help("local pool size", "the number of cores"))
+    parser.add_argument(
         "--max-queued",
         type=int,
-        default="16",
-        help="jobs waiting for a worker before new ones get 429 (ATTRACTOR_MAX_QUEUED; 16)",
+        help=Help(
+            "jobs waiting for a worker before new ones get 429",
+            owner="shared.training.runner:JobRunner.max_queued",
+        ),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--max-upload-mb",
         type=float,
-        default="50",
-        help="largest request body, MB (ATTRACTOR_MAX_UPLOAD_MB; 50)",
+        help=Help("largest request body, MB", owner=f"{SETTINGS}.max_upload_mb"),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--max-samples",
         type=int,
-        default="1000000",
-        help="most samples in one dataset (ATTRACTOR_MAX_SAMPLES; 1000000)",
+        help=Help("most samples in one dataset", owner=f"{SETTINGS}.max_samples"),
     )
-    add_env_argument(
-        parser,
-        "--token",
-        help="require 'Authorization: Bearer TOKEN' on every mutating endpoint (ATTRACTOR_TOKEN)",
+    parser.add_argument(
+        "--token", help="require 'Authorization: Bearer TOKEN' on every mutating endpoint"
     )
     add_bus_arguments(parser)
 
@@ -92,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import run_service
 
     setup_logging(args.log_level)
-    if args.max_upload_mb <= 0 or args.max_queued < 0 or (args.workers or 1) < 1:
+    upload_mb, queued = args.max_upload_mb, args.max_queued
+    if (upload_mb is not None and upload_mb <= 0) or (queued or 0) < 0 or (args.workers or 1) < 1:
         log.error("--max-upload-mb must be > 0, --max-queued >= 0 and --workers >= 1")
         return 2
     if not (args.executor == "process" or args.executor.startswith("dask://")):
@@ -134,13 +108,23 @@ def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:
         except (ValueError, NotFoundError):
             return None
 
-    runner = JobRunner(registry, executor, code_version(), args.max_queued, on_version)
+    runner = JobRunner(
+        registry,
+        executor,
+        code_version(),
+        on_version=on_version,
+        **given(max_queued=args.max_queued),
+    )
     runner.start()
     queryable = serve_models(ctx.bus, lookup)
     settings = TrainerSettings(
-        max_upload_bytes=int(args.max_upload_mb * 2**20),
-        max_samples=args.max_samples,
-        token=args.token or None,
+        **given(
+            max_upload_bytes=None
+            if args.max_upload_mb is None
+            else int(args.max_upload_mb * 2**20),
+            max_samples=args.max_samples,
+            token=args.token or None,
+        )
     )
     app = create_app(
         registry, runner, settings, announcer, bus_ok=lambda: not ctx.bus.session.is_closed()

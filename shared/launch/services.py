@@ -5,7 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from shared.bus.defaults import DEFAULT_HUB
+from shared.bus.defaults import (
+    DEFAULT_HUB,
+    DEFAULT_TARGET,
+    DEFAULT_TRAINER_HOST,
+    DEFAULT_TRAINER_PORT,
+)
 
 
 @dataclass(frozen=True)
@@ -42,11 +47,11 @@ class StackOptions:
     robot: str = "katana"
     task: str | None = None
     scenario: str = "shifts"
-    target: str = "target"
+    target: str = DEFAULT_TARGET
     record: Path | None = None
     hub: str = DEFAULT_HUB
-    trainer_host: str = "127.0.0.1"
-    trainer_port: int = 8000
+    trainer_host: str = DEFAULT_TRAINER_HOST
+    trainer_port: int = DEFAULT_TRAINER_PORT
     data_dir: Path = Path("data/trainer")
     lockstep: bool = False
     viewer: bool = True

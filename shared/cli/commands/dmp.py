@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import argparse
 
-from shared.cli.parser import Switch
+from shared.cli.parser import Help, given
 from shared.cli.paths import UsageError, check_files, write_atomically
 from shared.cli.values import integer, number
+
+DMP = "shared.ds.dmp:DMP"  # the owner of the DMP's parameters' defaults
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -19,14 +21,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--demo",
         type=integer(ge=0),
-        help="the demo id (CSV column `demo`) to learn from, as in the paper's comparison "
-        "(default: the first in the file)",
+        help=Help(
+            "the demo id (CSV column `demo`) to learn from, as in the paper's comparison",
+            "the first in the file",
+        ),
     )
     p.add_argument(
-        "--pooled", action=Switch, help="pool every demonstration into one DMP (Sec. V-G4)"
+        "--pooled", action="store_true", help="pool every demonstration into one DMP (Sec. V-G4)"
     )
-    p.add_argument("--n-basis", type=integer(ge=2), default=50, help="basis functions (50)")
-    p.add_argument("--stiffness", type=number(gt=0), default=150.0, help="K (150); D = 2 sqrt(K)")
+    p.add_argument(
+        "--n-basis", type=integer(ge=2), help=Help("basis functions", owner=f"{DMP}.n_basis")
+    )
+    p.add_argument(
+        "--stiffness",
+        type=number(gt=0),
+        help=Help("K; D = 2 sqrt(K)", owner=f"{DMP}.stiffness"),
+    )
     p.set_defaults(handler=run)
 
 
@@ -47,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         index = labels.index(args.demo)
     else:
         raise UsageError(f"--demo {args.demo}: the file has demos {', '.join(map(str, labels))}")
-    dmp = fit_dmp(demos, index, n_basis=args.n_basis, stiffness=args.stiffness)
+    dmp = fit_dmp(demos, index, **given(n_basis=args.n_basis, stiffness=args.stiffness))
     source = "all demonstrations pooled" if index is None else f"demo {labels[index]}"
     print(
         f"DMP from {source}: {dmp.n_dims_}-D, {dmp.n_basis} basis functions, tau"

@@ -5,88 +5,74 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from shared.cli.parser import Help, given
 
-def add_stack_arguments(parser: argparse.ArgumentParser, *, scenario: str | None) -> None:
-    """The stack's choices, shared by `up` and `demo`; each also `ATTRACTOR_<FLAG>`."""
-    from shared.bus.options import add_bus_arguments, add_env_argument
-    from shared.cli.parser import Switch
+ALIVE_TIMEOUT_S = 2.0  # `attractor alive`'s wait for liveliness tokens
+STACK = "shared.launch.services:StackOptions"  # the owner of the stack flags' defaults
+DEMO = "shared.launch.demo:DemoOptions"
 
-    add_env_argument(
-        parser,
-        "--robot",
-        default="katana",
-        help="robot to simulate and control (ATTRACTOR_ROBOT; katana)",
+
+def add_stack_arguments(
+    parser: argparse.ArgumentParser, *, scenario: bool, grace_owner: str
+) -> None:
+    """The stack's choices, shared by `up` and `demo`: None when not given, StackOptions'
+    defaults then (`scenario`: the command has --scenario; the demo's tracker has its own)."""
+    from shared.bus.options import add_bus_arguments
+
+    parser.add_argument(
+        "--robot", help=Help("robot to simulate and control", owner=f"{STACK}.robot")
     )
-    add_env_argument(parser, "--task", help="task (ATTRACTOR_TASK)")
-    if scenario is not None:  # the demo's tracker has its own
-        add_env_argument(
-            parser,
-            "--scenario",
-            default=scenario,
-            help=f"tracker scenario (ATTRACTOR_SCENARIO; {scenario})",
-        )
-    add_env_argument(
-        parser, "--target", default="target", help="target name (ATTRACTOR_TARGET; target)"
-    )
-    add_env_argument(
-        parser,
+    parser.add_argument("--task", help=Help("task", "the robot's task"))
+    if scenario:
+        parser.add_argument("--scenario", help=Help("tracker scenario", owner=f"{STACK}.scenario"))
+    parser.add_argument("--target", help=Help("target name", owner=f"{STACK}.target"))
+    parser.add_argument(
         "--record",
         type=Path,
         metavar="PATH",
-        help="MCAP file the recorder writes (ATTRACTOR_RECORD; default recordings/...)",
+        help=Help("MCAP file the recorder writes", "recordings/..."),
     )
     parser.add_argument(
-        "--lockstep",
-        action=Switch,
-        help="simulator and controller in lock-step (ATTRACTOR_LOCKSTEP)",
+        "--lockstep", action="store_true", help="simulator and controller in lock-step"
     )
-    add_env_argument(
-        parser,
-        "--trainer-host",
-        default="127.0.0.1",
-        help="trainer's HTTP host (ATTRACTOR_TRAINER_HOST; 127.0.0.1)",
+    parser.add_argument(
+        "--trainer-host", help=Help("trainer's HTTP host", owner=f"{STACK}.trainer_host")
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--trainer-port",
         type=int,
-        default="8000",
-        help="trainer's HTTP port (ATTRACTOR_TRAINER_PORT; 8000)",
+        help=Help("trainer's HTTP port", owner=f"{STACK}.trainer_port"),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--data-dir",
         type=Path,
-        default="data/trainer",
-        help="trainer's data directory (ATTRACTOR_DATA_DIR; data/trainer)",
+        help=Help("trainer's data directory", owner=f"{STACK}.data_dir"),
     )
-    add_env_argument(
-        parser,
+    parser.add_argument(
         "--grace",
         type=float,
-        default="5.0",
-        help="seconds between SIGTERM and SIGKILL when stopping (ATTRACTOR_GRACE; 5)",
+        help=Help("seconds between SIGTERM and SIGKILL when stopping", owner=grace_owner),
     )
     add_bus_arguments(parser)
 
 
 def stack_options(args: argparse.Namespace, **overrides: object):  # -> StackOptions
+    """The flags given, StackOptions' defaults for the others; `overrides` win."""
     from shared.bus.options import settings_from_args
     from shared.launch.services import StackOptions
     from shared.launch.stack import hub_endpoint
 
-    values = dict(
+    values = given(
         robot=args.robot,
         task=args.task,
-        scenario=getattr(args, "scenario", "shifts"),
+        scenario=getattr(args, "scenario", None),
         target=args.target,
         record=args.record,
-        hub=hub_endpoint(settings_from_args(args)),
         trainer_host=args.trainer_host,
         trainer_port=args.trainer_port,
         data_dir=args.data_dir,
-        lockstep=args.lockstep,
     )
+    values.update(hub=hub_endpoint(settings_from_args(args)), lockstep=args.lockstep)
     values.update(overrides)
     return StackOptions(**values)
 
@@ -99,7 +85,8 @@ def _up_handler(args: argparse.Namespace) -> int:
     setup_logging(args.log_level)
     options = stack_options(args, viewer=not args.no_viewer)  # ValueError: exit 2, one line
     without = {name.strip() for name in args.without.split(",") if name.strip()}
-    return run_up(options, settings_from_args(args), command_names() - without, grace_s=args.grace)
+    commands = command_names() - without
+    return run_up(options, settings_from_args(args), commands, **given(grace_s=args.grace))
 
 
 def _demo_handler(args: argparse.Namespace) -> int:
@@ -119,7 +106,8 @@ def _demo_handler(args: argparse.Namespace) -> int:
     shift = tuple(float(v) for v in args.shift.split(",")) if args.shift else None
     if shift is not None and len(shift) != 3:
         raise ValueError(f"--shift needs DX,DY,DZ, got {args.shift!r}")
-    options = DemoOptions(stack, shift=shift, shift_after_s=args.shift_after, grace_s=args.grace)
+    timing = given(shift_after_s=args.shift_after, grace_s=args.grace)
+    options = DemoOptions(stack, shift=shift, **timing)
     try:
         summary = run_demo(options, settings_from_args(args), command_names())
     except DemoError as exc:
@@ -155,7 +143,7 @@ def _alive_handler(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from shared.bus.options import add_bus_arguments, add_env_argument
+    from shared.bus.options import add_bus_arguments
 
     alive = subparsers.add_parser(
         "alive", help="list live services (liveliness tokens); exit 1 if a named one is not"
@@ -164,12 +152,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     alive.add_argument(
         "--here", action="store_true", help="only instances on this host (a health check)"
     )
-    add_env_argument(
-        alive,
-        "--timeout",
-        type=float,
-        default="2.0",
-        help="seconds to collect tokens (ATTRACTOR_TIMEOUT; 2)",
+    alive.add_argument(
+        "--timeout", type=float, default=ALIVE_TIMEOUT_S, help="seconds to collect tokens"
     )
     add_bus_arguments(alive)
     alive.set_defaults(handler=_alive_handler)
@@ -177,15 +161,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     up = subparsers.add_parser(
         "up", help="run the whole stack (hub, trainer, simulator, ...) until Ctrl-C"
     )
-    add_stack_arguments(up, scenario="shifts")
+    add_stack_arguments(up, scenario=True, grace_owner="shared.launch.up:run_up.grace_s")
     up.add_argument("--no-viewer", action="store_true", help="do not start the viewer")
-    add_env_argument(
-        up,
+    up.add_argument(
         "--without",
         default="",
         metavar="SERVICE,...",
-        help="services not to start, e.g. controller,tracker to leave the arm to "
-        "`attractor demo` (ATTRACTOR_WITHOUT)",
+        help="services not to start, e.g. controller,tracker to leave the arm to `attractor demo`",
     )
     up.set_defaults(handler=_up_handler)
 
@@ -194,21 +176,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="end to end: teach in simulation, train, alias production, reach a shifted target "
         "(the learning core's demo on the bundled examples is `attractor examples`)",
     )
-    add_stack_arguments(demo, scenario=None)
+    add_stack_arguments(demo, scenario=False, grace_owner=f"{DEMO}.grace_s")
     demo.add_argument("--headless", action="store_true", help="no viewer")
-    add_env_argument(
-        demo,
+    demo.add_argument(
         "--shift",
         metavar="DX,DY,DZ",
-        help="how the target moves once the motion has started, m (ATTRACTOR_SHIFT; default "
-        "3 cm away from the side the demonstrations come from)",
+        help=Help("how the target moves once the motion has started, m", _default_shift),
     )
-    add_env_argument(
-        demo,
+    demo.add_argument(
         "--shift-after",
         type=float,
-        default="1.0",
-        help="seconds after the target appears that it moves (ATTRACTOR_SHIFT_AFTER; 1)",
+        help=Help("seconds after the target appears that it moves", owner=f"{DEMO}.shift_after_s"),
     )
     demo.add_argument("--json", metavar="SUMMARY", help="write the summary as JSON")
     demo.set_defaults(handler=_demo_handler)
+
+
+def _default_shift() -> str:
+    from shared.cli.parser import owner_default
+
+    centimetres = 100 * owner_default(f"{DEMO}.shift_m")
+    return f"{centimetres:g} cm away from the side the demonstrations come from"

@@ -11,7 +11,7 @@ import sys
 import time
 from pathlib import Path
 
-from shared.cli.parser import Switch
+from shared.cli.parser import Help, given
 from shared.cli.paths import UsageError, check_files, write_atomically, write_json
 from shared.cli.values import integer, number, vector
 
@@ -19,6 +19,8 @@ EXAMPLES = Path(__file__).resolve().parents[3] / "examples"
 MAX_STEPS = 10**8  # a trajectory CSV of ~10 GB; more is surely a typo
 ROLLOUT_CHUNK = 20_000  # steps integrated (and written) at a time
 PROGRESS_EVERY_S = 2.0
+FIT = "shared.ds.options:FitOptions"  # the owners of the fit flags' defaults
+REGION = "shared.ds.options:RegionOptions"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,21 +30,23 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     # Option flags default to None: the options model fills in its own defaults and
     # checks the ranges (k_min <= k_max, mesh >= 2, ...) before any work.
     fit.add_argument(
-        "--k-max", type=integer(), help="largest K the loop tries (default: FitOptions.k_max)"
+        "--k-max", type=integer(), help=Help("largest K the loop tries", owner=f"{FIT}.k_max")
     )
     fit.add_argument(
-        "--k-min", type=integer(), help="K the loop starts from (default: FitOptions.k_min)"
+        "--k-min", type=integer(), help=Help("K the loop starts from", owner=f"{FIT}.k_min")
     )
     fit.add_argument(
         "--restarts",
         type=integer(),
-        help="fits per K before K + 1 (default: FitOptions.restarts)",
+        help=Help("fits per K before K + 1", owner=f"{FIT}.restarts"),
     )
     fit.add_argument(
-        "--seed", type=integer(), help="random_state (default: FitOptions.random_state)"
+        "--seed", type=integer(), help=Help("random_state", owner=f"{FIT}.random_state")
     )
     fit.add_argument(
-        "--target", type=vector, help="X1,...,Xd: the attractor (default: mean end point)"
+        "--target",
+        type=vector,
+        help=Help("X1,...,Xd: the attractor", "the demonstrations' mean end point"),
     )
     fit.add_argument(
         "--multi-attractor", action="store_true", help="one attractor per group of end points"
@@ -51,7 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fit.add_argument(
         "--mesh",
         type=integer(),
-        help="region mesh nodes per dimension (default: RegionOptions.mesh_per_dim)",
+        help=Help("region mesh nodes per dimension", owner=f"{REGION}.mesh_per_dim"),
     )
     fit.add_argument(
         "--region-interior", action="store_true", help="also start from C's interior nodes"
@@ -88,7 +92,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     demo = subparsers.add_parser("examples", help="fit, verify and plot the bundled examples")
     demo.add_argument("--out-dir", default="out/demo", help="where models and plots go")
     demo.add_argument("--json", metavar="PATH", help="write the summary as JSON")
-    demo.add_argument("--quiet", action=Switch, help="no per-attempt lines")
+    demo.add_argument("--quiet", action="store_true", help="no per-attempt lines")
     demo.set_defaults(handler=run_demo)
 
 
@@ -100,7 +104,7 @@ def run_fit(args: argparse.Namespace) -> int:
     check_files({"DEMOS": args.demos}, {"--out": args.out, "--json": args.json})
     options = FitOptions.from_dict(
         {
-            **_given(
+            **given(
                 k_min=args.k_min,
                 k_max=args.k_max,
                 restarts=args.restarts,
@@ -108,7 +112,7 @@ def run_fit(args: argparse.Namespace) -> int:
             ),
             "multi_attractor": args.multi_attractor,
             "check_region": not args.no_region,
-            "region": {**_given(mesh_per_dim=args.mesh), "interior": args.region_interior},
+            "region": {**given(mesh_per_dim=args.mesh), "interior": args.region_interior},
         }
     )
     demos = load_demos(args.demos)
@@ -342,8 +346,3 @@ def _dt(demos) -> float:
     import numpy as np
 
     return float(np.median([d.t[-1] - d.t[0] for d in demos])) / 300
-
-
-def _given(**flags) -> dict:
-    """The option flags the user gave (the others are None)."""
-    return {name: value for name, value in flags.items() if value is not None}

@@ -16,9 +16,14 @@ from pathlib import Path
 
 log = logging.getLogger("shared.cli.commands.teach")
 
+TASK = "shared.robots.tasks:Task"  # the owners of the flags' defaults
+SCHEDULE = "shared.sim.schedule:StepSchedule"
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from shared.bus.options import add_bus_arguments, add_env_argument
+    from shared.bus.defaults import DEFAULT_TARGET
+    from shared.bus.options import add_bus_arguments
+    from shared.cli.parser import Help
 
     teach = subparsers.add_parser(
         "teach", help="drive a simulated arm along Cartesian paths and record it (MCAP)"
@@ -26,20 +31,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     source = teach.add_mutually_exclusive_group(required=True)
     source.add_argument("--paths", help="CSV demo,t,x1,x2,x3: end-effector paths, world frame")
     source.add_argument("--task", help="a built-in task's demonstrations (katana_brick, ...)")
-    add_env_argument(teach, "--robot", help="catalogue robot name")
+    teach.add_argument("--robot", help=Help("catalogue robot name", "the task's"))
     teach.add_argument("--out", required=True, help="recording to write (MCAP)")
-    teach.add_argument("--target", default="target", help="target frame name (target)")
+    teach.add_argument("--target", default=DEFAULT_TARGET, help="target frame name")
     teach.add_argument(
         "--target-position",
-        help="X,Y,Z of the target (with --paths; default: the paths' mean end point)",
-    )
-    teach.add_argument("--demos", type=int, help="with --task: how many demonstrations")
-    teach.add_argument("--seed", type=int, default=0, help="with --task: random_state")
-    teach.add_argument(
-        "--rate", type=float, default=50.0, help="the simulator's state rate, Hz (50)"
+        help=Help("X,Y,Z of the target (with --paths)", "the paths' mean end point"),
     )
     teach.add_argument(
-        "--timeout", type=float, default=10.0, help="seconds to wait for a state (10)"
+        "--demos", type=int, help=Help("with --task: how many demonstrations", "one per start")
+    )
+    teach.add_argument(
+        "--seed",
+        type=int,
+        help=Help("with --task: random_state", owner=f"{TASK}.demonstrations.seed"),
+    )
+    teach.add_argument(
+        "--rate",
+        type=float,
+        help=Help("the simulator's state rate, Hz", owner=f"{SCHEDULE}.rate_hz"),
+    )
+    teach.add_argument(
+        "--timeout",
+        type=float,
+        help=Help("seconds to wait for a state", owner="shared.teach.session:teach.timeout_s"),
     )
     teach.add_argument("--json", metavar="PATH", help="write what was taught as JSON")
     add_bus_arguments(teach)
@@ -50,7 +65,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     extract.add_argument("log", help="recording (MCAP) made by `attractor teach`")
     extract.add_argument("--robot", required=True, help="robot whose end effector to take")
-    extract.add_argument("--target-frame", default="target", help="target name (target)")
+    extract.add_argument("--target-frame", default=DEFAULT_TARGET, help="target name")
     extract.add_argument("--out", required=True, help="demonstrations CSV to write")
     extract.set_defaults(handler=run_demos_from_log)
 
@@ -64,18 +79,20 @@ def run_teach(args: argparse.Namespace) -> int:
     import numpy as np
 
     from shared.bus.options import settings_from_args, setup_logging
+    from shared.cli.parser import given
     from shared.cli.paths import check_files
     from shared.robots import Kinematics, get_robot
     from shared.robots.demo_paths import PathNoise
     from shared.robots.reach import joint_path, joint_speeds
     from shared.robots.tasks import get_task
+    from shared.sim.schedule import StepSchedule
     from shared.teach.paths import load_paths, resample
     from shared.teach.session import TeachTarget
 
     setup_logging(args.log_level)
     # Files first, before any work: an output never destroys an input or another output.
     check_files({"--paths": args.paths}, {"--out": args.out, "--json": args.json})
-    dt = 1.0 / args.rate
+    dt = 1.0 / (args.rate if args.rate is not None else StepSchedule().rate_hz)
     try:
         if args.task:
             task = get_task(args.task)
@@ -85,7 +102,7 @@ def run_teach(args: argparse.Namespace) -> int:
             # No per-sample noise: an arm cannot follow white noise (it models a sensor);
             # the recording adds the simulated arm's own small tracking error instead.
             demos = task.demonstrations(
-                n_demos=args.demos, seed=args.seed, dt=dt, noise=PathNoise(sample=0.0)
+                n_demos=args.demos, dt=dt, noise=PathNoise(sample=0.0), **given(seed=args.seed)
             )
             target = TeachTarget(args.target, task.target_position, task.target_orientation)
         else:
@@ -129,6 +146,7 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
 
     from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.recorder import Recorder
+    from shared.cli.parser import given
     from shared.cli.paths import plain_mode
     from shared.teach.session import TeachError, teach
 
@@ -152,7 +170,14 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
         recorder.start()
         try:
             result["taught"] = teach(
-                ctx.bus, spec, paths, joint_paths, target, ctx.stop, dt=dt, timeout_s=args.timeout
+                ctx.bus,
+                spec,
+                paths,
+                joint_paths,
+                target,
+                ctx.stop,
+                dt=dt,
+                **given(timeout_s=args.timeout),
             )
         except TeachError as error:
             result["error"] = str(error)

@@ -225,7 +225,7 @@ def run(args: argparse.Namespace) -> int:
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("bus", help="bus hop latency and recorder throughput")
     parser.add_argument("--quick", action="store_true", help="a short run, same output")
-    parser.add_argument("--json", default=None, help="write the figures as JSON")
+    parser.add_argument("--json", help="write the figures as JSON")
     parser.set_defaults(handler=run)
 
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from shared.bench.provenance import code_version
 from shared.bench.report import fmt as _fmt
+from shared.cli.parser import Help
 
 BUDGET_7DOF_S = 50e-6  # FK + Jacobian, 7 DOF (issue 9)
 
@@ -54,7 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "kinematics", help="FK + Jacobian per robot: pinocchio against PyBullet"
     )
     parser.add_argument("--quick", action="store_true", help="fewer postures and repeats")
-    parser.add_argument("--robots", help="comma-separated robot names (default: all)")
+    parser.add_argument("--robots", help=Help("comma-separated robot names", "all"))
     parser.add_argument("--json", metavar="PATH", help="write the results as JSON")
     parser.set_defaults(handler=run)
 

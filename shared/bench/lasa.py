@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from shared.bench.provenance import code_version, log, save_png
+from shared.cli.parser import Help
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer
 
@@ -44,6 +45,7 @@ DESIGN_MEASURED = {
     "plain GMR (sklearn K=8)": "test RMSE 4.53, e_dot 0.042, 5/24 converged",
 }
 QUICK_SHAPES = ("Angle", "Multi_Models_1")
+PROTOCOL = "shared.eval.lasa"  # the owner of --repetitions' and --k-max's defaults
 GMR_K = 8
 MAX_RMSE_RATIO = 1.5  # issue 16: no shape's test RMSE above this times plain GMR's at our K
 
@@ -51,12 +53,16 @@ MAX_RMSE_RATIO = 1.5  # issue 16: no shape's test RMSE above this times plain GM
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("lasa", help="LASA handwriting benchmark against SEDS and plain GMR")
     p.add_argument("--quick", action="store_true", help=f"{', '.join(QUICK_SHAPES)}, 1 repetition")
-    p.add_argument("--shapes", help="comma-separated shape names (default: all 30)")
+    p.add_argument("--shapes", help=Help("comma-separated shape names", "all 30"))
     p.add_argument(
-        "--repetitions", type=integer(ge=1), help="seeds per shape (default: the protocol's 10)"
+        "--repetitions",
+        type=integer(ge=1),
+        help=Help("seeds per shape, the protocol's (--quick: 1)", owner=f"{PROTOCOL}:REPETITIONS"),
     )
     p.add_argument(
-        "--k-max", type=integer(), help="largest K for our fit (default: the protocol's 15)"
+        "--k-max",
+        type=integer(),
+        help=Help("largest K for our fit, the protocol's", owner=f"{PROTOCOL}:K_MAX"),
     )
     p.add_argument(
         "--fit-option",
@@ -70,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--jobs",
         type=integer(ge=1),
         default=1,
-        help="shapes run in this many processes at once, one BLAS thread each (default 1)",
+        help="shapes run in this many processes at once, one BLAS thread each",
     )
     p.add_argument("--json", metavar="PATH", help="write the aggregated result as JSON")
     p.add_argument("--out-dir", default="out/lasa", help="per-shape JSON and figures")

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from shared.cli.parser import Help
+
 REPO = Path(__file__).resolve().parents[2]
 
 
@@ -220,6 +222,6 @@ def run(args: argparse.Namespace) -> int:
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("sim", help="simulator steps/s per robot, camera error")
     parser.add_argument("--quick", action="store_true", help="a short run, same output")
-    parser.add_argument("--robots", default=None, help="comma-separated (default: all)")
-    parser.add_argument("--json", default=None, help="write the figures as JSON")
+    parser.add_argument("--robots", help=Help("comma-separated", "all"))
+    parser.add_argument("--json", help="write the figures as JSON")
     parser.set_defaults(handler=run)

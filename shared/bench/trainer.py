@@ -182,5 +182,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "trainer", help="trainer jobs per minute and /healthz latency under load"
     )
     parser.add_argument("--quick", action="store_true", help="a short run, same output")
-    parser.add_argument("--json", default=None, help="write the figures as JSON")
+    parser.add_argument("--json", help="write the figures as JSON")
     parser.set_defaults(handler=run)

@@ -85,5 +85,5 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "controller-step", help="per-call cost of the controller's pieces on each paper arm"
     )
-    parser.add_argument("--json", default=None, help="write the figures as JSON")
+    parser.add_argument("--json", help="write the figures as JSON")
     parser.set_defaults(handler=run)

@@ -22,6 +22,7 @@ import numpy as np
 from shared.bench.provenance import log
 from shared.bench.report import fmt
 from shared.bench.spread import timings
+from shared.cli.parser import Help
 from shared.cli.paths import check_files
 
 BUDGETS = {  # seconds, from the learning-core issue
@@ -56,6 +57,12 @@ class Row:
         )
 
 
+def _default_robots() -> str:
+    from shared.bench.runtime.plan import FULL_ROBOTS, QUICK_ROBOTS
+
+    return f"{','.join(map(str, FULL_ROBOTS))}; --quick: {','.join(map(str, QUICK_ROBOTS))}"
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "runtime", help="speed of the learning core, the 50 Hz loop, scaling, bus, trainer"
@@ -66,9 +73,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--shape", default="Sshape", help="LASA shape for the fit timings")
     parser.add_argument(
         "--robots",
-        default=None,
         metavar="N,N,...",
-        help="robot counts of the scaling runs (1,10,50,100,200; --quick: 50)",
+        help=Help("robot counts of the scaling runs", _default_robots),
     )
     parser.add_argument("--json", metavar="PATH", help="write the results as JSON")
     parser.add_argument("--png", metavar="PATH", help="write the scaling curves as PNG")

@@ -17,8 +17,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "profile-tick", help="where one tick of N robots sharing a model goes (pyinstrument)"
     )
-    parser.add_argument("--robots", type=int, default=100, help="controllers (100)")
-    parser.add_argument("--ticks", type=int, default=50, help="ticks profiled (50)")
+    parser.add_argument("--robots", type=int, default=100, help="controllers")
+    parser.add_argument("--ticks", type=int, default=50, help="ticks profiled")
     parser.set_defaults(handler=run)
 
 

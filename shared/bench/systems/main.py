@@ -27,12 +27,14 @@ import numpy as np
 
 from shared.bench.provenance import code_version, log
 from shared.bench.systems.results import Fit, SystemRun, TwoAttractors
+from shared.cli.parser import Help
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer, number
 
 QUICK_TESTS = 5
 DEFAULT_SIGMA2 = 1.0  # see the README: the printed 20 swamps the signal
 PRINTED_SIGMA2 = 20.0
+FIT = "shared.ds.options:FitOptions"  # the owner of --k-max's, --tracking-tolerance's
 FIG15_K_MAX = 8
 FIG15_TESTS = 8  # test starts per attractor
 
@@ -44,22 +46,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--sigma2",
         type=number(gt=0),
         default=DEFAULT_SIGMA2,
-        help=f"noise variance of note [1] (default {DEFAULT_SIGMA2}; printed: {PRINTED_SIGMA2})",
+        help=f"noise variance of note [1] (the paper printed {PRINTED_SIGMA2:g})",
     )
     p.add_argument("--json", metavar="PATH", help="write the result as JSON")
     p.add_argument(
         "--quick", action="store_true", help=f"{QUICK_TESTS} test trajectories, 1 EM seed per K"
     )
-    p.add_argument("--systems", help="comma-separated names (default: system1,...,system5)")
+    p.add_argument("--systems", help=Help("comma-separated names", "system1,...,system5"))
+    p.add_argument("--tests", type=integer(ge=1), default=20, help="R, test trajectories")
     p.add_argument(
-        "--tests", type=integer(ge=1), default=20, help="R, test trajectories (default 20)"
+        "--k-max", type=integer(), help=Help("largest K for the fit", owner=f"{FIT}.k_max")
     )
-    p.add_argument("--k-max", type=integer(), help="largest K for the fit (default: FitOptions')")
     p.add_argument(
         "--tracking-tolerance",
         type=number(gt=0),
-        default=None,
-        help="FitOptions.tracking_tolerance (default: the core's)",
+        help=Help("FitOptions.tracking_tolerance", owner=f"{FIT}.tracking_tolerance"),
     )
     p.add_argument(
         "--fit-option",
@@ -72,7 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--subsample",
         type=integer(ge=1),
         default=1,
-        help="keep every n-th demonstration sample (default 1)",
+        help="keep every n-th demonstration sample",
     )
     p.add_argument(
         "--seed", type=integer(ge=0), default=0, help="seed of demonstrations and test starts"

@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 from shared.bench.provenance import code_version, log
+from shared.cli.parser import Help
 from shared.cli.paths import check_files, check_folder, write_json
 
 N_DEMOS = 4  # as in the paper's Table IV robot rows
@@ -27,7 +28,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
         "tasks", help="the paper's robot experiments through the real services (lock-step)"
     )
-    p.add_argument("--tasks", help="comma-separated (default: every task; --quick: hoap3_box)")
+    p.add_argument("--tasks", help=Help("comma-separated", f"every task; --quick: {QUICK_TASK}"))
     p.add_argument(
         "--quick", action="store_true", help="one task, a 3 x 3 grid of starts, no recordings"
     )
@@ -36,11 +37,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--record",
         action=argparse.BooleanOptionalAction,
-        default=None,
-        help="an MCAP recording per task and section in --out-dir (default: yes, but not "
-        "with --quick)",
+        help=Help(
+            "an MCAP recording per task and section in --out-dir", "on, but not with --quick"
+        ),
     )
-    p.add_argument("--sections", help="comma-separated section names (default: every section)")
+    p.add_argument("--sections", help=Help("comma-separated section names", "every section"))
     p.set_defaults(handler=run)
 
 

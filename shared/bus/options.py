@@ -9,10 +9,9 @@ from __future__ import annotations
 
 import argparse
 import logging
-import os
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
-from shared.cli.parser import Help, env_name
+from shared.cli.parser import Help
 
 if TYPE_CHECKING:
     from shared.bus.settings import BusSettings
@@ -21,24 +20,6 @@ LOG_LEVELS = ("DEBUG", "INFO", "WARNING", "ERROR")
 DEFAULT_LOG_LEVEL = "INFO"
 LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s: %(message)s"
 SETTINGS = "shared.bus.settings:BusSettings"  # the owner of the bus flags' defaults
-
-
-def env_default(flag: str, default: Any = None) -> Any:
-    """The flag's variable if set and not empty, else `default`: for the call sites that
-    still read it themselves (the Parser applies every flag's variable when it parses)."""
-    return os.environ.get(env_name(flag)) or default
-
-
-def add_env_argument(
-    parser: argparse.ArgumentParser | argparse._ArgumentGroup,
-    flag: str,
-    *,
-    default: Any = None,
-    **kwargs: Any,
-) -> argparse.Action:
-    """`parser.add_argument(flag, default=default, **kwargs)`: the Parser reads the flag's
-    variable itself now."""
-    return parser.add_argument(flag, default=default, **kwargs)
 
 
 def add_bus_arguments(parser: argparse.ArgumentParser) -> None:

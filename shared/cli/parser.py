@@ -152,26 +152,13 @@ class Formatter(argparse.HelpFormatter):
 
     def _format_action(self, action: argparse.Action) -> str:
         flag = flag_of(action)
-        if flag is not None and env_name(flag) not in (action.help or ""):
+        if flag is not None:
             default = shown_default(action)
             suffix = env_name(flag) + (f"; {default}" if default else "")
             text = f"{action.help or ''} ({suffix.replace('%', '%%')})".strip()
             action = copy.copy(action)
             action.help = text
         return super()._format_action(action)
-
-
-class Switch(argparse._StoreTrueAction):
-    """`action="store_true"` under the name the commands use (the Parser reads the flag's
-    variable now)."""
-
-
-class OnOff(argparse.BooleanOptionalAction):
-    """`argparse.BooleanOptionalAction` with a default of False (the Parser reads the flag's
-    variable now)."""
-
-    def __init__(self, option_strings, dest, default: bool = False, **kw) -> None:
-        super().__init__(option_strings, dest, default=default, **kw)
 
 
 class _Unset:

@@ -8,9 +8,9 @@ import pytest
 import yaml
 
 from shared.bench.procs import REPO
-from shared.bus.options import env_name
 from shared.bus.settings import BusSettings
 from shared.cli.main import build_parser
+from shared.cli.parser import env_name
 from shared.launch.services import StackOptions, stack_services
 
 COMPOSE = yaml.safe_load((REPO / "compose.yaml").read_text())

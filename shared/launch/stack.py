@@ -41,8 +41,13 @@ def install_launcher_signals() -> tuple[threading.Event, threading.Event]:
 
 
 def child_env(settings: BusSettings, base: Mapping[str, str] | None = None) -> dict[str, str]:
-    """The environment of every service: the launcher's, joined to the same bus."""
+    """The environment of every service: the launcher's, joined to the same bus.
+
+    Every flag reads its ATTRACTOR_<FLAG> (shared.cli.parser), so the children see the
+    launcher's choices; not ATTRACTOR_JSON, the launcher's own summary (`demo --json`),
+    which every child writing its counts there would overwrite."""
     env = dict(os.environ if base is None else base)
+    env.pop("ATTRACTOR_JSON", None)
     env["ATTRACTOR_ZENOH_CONNECT"] = ",".join(settings.connect)
     env["ATTRACTOR_PREFIX"] = settings.prefix
     if settings.config_file is not None:

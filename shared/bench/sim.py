@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shared.cli.parser import Help
 from shared.files import write_json
 
 WINDOW = 50  # ticks per timed window; the machine is shared, so the best and the median
@@ -183,6 +184,6 @@ def run(args: argparse.Namespace) -> int:
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("sim", help="simulator steps/s per robot, camera error")
     parser.add_argument("--quick", action="store_true", help="a short run, same output")
-    parser.add_argument("--robots", default=None, help="comma-separated (default: all)")
-    parser.add_argument("--json", default=None, help="write the figures as JSON")
+    parser.add_argument("--robots", help=Help("comma-separated", "all"))
+    parser.add_argument("--json", help="write the figures as JSON")
     parser.set_defaults(handler=run)

@@ -17,7 +17,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
-from shared.bus.options import env_name
+from shared.cli.parser import env_name, shown_default
 
 USAGE_COLUMNS = "100"  # argparse wraps usage lines at $COLUMNS - 2
 
@@ -130,7 +130,7 @@ def _arguments(parser: argparse.ArgumentParser) -> Iterator[Argument]:
             names=(metavar or action.dest,) if positional else tuple(action.option_strings),
             metavar=metavar,
             help=" ".join((action.help or "").split()),
-            default=action.default,
+            default=None if positional else shown_default(action),
             positional=positional,
         )
 
@@ -187,9 +187,9 @@ def _invocation(argument: Argument) -> str:
 
 
 def _default(argument: Argument) -> str:
-    value = argument.default
-    if argument.metavar is None and isinstance(value, bool):  # an on/off flag
-        return "on" if value else "off"
+    value = argument.default  # as the help states it (the owner's default)
+    if argument.metavar is None and value in ("", None):  # a switch: off unless given
+        return "off"
     if value is None or value == "" or value == []:
         return "-"
     return _cell(f"`{value}`")

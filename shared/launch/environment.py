@@ -35,6 +35,10 @@ def child_env(
     """
     settings = BusSettings(connect=[bus]) if isinstance(bus, str) else bus
     env = dict(os.environ if base is None else base)
+    # Every flag reads its ATTRACTOR_<FLAG> (shared.cli.parser), so children see the
+    # caller's choices; not ATTRACTOR_JSON, the caller's own summary (`demo --json`),
+    # which every child writing its counts there would overwrite.
+    env.pop("ATTRACTOR_JSON", None)
     if isolated:
         env = {k: v for k, v in env.items() if not k.startswith("ATTRACTOR_")}
         env.update(ATTRACTOR_LOG_LEVEL="INFO", PYTHONPATH=str(REPO))

@@ -7,9 +7,9 @@ import argparse
 import pytest
 import yaml
 
-from shared.bus.options import env_name
 from shared.bus.settings import BusSettings
 from shared.cli.main import build_parser
+from shared.cli.parser import env_name
 from shared.launch.environment import REPO
 from shared.launch.services import StackOptions, stack_services
 

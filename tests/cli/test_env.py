@@ -286,7 +286,7 @@ def test_flags_with_an_owner_take_none():
 
 def test_the_launchers_children_see_its_variables_but_not_its_json():
     from shared.bus.settings import BusSettings
-    from shared.launch.stack import child_env
+    from shared.launch.environment import child_env
 
     base = {"ATTRACTOR_JSON": "summary.json", "ATTRACTOR_LOG_LEVEL": "DEBUG", "PATH": "/bin"}
     env = child_env(BusSettings(), base)

@@ -12,12 +12,6 @@ import sys
 import time
 import timeit
 
-import numpy as np
-
-from shared.bench.arms import ArmTask
-from shared.control import Controller, ControllerOptions, DSPolicy, Observation, step_batch
-from shared.robots.ik import JointLimits, ik_step, ik_step_batch
-
 
 def per_call(fn, number: int = 2000, repeat: int = 5) -> float:
     return min(timeit.repeat(fn, number=number, repeat=repeat)) / number
@@ -29,6 +23,8 @@ def cpu_per_call(fn, number: int, repeat: int = 5) -> float:
 
 
 def step_batch_cpu_ms(spec, kinematics, policy, obs, robots: int) -> float:
+    from shared.control import Controller, ControllerOptions, step_batch
+
     many = [Controller(spec, ControllerOptions(), kinematics) for _ in range(robots)]
     for c in many:
         c.set_policy(policy)
@@ -37,6 +33,13 @@ def step_batch_cpu_ms(spec, kinematics, policy, obs, robots: int) -> float:
 
 
 def measure(arm: str) -> dict[str, float]:
+    # Imported here: registering the bench (every `attractor` start) stays light.
+    import numpy as np
+
+    from shared.bench.arms import ArmTask
+    from shared.control import Controller, ControllerOptions, DSPolicy, Observation
+    from shared.robots.ik import JointLimits, ik_step, ik_step_batch
+
     task = ArmTask.of(arm)
     model = task.learn()
     spec, kinematics = task.spec, task.kinematics

@@ -6,22 +6,22 @@ from pathlib import Path
 import pytest
 
 from shared.bench.arms import ArmTask
-from shared.ds import StableDS
+from shared.bench.runtime.task_model import task_model
+from shared.ds import StableDS, load_model
+from shared.robots.icub import cache_dir
 
 ARMS = ("katana", "hoap3", "icub")
 
 
 @pytest.fixture(scope="session")
-def arm_models(tmp_path_factory) -> Iterator[dict[str, tuple[ArmTask, StableDS, Path]]]:
-    """One learned model per arm (fit once per session), with its file."""
+def arm_models() -> Iterator[dict[str, tuple[ArmTask, StableDS, Path]]]:
+    """One learned model per arm, with its file: `ArmTask.learn`'s fit, kept in the cache
+    under a key of the fitting code (the model `attractor bench runtime` drives with, so
+    that its test and these share one iCub fit)."""
     out = {}
-    folder = tmp_path_factory.mktemp("models")
     for name in ARMS:
-        task = ArmTask.of(name)
-        model = task.learn()
-        path = folder / f"{name}_reach.json"
-        model.save(path)
-        out[name] = (task, model, path)
+        path, _ = task_model(name, cache_dir())
+        out[name] = (ArmTask.of(name), load_model(path), path)
     yield out
 
 

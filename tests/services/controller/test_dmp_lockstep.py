@@ -65,10 +65,8 @@ def test_the_dmp_follows_a_target_jump_mid_motion(dmp_stack) -> None:
         stack.set_target(first)
 
 
-def test_bad_dmp_start_up_input_exits_2_with_one_line(icub_dmp, tmp_path) -> None:
-    task, _, _ = icub_dmp
-    learned = tmp_path / "learned.json"
-    task.learn().save(learned)
+def test_bad_dmp_start_up_input_exits_2_with_one_line(arm_models) -> None:
+    _, _, learned = arm_models["icub"]  # a learned stable DS, not a DMP
     cases = {
         "--policy dmp reads a DMP file: give --model-file DMP.json": ["--model", "ball@prod"],
         "not an Attractor DMP file (format 'attractor.stable-ds')": [

@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from shared.bus.defaults import DEFAULT_TARGET
-from shared.bus.options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.boundary import parse_and_run
+from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import write_json
 from shared.sim.defaults import DEFAULT_SPACING

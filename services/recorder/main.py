@@ -10,13 +10,13 @@ from dataclasses import asdict
 from pathlib import Path
 
 from shared.bus.defaults import DEFAULT_CHUNK_BYTES, DEFAULT_FLUSH_INTERVAL_S
-from shared.bus.options import (
+from shared.cli.boundary import parse_and_run
+from shared.cli.bus_options import (
     add_bus_arguments,
     key_expressions,
     settings_from_args,
     setup_logging,
 )
-from shared.cli.boundary import parse_and_run
 from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import check_files, write_json
 from shared.cli.values import integer, number

@@ -11,8 +11,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from shared.bus.defaults import DEFAULT_TRAINER_HOST, DEFAULT_TRAINER_PORT
-from shared.bus.options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.boundary import parse_and_run
+from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.parser import Help, Parser, given
 
 if TYPE_CHECKING:

@@ -178,7 +178,7 @@ def ok(result: dict) -> bool:
 
 def run(args: argparse.Namespace) -> int:
     check_files(outputs={"--json": args.json})
-    from shared.bus.options import setup_logging
+    from shared.cli.bus_options import setup_logging
 
     setup_logging("WARNING")
     result = measure(args.quick)

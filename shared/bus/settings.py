@@ -9,7 +9,7 @@ Environment variables (the same names the CLI flags map to):
 - `ATTRACTOR_ZENOH_MODE`: `peer` (default) or `client`;
 - `ATTRACTOR_HUB_FALLBACK`: on (default) lets a process also try to listen on the hub
   endpoint, so that two services find each other even when no hub is running; on/off
-  as every on/off variable (`shared.cli.values.on_off`: 1/true/yes/on, 0/false/no/off),
+  as every on/off variable (`shared.switches.on_off`: 1/true/yes/on, 0/false/no/off),
   anything else is a ValueError naming it;
 - `ATTRACTOR_PREFIX`: the key prefix (default `attractor`).
 """
@@ -25,7 +25,7 @@ from typing import Literal
 from pydantic import BaseModel, Field, field_validator
 
 from shared.bus.defaults import DEFAULT_HUB, DEFAULT_PREFIX
-from shared.cli.values import on_off
+from shared.switches import on_off
 
 
 def _split(value: str) -> list[str]:

@@ -59,7 +59,7 @@ def parse_and_run(
 
 def debugging() -> bool:
     """ATTRACTOR_DEBUG, on or off (not set or empty: off); ValueError naming it otherwise."""
-    from shared.cli.values import on_off
+    from shared.switches import on_off
 
     text = os.environ.get("ATTRACTOR_DEBUG", "")
     try:

@@ -48,7 +48,7 @@ from collections.abc import Iterator
 from pathlib import PurePath
 from typing import Any, NoReturn
 
-from shared.cli.values import on_off
+from shared.switches import on_off
 
 # A value, not an option: "-5", "-.5", "-5,3", "-1e3", "-inf" (refused later, by the type).
 _NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|inf|nan)", re.IGNORECASE)

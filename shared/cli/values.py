@@ -4,7 +4,7 @@
 infinity, text and values out of range with argparse's one-line error (exit 2), so no
 command starts work on a value it cannot use. They also apply to a value taken from
 `ATTRACTOR_<FLAG>` (`shared.cli.parser.Parser` converts it with the flag's type).
-`on_off` is the one reading of an on/off value (flags' variables and the bus's own).
+On/off values are read by `shared.switches.on_off`, for flags and the bus alike.
 """
 
 from __future__ import annotations
@@ -90,19 +90,3 @@ def vector(text: str) -> tuple[float, ...]:
     if not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"has a NaN or infinite value: {text!r}")
     return values
-
-
-ON = ("1", "true", "yes", "on")
-OFF = ("0", "false", "no", "off")
-
-
-def on_off(text: str) -> bool:
-    """The one reading of an on/off value, wherever it comes from (`ATTRACTOR_MAX=1`,
-    `ATTRACTOR_HUB_FALLBACK=off`): 1/true/yes/on or 0/false/no/off, any case and spaces
-    around; anything else is a ValueError naming the text."""
-    lowered = text.strip().lower()
-    if lowered in ON:
-        return True
-    if lowered in OFF:
-        return False
-    raise ValueError(f"must be {'/'.join(ON)} or {'/'.join(OFF)}, got {text!r}")

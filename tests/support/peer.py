@@ -13,8 +13,8 @@ import time
 
 from shared.bus.lifecycle import declare_alive, run_service
 from shared.bus.messages import JointState
-from shared.bus.options import setup_logging
 from shared.bus.session import Bus
+from shared.cli.bus_options import setup_logging
 
 
 def echo(bus: Bus, stop: threading.Event, key_in: str, key_out: str) -> None:

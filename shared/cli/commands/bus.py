@@ -16,7 +16,7 @@ REPLAY = "shared.bus.replay:replay"  # the owner of --rate's and --settle's defa
 
 def _bus_handler(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import ServiceContext, run_service
-    from shared.bus.options import settings_from_args, setup_logging
+    from shared.cli.bus_options import settings_from_args, setup_logging
 
     setup_logging(args.log_level)
     settings = settings_from_args(args)
@@ -37,8 +37,8 @@ def _replay_handler(args: argparse.Namespace) -> int:
 
     from shared.bus.lifecycle import ServiceContext, run_service
     from shared.bus.mcap_log import LogReader, is_mcap
-    from shared.bus.options import settings_from_args, setup_logging
     from shared.bus.replay import replay
+    from shared.cli.bus_options import settings_from_args, setup_logging
 
     setup_logging(args.log_level)
     check_files({"LOG.mcap": args.log}, {"--json": args.json})
@@ -73,7 +73,7 @@ def _replay_handler(args: argparse.Namespace) -> int:
 def register(subparsers: argparse._SubParsersAction) -> None:
     from services.recorder.main import add_arguments as add_recorder_arguments
     from services.recorder.main import run as recorder_run
-    from shared.bus.options import add_bus_arguments, key_expressions
+    from shared.cli.bus_options import add_bus_arguments, key_expressions
 
     bus = subparsers.add_parser(
         "bus", help="run the bus hub (tcp/127.0.0.1:7447) that other processes connect to"

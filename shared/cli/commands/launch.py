@@ -17,7 +17,7 @@ def add_stack_arguments(
 ) -> None:
     """The stack's choices, shared by `up` and `demo`: None when not given, StackOptions'
     defaults then (`scenario`: the command has --scenario; the demo's tracker has its own)."""
-    from shared.bus.options import add_bus_arguments
+    from shared.cli.bus_options import add_bus_arguments
 
     parser.add_argument(
         "--robot", help=Help("robot to simulate and control", owner=f"{STACK}.robot")
@@ -58,7 +58,7 @@ def add_stack_arguments(
 
 def stack_options(args: argparse.Namespace, **overrides: object):  # -> StackOptions
     """The flags given, StackOptions' defaults for the others; `overrides` win."""
-    from shared.bus.options import settings_from_args
+    from shared.cli.bus_options import settings_from_args
     from shared.launch.services import StackOptions
     from shared.launch.stack import hub_endpoint
 
@@ -78,7 +78,7 @@ def stack_options(args: argparse.Namespace, **overrides: object):  # -> StackOpt
 
 
 def _up_handler(args: argparse.Namespace) -> int:
-    from shared.bus.options import settings_from_args, setup_logging
+    from shared.cli.bus_options import settings_from_args, setup_logging
     from shared.cli.commands import command_names
     from shared.launch.up import run_up
 
@@ -93,7 +93,7 @@ def _demo_handler(args: argparse.Namespace) -> int:
     import logging
     import time
 
-    from shared.bus.options import settings_from_args, setup_logging
+    from shared.cli.bus_options import settings_from_args, setup_logging
     from shared.cli.commands import command_names
     from shared.cli.paths import write_json
     from shared.launch.demo import DemoError, DemoOptions, format_summary, run_demo
@@ -123,7 +123,7 @@ def _alive_handler(args: argparse.Namespace) -> int:
     import socket
 
     from shared.bus.lifecycle import alive_services
-    from shared.bus.options import settings_from_args, setup_logging
+    from shared.cli.bus_options import settings_from_args, setup_logging
     from shared.launch.stack import open_launcher_bus
 
     setup_logging(args.log_level)
@@ -143,7 +143,7 @@ def _alive_handler(args: argparse.Namespace) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from shared.bus.options import add_bus_arguments
+    from shared.cli.bus_options import add_bus_arguments
 
     alive = subparsers.add_parser(
         "alive", help="list live services (liveliness tokens); exit 1 if a named one is not"

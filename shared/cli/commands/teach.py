@@ -21,7 +21,7 @@ SCHEDULE = "shared.sim.schedule:StepSchedule"
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     from shared.bus.defaults import DEFAULT_TARGET
-    from shared.bus.options import add_bus_arguments
+    from shared.cli.bus_options import add_bus_arguments
     from shared.cli.parser import Help
 
     teach = subparsers.add_parser(
@@ -77,7 +77,7 @@ def _fail(message: str) -> int:
 def run_teach(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from shared.bus.options import settings_from_args, setup_logging
+    from shared.cli.bus_options import settings_from_args, setup_logging
     from shared.cli.parser import given
     from shared.cli.paths import check_files
     from shared.robots import Kinematics, get_robot

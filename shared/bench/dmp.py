@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shared.bench.provenance import code_version, log, save_png
+from shared.bench.provenance import code_version, log, run_on, save_png
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer
 from shared.files import write_json
@@ -370,7 +370,8 @@ def run(args: argparse.Namespace) -> int:
 
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    version = code_version()  # at the start: the modules are imported from this state
+    # At the start: the modules are imported from this state.
+    version, ran_on = code_version(), run_on()
     t0 = time.perf_counter()
     results, draws = [], []
     for name in pingpong.DATASETS:
@@ -385,6 +386,7 @@ def run(args: argparse.Namespace) -> int:
         "benchmark": "dmp",
         "wall_seconds": wall,
         "code_version": version,
+        **ran_on,
         "datasets": results,
     }
     write_json(out_dir / "dmp.json", payload, newline=False)

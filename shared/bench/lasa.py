@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shared.bench.provenance import code_version, log, save_png
+from shared.bench.provenance import code_version, log, run_on, save_png
 from shared.cli.parser import Help
 from shared.cli.paths import check_files, check_folder
 from shared.cli.values import integer
@@ -384,7 +384,8 @@ def run(args: argparse.Namespace) -> int:
     except OptionsError as error:
         log(f"error: --fit-option: {error}")
         return 2
-    version = code_version()  # at the start: the modules are imported from this state
+    # At the start: the modules are imported from this state.
+    version, ran_on = code_version(), run_on()
     out_dir = Path(args.out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
@@ -426,6 +427,7 @@ def run(args: argparse.Namespace) -> int:
         "design_measured_here": DESIGN_MEASURED,
         "wall_seconds": wall,
         "code_version": version,
+        **ran_on,
         "shapes": summaries,
     }
     write_json(out_dir / "lasa.json", result, newline=False)

@@ -3,8 +3,11 @@ small enough for the README."""
 
 from __future__ import annotations
 
+import os
+import platform
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 
@@ -45,4 +48,26 @@ def code_version() -> dict:
     return {
         "commit": git("rev-parse", "HEAD"),
         "shared_ds_dirty": bool(git("status", "--porcelain", "shared/ds")),
+    }
+
+
+def run_on() -> dict:
+    """When and where a bench ran, for the results pages' provenance lines: the UTC date,
+    and the machine (cores, CPU model, Python, load average at the start)."""
+    cpu = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "machine": {
+            "cores": os.cpu_count(),
+            "cpu": cpu or platform.machine(),
+            "python": platform.python_version(),
+            "load_average_before": [round(x, 2) for x in os.getloadavg()],
+        },
     }

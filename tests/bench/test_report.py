@@ -181,3 +181,12 @@ def test_bad_folders_and_bad_json_are_refused_in_one_line(tmp_path, capsys):
     (tmp_path / "out").write_text("a file")
     assert main(["bench", "report", "--data", str(tmp_path), "--out", str(tmp_path / "out")]) == 2
     assert "not a folder" in capsys.readouterr().err
+
+
+def test_a_bench_records_when_and_where_it_ran_for_the_provenance_line() -> None:
+    from shared.bench.provenance import run_on
+    from shared.bench.results.source import provenance
+
+    line = provenance({"code_version": {"commit": "abc1234"}, **run_on()}, "lasa")
+    assert "date not recorded" not in line and "machine not recorded" not in line
+    assert "cores" in line and "run on 20" in line

@@ -150,6 +150,7 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
         "bus": bus_figures,
         "trainer": trainer_figures,
         "model": {"arm": ARM, "file": model_path.name, "fit_s": fit_s},
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "machine": machine(load_before),
         "code": _code_version(),
         "quick": plan.quick,

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shared.bench.provenance import code_version, log
+from shared.bench.provenance import code_version, log, run_on
 from shared.bench.systems.results import Fit, SystemRun, TwoAttractors
 from shared.cli.parser import Help
 from shared.cli.paths import check_files, check_folder
@@ -331,7 +331,8 @@ def run(args: argparse.Namespace) -> int:
     except OptionsError as error:  # before any fit: a typo must not cost a run
         log(f"error: {error}")
         return 2
-    version = code_version()  # at the start: the modules are imported from this state
+    # At the start: the modules are imported from this state.
+    version, ran_on = code_version(), run_on()
     started = time.perf_counter()
     names = [n.strip() for n in args.systems.split(",")] if args.systems else list(SYSTEM_NAMES)
     runs = [run_system(get_system(n), options, args) for n in names]
@@ -368,6 +369,7 @@ def run(args: argparse.Namespace) -> int:
         result = {
             "bench": "systems",
             "code_version": version,
+            **ran_on,
             "fit_options": options.model_dump(mode="json"),
             "subsample": args.subsample,
             "quick": bool(args.quick),

@@ -15,7 +15,7 @@ import argparse
 import time
 from pathlib import Path
 
-from shared.bench.provenance import code_version, log
+from shared.bench.provenance import code_version, log, run_on
 from shared.cli.parser import Help
 from shared.cli.paths import check_files, check_folder, write_json
 
@@ -202,7 +202,7 @@ def run(args: argparse.Namespace) -> int:
             known = ", ".join(s.name for s in SECTIONS)
             raise ValueError(f"unknown section(s) {', '.join(sorted(unknown))}; known: {known}")
     out_dir.mkdir(parents=True, exist_ok=True)
-    version = code_version()
+    version, ran_on = code_version(), run_on()
     started = time.perf_counter()
     entries, top = [], {}
     for name in names:
@@ -219,6 +219,7 @@ def run(args: argparse.Namespace) -> int:
     result = {
         "bench": "tasks",
         "code_version": version,
+        **ran_on,
         "quick": bool(args.quick),
         "seconds": round(seconds, 1),
         "tasks": entries,

@@ -51,17 +51,21 @@ def code_version() -> dict:
     }
 
 
-def run_on() -> dict:
-    """When and where a bench ran, for the results pages' provenance lines: the UTC date,
-    and the machine (cores, CPU model, Python, load average at the start)."""
-    cpu = ""
+def cpu_model() -> str:
+    """The CPU's model name (Linux), or "" where the system does not say."""
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
+                return line.split(":", 1)[1].strip()
     except OSError:
         pass
+    return ""
+
+
+def run_on() -> dict:
+    """When and where a bench ran, for the results pages' provenance lines: the UTC date,
+    and the machine (cores, CPU model, Python, load average at the start)."""
+    cpu = cpu_model()
     return {
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "machine": {

@@ -52,14 +52,9 @@ class Plan:
 
 
 def machine(load_before: tuple[float, float, float]) -> dict:
-    model = ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    from shared.bench.provenance import cpu_model
+
+    model = cpu_model()
     load_after = os.getloadavg()
     cores = os.cpu_count()
     return {

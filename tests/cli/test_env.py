@@ -292,3 +292,14 @@ def test_the_launchers_children_see_its_variables_but_not_its_json():
     env = child_env(BusSettings(), base)
     assert "ATTRACTOR_JSON" not in env
     assert env["ATTRACTOR_LOG_LEVEL"] == "DEBUG" and env["PATH"] == "/bin"
+
+
+def test_the_demo_records_under_the_robot_it_runs_when_no_robot_is_given(monkeypatch):
+    from shared.cli.commands.launch import default_recording, stack_options
+    from shared.cli.main import build_parser
+
+    for name in [n for n in __import__("os").environ if n.startswith("ATTRACTOR_")]:
+        monkeypatch.delenv(name)
+    stack = stack_options(build_parser().parse_args(["demo", "--headless"]))
+    assert stack.robot == "katana"  # StackOptions' default
+    assert default_recording(stack.robot).name.startswith("demo-katana-")

@@ -89,9 +89,17 @@ def _up_handler(args: argparse.Namespace) -> int:
     return run_up(options, settings_from_args(args), commands, **given(grace_s=args.grace))
 
 
-def _demo_handler(args: argparse.Namespace) -> int:
-    import logging
+def default_recording(robot: str) -> Path:
+    """Where `attractor demo` records without --record: named for the robot the stack
+    runs (StackOptions' default when --robot is not given) and the time."""
     import time
+
+    return Path(time.strftime(f"recordings/demo-{robot}-%Y%m%d-%H%M%S.mcap"))
+
+
+def _demo_handler(args: argparse.Namespace) -> int:
+    import dataclasses
+    import logging
 
     from shared.cli.bus_options import settings_from_args, setup_logging
     from shared.cli.commands import command_names
@@ -100,9 +108,10 @@ def _demo_handler(args: argparse.Namespace) -> int:
 
     setup_logging(args.log_level)
     logging.getLogger("httpx").setLevel(logging.WARNING)  # one line per job poll otherwise
-    record = args.record or Path(time.strftime(f"recordings/demo-{args.robot}-%Y%m%d-%H%M%S.mcap"))
+    stack = stack_options(args, viewer=not args.headless)  # ValueError: exit 2
+    record = args.record or default_recording(stack.robot)
     record.parent.mkdir(parents=True, exist_ok=True)
-    stack = stack_options(args, viewer=not args.headless, record=record)  # ValueError: exit 2
+    stack = dataclasses.replace(stack, record=record)
     shift = tuple(float(v) for v in args.shift.split(",")) if args.shift else None
     if shift is not None and len(shift) != 3:
         raise ValueError(f"--shift needs DX,DY,DZ, got {args.shift!r}")

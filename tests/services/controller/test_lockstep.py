@@ -80,9 +80,12 @@ def test_slowed_robot_is_slower_on_the_same_path(lockstep, record_property) -> N
     assert sensitivity < 0.005, f"no well-conditioned start: {sensitivity:.4f} m per mm"
     normal = stack.reach(q0)
     limits = velocity_limits(task.spec)
-    # Limits at a third of what the unslowed reach needs on a typical tick: they bind for
-    # most of the way.
-    scale = np.median(np.max(np.abs(normal.commands()) / limits, axis=1)) / 3
+    # Limits at a third of what the unslowed reach needs on a typical driving tick: they
+    # bind for most of the way. Held ticks (zero commands) are left out: in one run of
+    # five the reach's trace held zeros on more than half its ticks, and the median was 0.
+    need = np.max(np.abs(normal.commands()) / limits, axis=1)
+    assert (need > 0).sum() > 10, f"the unslowed reach hardly moved: {need}"
+    scale = np.median(need[need > 0]) / 3
     stack.start_controller(*stack.model_args, "--lockstep", "--velocity-scale", f"{scale:.4f}")
     try:
         slowed = stack.reach(q0, timeout_s=60)

@@ -7,6 +7,7 @@ from shared.bench.results import speed
 from shared.bench.results.data import Results
 from shared.bench.results.markdown import Block, fixed, ms, num, seconds, table
 from shared.bench.results.source import bench_command, missing, provenance, reproduce
+from shared.bench.runtime.plan import LOOP_FIGURES
 from shared.bench.runtime.scaling import LATENESS_GOAL_S
 
 TITLE = "The 50 Hz loop and the speed of its parts"
@@ -96,14 +97,7 @@ def timers(result: dict) -> Block:
     loop, base = result["loop"], result["loop"]["baseline_sleep_timer"]
     rows = [
         [label, ms(loop[key]), ms(base[key]), _ratio(base[key], loop[key])]
-        for key, label in (
-            ("lateness_p50_ms", "lateness p50"),
-            ("lateness_p99_ms", "lateness p99"),
-            ("lateness_max_ms", "lateness max"),
-            ("compute_p50_ms", "compute p50"),
-            ("compute_p99_ms", "compute p99"),
-            ("period_mean_ms", "mean period"),
-        )
+        for key, label in LOOP_FIGURES
     ]
     rows.append(
         [

@@ -24,6 +24,15 @@ from shared.bench.report import fmt
 ARM = "icub"  # the paper's 7-DOF arm and its task (icub_pingpong)
 FULL_ROBOTS = (1, 10, 50, 100, 200)
 QUICK_ROBOTS = (50,)
+# The loop's figures, each timer beside the other: (JSON key, label).
+LOOP_FIGURES = (
+    ("lateness_p50_ms", "lateness p50"),
+    ("lateness_p99_ms", "lateness p99"),
+    ("lateness_max_ms", "lateness max"),
+    ("compute_p50_ms", "compute p50"),
+    ("compute_p99_ms", "compute p99"),
+    ("period_mean_ms", "mean period"),
+)
 
 
 @dataclass(frozen=True)
@@ -200,14 +209,7 @@ def print_tables(result: dict) -> None:
     loop, base = result["loop"], result["loop"]["baseline_sleep_timer"]
     print(f"\nloop, one {loop['arm']} (7 DOF) at 50 Hz, {loop['seconds']:g} s, real-time simulator")
     print(f"  {'':28s} {'deadline timer':>15s} {'time.sleep timer':>17s} {'ratio':>7s}")
-    for key, label in (
-        ("lateness_p50_ms", "lateness p50"),
-        ("lateness_p99_ms", "lateness p99"),
-        ("lateness_max_ms", "lateness max"),
-        ("compute_p50_ms", "compute p50"),
-        ("compute_p99_ms", "compute p99"),
-        ("period_mean_ms", "mean period"),
-    ):
+    for key, label in LOOP_FIGURES:
         ours, theirs = loop[key], base[key]
         print(
             f"  {label:28s} {fmt(_s(ours)):>15s} {fmt(_s(theirs)):>17s} {_ratio(theirs, ours):>7s}"

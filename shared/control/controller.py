@@ -35,6 +35,7 @@ from enum import StrEnum
 import numpy as np
 
 from shared.control.dmp_policy import DMPPolicy
+from shared.control.flow import cap_speed, chord, settle_term
 from shared.control.frame import TargetFrame
 from shared.control.policy import DSPolicy, OutsidePolicy, PolicyOutput, limit_speed
 from shared.robots.catalogue import RobotSpec
@@ -61,12 +62,16 @@ class ControllerOptions:
     period_s: float = 0.02  # the loop's nominal period (50 Hz)
     speed_factor: float = 1.0  # scales the model's velocity
     max_speed: float = 0.3  # m/s, Cartesian clamp after the speed factor
-    tolerance: float = 0.002  # m: converged within this distance of the target
-    resume_distance: float = 0.004  # m: a converged arm moves again beyond this
+    tolerance: float = 0.001  # m: converged within this distance of the target
+    resume_distance: float = 0.002  # m: a converged arm moves again beyond this
     stale_periods: float = 3.0
     stall_release: float = 0.03  # m: after a model stall, the fallback drives this close
     # (or to half the stall's distance, for a stall closer than this)
     velocity_scale: float = 1.0  # on the robot's joint velocity limits (< 1: a slowed robot)
+    # RK4 steps of the learned flow across one period (0: its velocity at the point)
+    flow_steps: int = 2
+    settle_radius: float = 0.01  # m: within this of the goal, a position-error term joins
+    settle_gain: float = 2.0  # 1/s, that term's gain (full within half the radius)
     ik: IKOptions = field(default_factory=IKOptions)
 
     def __post_init__(self) -> None:
@@ -168,6 +173,9 @@ class Controller:
         self._stalled = False  # the model stalled: fallback (or hold) until stall_release
         self._release = 0.0  # m: where the fallback hands back to the model after a stall
         self._last_invalid: tuple[int, int, int] | None = None
+        # The share of its Cartesian velocity the last driving tick's IK delivered (< 1
+        # where the joint limits bind, a slowed arm): how far along the flow it gets a tick.
+        self.step_share = 1.0
 
     # -- model --------------------------------------------------------------------------
 
@@ -271,14 +279,15 @@ class Controller:
         return _Pending(obs, policy, x_local, J, distance)
 
     def _decide(
-        self, p: _Pending, out: PolicyOutput, row: int, now_ns: int
+        self, p: _Pending, out: PolicyOutput, velocity: np.ndarray, row: int, now_ns: int
     ) -> ControlOutput | _Drive:
-        """Hold (outside, or a stall under the stop rule) or drive with which velocity."""
+        """Hold (outside, or a stall under the stop rule) or drive with which velocity
+        (`velocity`: the executed field's, see `_executed_velocity`)."""
         o = self.options
         inside, confident = bool(out.inside[row]), bool(out.confident[row])
         facts = {"distance": p.distance, "inside": inside, "confident": confident}
         why = _why_outside(inside, confident)
-        velocity, fallback = out.velocity[row], bool(out.fallback[row])
+        fallback = bool(out.fallback[row])
         if out.stalled[row] and not self._stalled:
             # Released closer than the stall itself: a stall inside stall_release would
             # otherwise be released at once and reported again on every tick.
@@ -295,14 +304,22 @@ class Controller:
         if not (inside and confident) and not fallback:
             return self._hold(p.observation, Mode.OUTSIDE, f"{why}; stopped", now_ns, **facts)
         if fallback:
-            return _Drive(p, velocity, Mode.FALLBACK, f"{why}; attractor's linear system", facts)
+            share = 1.0 - float(out.weight[row])
+            blend = "" if share == 1.0 else f"{share:.0%} "
+            why = why or "near the edge of region C or of the confidence threshold"
+            return _Drive(
+                p, velocity, Mode.FALLBACK, f"{why}; {blend}attractor's linear system", facts
+            )
         return _Drive(p, velocity, Mode.RUNNING, "", facts)
 
-    def _drive(self, d: _Drive, q_dot: np.ndarray, finite: bool, now_ns: int) -> ControlOutput:
+    def _drive(
+        self, d: _Drive, q_dot: np.ndarray, finite: bool, share: float, now_ns: int
+    ) -> ControlOutput:
         if not finite:
             return self._hold(
                 d.pending.observation, Mode.ERROR, "non-finite joint velocity", now_ns
             )
+        self.step_share = share
         return self._emit(
             ControlOutput(
                 velocities=q_dot,
@@ -343,20 +360,53 @@ def step_batch(
     for items in pending.values():
         X = np.array([p.x_local for _, p in items])
         strict = np.array([controllers[i].mode in OUTSIDE_MODES for i, _ in items])
-        out = items[0][1].policy.evaluate(X, strict)
+        policy = items[0][1].policy
+        out = policy.evaluate(X, strict)
+        V = _executed_velocity([controllers[i] for i, _ in items], policy, X, strict, out)
         for row, (i, p) in enumerate(items):
-            decided = controllers[i]._decide(p, out, row, now_ns)
+            decided = controllers[i]._decide(p, out, V[row], row, now_ns)
             if isinstance(decided, _Drive):
                 drives.append((i, decided))
             else:
                 outputs[i] = decided
     if drives:
-        q_dot, finite_q_dot = _joint_velocities(
+        q_dot, finite_q_dot, share = _joint_velocities(
             [controllers[i] for i, _ in drives], [d for _, d in drives]
         )
         for row, (i, d) in enumerate(drives):
-            outputs[i] = controllers[i]._drive(d, q_dot[row], finite_q_dot[row], now_ns)
+            outputs[i] = controllers[i]._drive(d, q_dot[row], finite_q_dot[row], share[row], now_ns)
     return [outputs[i] for i in range(len(controllers))]
+
+
+def _executed_velocity(
+    group: Sequence[Controller],
+    policy: DSPolicy | DMPPolicy,
+    X: np.ndarray,
+    strict: np.ndarray,
+    out: PolicyOutput,
+) -> np.ndarray:
+    """The velocity each robot of a model's group is driven with, (n, 3) target frame,
+    before the speed factor: the policy's plus the settling term, clamped so that the
+    speed factor then meets the speed limit, and with `flow_steps` the chord of that
+    field over the distance the arm covers in one period (shared.control.flow): the
+    period times the speed factor times the share of its speed the IK delivered last tick."""
+    goal = np.broadcast_to(policy.goal, X.shape)
+    radius = np.array([c.options.settle_radius for c in group])
+    gain = np.array([c.options.settle_gain for c in group])
+    factor = np.array([c.options.speed_factor for c in group])
+    cap = np.array([c.options.max_speed for c in group]) / np.maximum(factor, 1e-12)
+
+    def field(Y: np.ndarray, velocity: np.ndarray | None = None) -> np.ndarray:
+        velocity = policy.evaluate(Y, strict).velocity if velocity is None else velocity
+        return cap_speed(velocity + settle_term(Y, goal, radius, gain), cap)
+
+    V = field(X, out.velocity)
+    steps = group[0].options.flow_steps
+    if steps and policy.autonomous:
+        # The field is unscaled: the arm covers speed_factor * period of its time a tick.
+        horizon = factor * np.array([c.options.period_s * c.step_share for c in group])
+        V = chord(field, X, V, horizon, steps)
+    return V
 
 
 def _finite_positions(
@@ -407,10 +457,10 @@ def _locate(
 
 def _joint_velocities(
     controllers: Sequence[Controller], drives: Sequence[_Drive]
-) -> tuple[list[np.ndarray], list[bool]]:
+) -> tuple[list[np.ndarray], list[bool], list[float]]:
     """The drives' Cartesian velocities, speed-limited and in the world frame, through the
-    IK: one (dof,) array per drive, solved in one batch per kind of robot, and whether
-    each is all finite."""
+    IK: one (dof,) array per drive, solved in one batch per kind of robot, whether each is
+    all finite, and the share of the wanted speed the IK delivers (0.05 to 1)."""
     # np.array, not np.stack, on these lists of equal-shaped rows: a third of the cost.
     speed_factor = np.array([[c.options.speed_factor] for c in controllers])
     max_speed = np.array([[c.options.max_speed] for c in controllers])
@@ -423,10 +473,12 @@ def _joint_velocities(
         groups[c.ik_group].append(row)
     q_dot: list[np.ndarray] = [np.empty(0)] * len(drives)
     finite = [True] * len(drives)
+    share = [1.0] * len(drives)
     for rows in groups.values():
         first = controllers[rows[0]]
+        J = np.array([drives[r].pending.J for r in rows])
         solved = ik_step_batch(
-            np.array([drives[r].pending.J for r in rows]),
+            J,
             v_world[rows],
             np.array([drives[r].pending.observation.q for r in rows]),
             np.array([controllers[r].home for r in rows]),
@@ -434,11 +486,18 @@ def _joint_velocities(
             first.options.period_s,
             first.options.ik,
         )
-        for r, row_q_dot, ok in zip(
-            rows, solved, np.isfinite(solved).all(axis=1).tolist(), strict=True
+        wanted = np.linalg.norm(v_world[rows], axis=1)
+        delivered = np.linalg.norm(np.einsum("nij,nj->ni", J, solved), axis=1)
+        shares = np.clip(delivered / np.maximum(wanted, 1e-12), 0.05, 1.0)
+        for r, row_q_dot, ok, row_share in zip(
+            rows,
+            solved,
+            np.isfinite(solved).all(axis=1).tolist(),
+            np.nan_to_num(shares, nan=1.0).tolist(),
+            strict=True,
         ):
-            q_dot[r], finite[r] = row_q_dot, ok
-    return q_dot, finite
+            q_dot[r], finite[r], share[r] = row_q_dot, ok, row_share
+    return q_dot, finite, share
 
 
 def _position_problem(q: np.ndarray | None, dof: int, finite: bool) -> str:

@@ -34,6 +34,8 @@ from shared.ds.dmp import DMP, load_dmp
 class DMPPolicy:
     """One robot's DMP run: the fitted DMP, its clock and the world start of the motion."""
 
+    autonomous = False  # evaluate() advances its clock: once per tick, at the arm
+
     def __init__(
         self,
         dmp: DMP,
@@ -82,7 +84,9 @@ class DMPPolicy:
             raise RuntimeError("begin() must start a motion before evaluate()")
         _, v = self.dmp.step(self.period_s, X[0])
         yes, no = np.ones(1, dtype=bool), np.zeros(1, dtype=bool)
-        return PolicyOutput(v[None], inside=yes, confident=yes, fallback=no, stalled=no)
+        return PolicyOutput(
+            v[None], inside=yes, confident=yes, fallback=no, stalled=no, weight=np.ones(1)
+        )
 
     def fallback_velocity(self, X_local: np.ndarray) -> np.ndarray:
         """The DMP's spring without its forcing term, at rest: x_dot = (K / D tau)(g - x).

@@ -24,6 +24,11 @@ from shared.ds.model import StableDS
 
 CARTESIAN_DIM = 3
 REENTRY_NATS = 1.0  # log-density margin above the threshold to count as back inside
+# The model's share rises from 0 at the confidence threshold to 1 this many nats above it.
+# At 1 nat the blend was thinner than a 6 mm tick at the edge of a narrow tube (HOAP-3:
+# running to fallback in one tick), and a slowed arm left the unslowed path by 4 cm; at 4
+# both stay within 6 mm. The demonstrations lie 9 to 20 nats above: the model drives them.
+BLEND_NATS = 4.0
 
 
 class OutsidePolicy(StrEnum):
@@ -42,6 +47,7 @@ class PolicyOutput:
     confident: np.ndarray  # (n,) bool: confidence map above its threshold
     fallback: np.ndarray  # (n,) bool: driven by the linear system
     stalled: np.ndarray  # (n,) bool: the model nearly stops away from its goal
+    weight: np.ndarray  # (n,) the model's share of the velocity, 0..1 (the rest: fallback)
 
     @property
     def usable(self) -> np.ndarray:
@@ -50,6 +56,8 @@ class PolicyOutput:
 
 class DSPolicy:
     """One model, prepared once (off the loop thread) and then only read."""
+
+    autonomous = True  # a field of position only: the loop may evaluate it anywhere
 
     def __init__(
         self,
@@ -97,30 +105,51 @@ class DSPolicy:
     def evaluate(self, X_local: np.ndarray, strict: np.ndarray | None = None) -> PolicyOutput:
         """Velocities in the target's frame at positions (n, 3) in the target's frame.
 
+        With the fallback rule the velocity blends the model and the attractor's linear
+        system, by a weight that rises smoothly from 0 on C's faces and at the confidence
+        threshold to 1 a reentry margin inside C and REENTRY_NATS above the threshold. Both
+        fields decrease the same quadratic Lyapunov function |x - x*|^2 (the Table III loop
+        checks each component's A_k + A_k^T, and the fallback's), so any mixture of them
+        does too; a switch between them would make the path depend on where the 50 Hz
+        ticks fall (a slowed arm once switched where the unslowed one did not, 35 mm off).
+
         `strict` rows (those already outside) count as inside only well within C (the box
         shrunk by `reentry_margin` of its extent on each side) and above the threshold
-        by `REENTRY_NATS`: without this margin, a model whose flow leaves C near a face
-        and the fallback that brings it back would take turns at that face for ever.
+        by `REENTRY_NATS`: with the stop rule, without this margin, a model whose flow
+        leaves C near a face would start and stop at that face for ever.
         """
         X = np.asarray(X_local, dtype=float)
         strict = np.zeros(len(X), dtype=bool) if strict is None else np.asarray(strict)
-        if self.region is None:
-            inside = np.ones(len(X), dtype=bool)
+        depth = self._depth(X)  # in units of the reentry margin; < 0 outside the box
+        inside = depth >= np.where(strict, 1.0, 0.0)
+        log_density = self.model.likelihood(X)
+        above = log_density - self.threshold  # nats
+        confident = above > np.where(strict, REENTRY_NATS, 0.0)
+        if self.outside is OutsidePolicy.FALLBACK:
+            weight = _smoothstep(depth) * _smoothstep(above / BLEND_NATS)
         else:
-            lower, upper = self.region
-            pad = np.where(strict[:, None], self.reentry_margin * (upper - lower), 0.0)
-            inside = np.all((lower + pad <= X) & (upper - pad >= X), axis=1)
-        confident = self.model.likelihood(X) > self.threshold + np.where(strict, REENTRY_NATS, 0.0)
-        usable = inside & confident
+            weight = (inside & confident).astype(float)
         V = np.zeros_like(X)
-        if usable.any():
-            V[usable] = self.model.velocity(X[usable])
-        far = np.linalg.norm(X - self.goal, axis=1) > self.stall_radius
-        stalled = usable & far & (np.linalg.norm(V, axis=1) < self.stall_speed)
-        fallback = ~usable & (self.outside is OutsidePolicy.FALLBACK)
+        used = weight > 0.0
+        if used.any():
+            V[used] = self.model.velocity(X[used])
+        fallback = weight < 1.0 if self.outside is OutsidePolicy.FALLBACK else ~used
+        fallback &= self.outside is OutsidePolicy.FALLBACK
         if fallback.any():
-            V[fallback] = self.fallback_velocity(X[fallback])
-        return PolicyOutput(V, inside, confident, fallback, stalled)
+            w = weight[fallback, None]
+            V[fallback] = w * V[fallback] + (1.0 - w) * self.fallback_velocity(X[fallback])
+        far = np.linalg.norm(X - self.goal, axis=1) > self.stall_radius
+        stalled = (weight == 1.0) & far & (np.linalg.norm(V, axis=1) < self.stall_speed)
+        return PolicyOutput(V, inside, confident, fallback, stalled, weight)
+
+    def _depth(self, X: np.ndarray) -> np.ndarray:
+        """How deep inside the box C each point lies, in units of `reentry_margin` of the
+        box's extent (0 on a face, 1 a margin inside, negative outside; inf: no box)."""
+        if self.region is None:
+            return np.full(len(X), np.inf)
+        lower, upper = self.region
+        margin = np.maximum(self.reentry_margin * (upper - lower), 1e-12)
+        return (np.minimum(X - lower, upper - X) / margin).min(axis=1)
 
     def begin(self, frame, x_local: np.ndarray, restart: bool) -> None:
         """Before a driving tick: nothing to do, a learned flow has no clock (a DMP does)."""
@@ -128,6 +157,12 @@ class DSPolicy:
     def fallback_velocity(self, X_local: np.ndarray) -> np.ndarray:
         """The attractor component's linear system, x_dot = A* (x - x*), at (n, 3) points."""
         return (np.asarray(X_local, dtype=float) - self.goal) @ self.A_fallback.T
+
+
+def _smoothstep(s: np.ndarray) -> np.ndarray:
+    """0 below 0, 1 above 1, 3 s^2 - 2 s^3 between: a blend with no kink at either end."""
+    s = np.clip(s, 0.0, 1.0)
+    return s * s * (3.0 - 2.0 * s)
 
 
 def limit_speed(

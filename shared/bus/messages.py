@@ -185,7 +185,10 @@ class ControllerStatus(Message):
     # idle: holding for want of state, target or model; stale: the state stopped coming
     # (zero velocity); invalid: NaN or malformed state or target (holding); outside: out
     # of region C or below the confidence threshold with `--outside stop` (holding);
-    # fallback: the same, driving with the attractor's linear system.
+    # fallback: the same, driving with the attractor's linear system (or a blend of the
+    # model with it near C's faces and the threshold); reposture: the flow stalled where
+    # the arm cannot follow it, back toward home in joint space; unreachable: stalled
+    # again (holding; the detail says why: out of reach, a joint limit, contact).
     state: Literal[
         "idle",
         "running",
@@ -196,6 +199,8 @@ class ControllerStatus(Message):
         "invalid",
         "outside",
         "fallback",
+        "reposture",
+        "unreachable",
     ]
     model: str = Field(default="", description="model in use, e.g. 'reach@3'")
     target: str = Field(default="", description="target being tracked")

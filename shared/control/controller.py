@@ -35,9 +35,16 @@ from enum import StrEnum
 import numpy as np
 
 from shared.control.dmp_policy import DMPPolicy
-from shared.control.flow import cap_speed, chord, settle_term
+from shared.control.flow import cap_speed, chord, settle
 from shared.control.frame import TargetFrame
 from shared.control.policy import DSPolicy, OutsidePolicy, PolicyOutput, limit_speed
+from shared.control.progress import (
+    Progress,
+    at_home,
+    reach_gap,
+    reposture_velocity,
+    why_stalled,
+)
 from shared.robots.catalogue import RobotSpec
 from shared.robots.ik import IKOptions, JointLimits, ik_step_batch
 from shared.robots.kinematics import Kinematics, fk_jacobian_batch
@@ -51,6 +58,8 @@ class Mode(StrEnum):
     INVALID = "invalid"
     OUTSIDE = "outside"
     FALLBACK = "fallback"
+    REPOSTURE = "reposture"
+    UNREACHABLE = "unreachable"
     ERROR = "error"
 
 
@@ -70,8 +79,11 @@ class ControllerOptions:
     velocity_scale: float = 1.0  # on the robot's joint velocity limits (< 1: a slowed robot)
     # RK4 steps of the learned flow across one period (0: its velocity at the point)
     flow_steps: int = 2
-    settle_radius: float = 0.01  # m: within this of the goal, a position-error term joins
-    settle_gain: float = 2.0  # 1/s, that term's gain (full within half the radius)
+    settle_radius: float = 0.01  # m: within this of the goal, a position-error term takes over
+    settle_gain: float = 4.0  # 1/s, that term's gain (alone within half the radius)
+    stuck_s: float = 1.5  # this long without getting stuck_progress closer: stalled
+    stuck_progress: float = 0.002  # m
+    reposture: bool = True  # a stalled motion first goes back toward home (once)
     ik: IKOptions = field(default_factory=IKOptions)
 
     def __post_init__(self) -> None:
@@ -176,6 +188,13 @@ class Controller:
         # The share of its Cartesian velocity the last driving tick's IK delivered (< 1
         # where the joint limits bind, a slowed arm): how far along the flow it gets a tick.
         self.step_share = 1.0
+        self._progress = Progress(
+            max(1, round(self.options.stuck_s / self.options.period_s)),
+            self.options.stuck_progress,
+        )
+        self._reposturing = False
+        self._repostured = False  # in this motion (until converged or released)
+        self._unreachable: tuple[float, str] | None = None  # (distance, why) when declared
 
     # -- model --------------------------------------------------------------------------
 
@@ -214,6 +233,8 @@ class Controller:
         )
 
     def _emit(self, output: ControlOutput, now_ns: int) -> ControlOutput:
+        if output.mode not in (Mode.RUNNING, Mode.FALLBACK):
+            self._progress.reset()  # the watchdog counts driving ticks in a row
         if output.mode != self.mode:
             self.events.append(f"{self.mode} -> {output.mode}: {output.detail}")
             self.mode, self.since_ns = output.mode, now_ns
@@ -271,9 +292,20 @@ class Controller:
         limit = o.resume_distance if self._converged else o.tolerance
         self._converged = distance <= limit
         if self._converged:
+            self._repostured, self._unreachable = False, None
             return self._hold(
                 obs, Mode.CONVERGED, f"within {limit * 1e3:.1f} mm", now_ns, distance=distance
             )
+        if self._unreachable is not None:
+            declared, why = self._unreachable
+            if abs(distance - declared) <= o.stall_release:
+                return self._hold(obs, Mode.UNREACHABLE, why, now_ns, distance=distance)
+            self._repostured, self._unreachable = False, None  # the target or the arm moved
+        if self._reposturing:
+            if not at_home(obs.q, self.home):
+                return self._reposture(obs, distance, now_ns)
+            self._reposturing = False
+            self.events.append("back at home: the model drives again")
         # A time-indexed policy (a DMP) begins a motion when the arm sets off from rest.
         policy.begin(obs.target, x_local, restart=self.mode in (Mode.IDLE, Mode.CONVERGED))
         return _Pending(obs, policy, x_local, J, distance)
@@ -303,6 +335,8 @@ class Controller:
             velocity, fallback = p.policy.fallback_velocity(p.x_local[None])[0], True
         if not (inside and confident) and not fallback:
             return self._hold(p.observation, Mode.OUTSIDE, f"{why}; stopped", now_ns, **facts)
+        if p.policy.autonomous and o.speed_factor > 0 and self._progress.stalled(p.distance):
+            return self._stalled_far(p, float(np.linalg.norm(velocity)), now_ns)
         if fallback:
             share = 1.0 - float(out.weight[row])
             blend = "" if share == 1.0 else f"{share:.0%} "
@@ -311,6 +345,38 @@ class Controller:
                 p, velocity, Mode.FALLBACK, f"{why}; {blend}attractor's linear system", facts
             )
         return _Drive(p, velocity, Mode.RUNNING, "", facts)
+
+    def _stalled_far(self, p: _Pending, speed: float, now_ns: int) -> ControlOutput:
+        """No progress for stuck_s: back toward home the first time, else hold and say why
+        (`speed`: the flow's, m/s, before the speed factor)."""
+        o = self.options
+        obs, mm = p.observation, p.distance * 1e3
+        goal_world = obs.target.to_world(p.policy.goal[None])[0]
+        gap = reach_gap(self.kinematics, obs.q, goal_world)
+        if gap:
+            why = f"the goal is out of the arm's reach (the hand gets {gap * 1e2:.1f} cm from it)"
+        elif o.reposture and not self._repostured:
+            self._reposturing = self._repostured = True
+            self.events.append(f"stalled {mm:.0f} mm from the goal: re-posturing toward home")
+            return self._reposture(obs, p.distance, now_ns)
+        elif speed < p.policy.stall_speed:
+            why = "the learned flow comes to rest here (a spurious attractor)"
+        else:
+            why = why_stalled(obs.q, self.spec.joint_names, self.limits, o.ik.limit_margin)
+        detail = f"stalled {mm:.0f} mm from the goal: {why}"
+        self._unreachable = (p.distance, detail)
+        return self._hold(obs, Mode.UNREACHABLE, detail, now_ns, distance=p.distance)
+
+    def _reposture(self, obs: Observation, distance: float, now_ns: int) -> ControlOutput:
+        output = ControlOutput(
+            velocities=reposture_velocity(obs.q, self.home, self.limits),
+            state_stamp_ns=obs.state_stamp_ns,
+            mode=Mode.REPOSTURE,
+            detail="the flow cannot be followed from this posture: back toward home",
+            model=self.model_label,
+            distance=distance,
+        )
+        return self._emit(output, now_ns)
 
     def _drive(
         self, d: _Drive, q_dot: np.ndarray, finite: bool, share: float, now_ns: int
@@ -386,7 +452,8 @@ def _executed_velocity(
     out: PolicyOutput,
 ) -> np.ndarray:
     """The velocity each robot of a model's group is driven with, (n, 3) target frame,
-    before the speed factor: the policy's plus the settling term, clamped so that the
+    before the speed factor: the policy's, handed over to the settling term in the last
+    centimetre (shared.control.flow.settle), clamped so that the
     speed factor then meets the speed limit, and with `flow_steps` the chord of that
     field over the distance the arm covers in one period (shared.control.flow): the
     period times the speed factor times the share of its speed the IK delivered last tick."""
@@ -398,7 +465,7 @@ def _executed_velocity(
 
     def field(Y: np.ndarray, velocity: np.ndarray | None = None) -> np.ndarray:
         velocity = policy.evaluate(Y, strict).velocity if velocity is None else velocity
-        return cap_speed(velocity + settle_term(Y, goal, radius, gain), cap)
+        return cap_speed(settle(velocity, Y, goal, radius, gain), cap)
 
     V = field(X, out.velocity)
     steps = group[0].options.flow_steps

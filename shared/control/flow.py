@@ -20,21 +20,24 @@ from shared.ds.rk4 import rk4_step
 Field = Callable[[np.ndarray], np.ndarray]
 
 
-def settle_term(
-    X: np.ndarray, goal: np.ndarray, radius: np.ndarray, gain: np.ndarray
+def settle(
+    V: np.ndarray, X: np.ndarray, goal: np.ndarray, radius: np.ndarray, gain: np.ndarray
 ) -> np.ndarray:
-    """The position-error term of the last centimetres, (n, 3): gain * (goal - x), full
-    within half of `radius`, fading to 0 at it; radius and gain are (n,), goal (n, 3).
+    """The velocities V (n, 3) at X, handed over to a position-error term in the last
+    centimetres: (1 - w) V + w gain (goal - x), w rising smoothly from 0 at `radius` to 1
+    at half of it; radius and gain are (n,), goal (n, 3).
 
-    The learned flow slows to a crawl where the demonstrations came to rest (0.05 mm/s
-    2 mm from the iCub's goal), and a velocity-controlled arm that holds still there never
-    arrives. The term only adds a pull toward the goal, so the quadratic Lyapunov function
-    of the model's stability proof decreases faster, never slower.
+    Near their goal the learned flows are least certain: they slow to a crawl where the
+    demonstrations came to rest (0.05 mm/s 2 mm from the iCub's goal) or even point a
+    little away from it, and a velocity-controlled arm comes to rest there, millimetres
+    short. The position-error term decreases the quadratic Lyapunov function at rate
+    2 gain, so the last few millimetres converge, at whatever speed the model had there.
     """
     error = goal - X
     distance = np.linalg.norm(error, axis=1)
-    weight = np.clip(2.0 * (radius - distance) / np.maximum(radius, 1e-12), 0.0, 1.0)
-    return (gain * weight)[:, None] * error
+    s = np.clip(2.0 * (radius - distance) / np.maximum(radius, 1e-12), 0.0, 1.0)
+    w = (s * s * (3.0 - 2.0 * s))[:, None]
+    return (1.0 - w) * V + w * gain[:, None] * error
 
 
 def cap_speed(V: np.ndarray, cap: np.ndarray) -> np.ndarray:

@@ -21,7 +21,6 @@ from pydantic import BaseModel
 from shared.bus.mcap_log import read_log
 from shared.bus.settings import BusSettings
 from shared.launch.environment import child_env
-from shared.launch.placement import PlacementError, place_arm
 from shared.launch.services import (
     ServiceSpec,
     StackOptions,
@@ -134,10 +133,8 @@ def run_demo(
                     "while it is taught; run `attractor up --without controller,tracker`, "
                     "or the demo on a bus of its own (--zenoh-connect tcp/127.0.0.1:PORT)"
                 )
+            # Teaching leaves the arm at its home posture: the motion starts from there.
             demos = teach(o.robot, task, env, stop, o.target)
-            path = _in_world(demos[0].x, _task(task))
-            place_arm(bus, o.robot, path, stop)
-            log.info("arm placed at the first demonstration's start %s", np.round(path[0], 3))
             # In real time the controller starts up while the model trains; in lock-step
             # it would run the simulation flat out meanwhile (answering with zeros), so
             # it starts after.
@@ -151,7 +148,7 @@ def run_demo(
             watch.forget_targets()
             stack.bring_up([tracker_spec(o, *_shift_scenario(task, options))])
             reached = _wait_for_reach(watch, model, options, stop)
-        except (ServiceStartError, TrainerError, PlacementError) as exc:
+        except (ServiceStartError, TrainerError) as exc:
             raise DemoError(str(exc)) from None
         finally:
             for subscriber in subscribers:
@@ -168,14 +165,6 @@ def _task(name: str):
     from shared.robots.tasks import get_task
 
     return get_task(name)
-
-
-def _in_world(x_local: np.ndarray, task) -> np.ndarray:
-    """Points of the task's target frame (where teaching put the target) in the world."""
-    from scipy.spatial.transform import Rotation
-
-    rotation = Rotation.from_quat(task.target_orientation)
-    return rotation.apply(x_local) + np.asarray(task.target_position)
 
 
 def _goal(task: str) -> np.ndarray:

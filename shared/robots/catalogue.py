@@ -95,16 +95,16 @@ CATALOGUE: dict[str, RobotEntry] = {
         # conf/gazebo_icub_right_arm_*.ini is 100 deg/s for every arm joint.
         velocity_override={j: 1.7453292519943295 for j in icub.ARM_JOINTS},
         # The URDF's 50000 N m efforts are placeholders too (no push could ever move the
-        # arm in the simulator), and icub-models' conf gives no torque limit. Four times
-        # the largest gravity torque over the joint ranges (3.9, 4.0, 1.3, 1.1, 0.17,
-        # 0.17, 0.17 N m; pinocchio, no payload, 20000 random postures), at least 1 N m:
-        # reasoned, not a datasheet figure (none found). Twice, as for the KATANA, was
-        # too weak: a 40 N push at the hand then left the arm stuck 3.5 cm from its goal.
+        # arm in the simulator). The iCub team's figure for the arm joints is 12 N m, the
+        # largest torque they let the arms apply in torque control (robotology/community
+        # issue 186, 2017): the shoulder and the elbow get it. The wrists have no
+        # published figure; their 1 N m is six times their largest gravity torque
+        # (0.17 N m, pinocchio, no payload, 20000 random postures).
         effort_override={
-            "r_shoulder_pitch": 16.0,
-            "r_shoulder_roll": 16.0,
-            "r_shoulder_yaw": 5.4,
-            "r_elbow": 4.4,
+            "r_shoulder_pitch": 12.0,
+            "r_shoulder_roll": 12.0,
+            "r_shoulder_yaw": 12.0,
+            "r_elbow": 12.0,
             "r_wrist_prosup": 1.0,
             "r_wrist_pitch": 1.0,
             "r_wrist_yaw": 1.0,
@@ -112,7 +112,8 @@ CATALOGUE: dict[str, RobotEntry] = {
         source="icub-models 3.2.0 iCubGazeboV2_7/model.urdf (official), rewritten: mesh "
         "paths resolved, every joint but the 7 right-arm ones fixed (legs, torso, head at 0; "
         "left arm at -30, 30, 0, 45 deg); velocity limits 100 deg/s from its gazebo conf; "
-        "efforts four times the largest gravity torque (the URDF's are placeholders)",
+        "efforts 12 N m at the shoulder and elbow (the iCub team's arm torque limit, "
+        "robotology/community#186), 1 N m at the wrists (the URDF's are placeholders)",
     ),
     "katana": RobotEntry(
         urdf=_bundled("katana.urdf"),

@@ -174,5 +174,11 @@ def teach(
             len(errors),
             1000 * max(errors),
         )
+    # Back to rest, as a teacher would leave the arm: the learned motion starts from home.
+    for q_next in move_to(q, np.asarray(spec.home, dtype=float), dt, v_max)[1:]:
+        if stop.is_set():
+            break
+        link.answer(state, deadbeat(q, q_next, dt, v_max))
+        state, q = link.next_state()
     link.answer(state, np.zeros(spec.dof))  # hold; the simulator holds after its timeout
     return taught

@@ -1,6 +1,7 @@
-"""The paper's three tasks (shared.robots.tasks) for the service tests: the task
-generator's demonstrations expressed in the target's frame, a model learned from them,
-and start postures along the demonstrations (the arm's branch the task was shown on).
+"""The paper's three tasks (shared.robots.tasks) for the service tests and benches: the
+task generator's demonstrations expressed in the target's frame, a model learned from
+them, and starts the way a user meets them: the generalisation grid over the workspace,
+random joint configurations with the hand in region C, postures along the demonstrations.
 """
 
 from __future__ import annotations
@@ -12,12 +13,15 @@ import numpy as np
 from shared.control import TargetFrame
 from shared.ds import Demonstration, FitOptions, StableDS, fit
 from shared.robots import Kinematics, RobotSpec, get_robot
+from shared.robots.ik import IKOptions, solve_position
 from shared.robots.reach import joint_path
 from shared.robots.tasks import Task, get_task
 
 TASK_OF_ARM = {"katana": "katana_brick", "hoap3": "hoap3_box", "icub": "icub_pingpong"}
 FLOOR_CLEARANCE = 0.05  # m: a margin for the gripper, which hangs below the hand point
 START_NOISE = 0.15  # rad, added to each start posture taken from a demonstration
+GRID_OBJECT_MARGIN = 0.03  # m: grid points this close to a scene object are left out
+GRID_IK = IKOptions(null_gain=0.0, limit_margin=0.06)
 
 
 @dataclass
@@ -60,57 +64,36 @@ class ArmTask:
         assert model.report.passed, model.report.summary()
         return model
 
-    def starts(self, n: int, seed: int = 0, model: StableDS | None = None) -> list[np.ndarray]:
+    def starts(self, n: int, seed: int = 0) -> list[np.ndarray]:
         """`n` postures: the demonstrations' joint paths at their start and a third of the
-        way along, each perturbed by up to START_NOISE, in a seeded random order.
-
-        With `model`, a start whose streamline takes the hand within FLOOR_CLEARANCE of the
-        floor is replaced by another draw: the learned flow knows nothing of obstacles (nor
-        did the paper's), and a hand driven into the floor stalls there in the simulator.
-        """
+        way along, each perturbed by up to START_NOISE, in a seeded random order."""
         rng = np.random.default_rng(seed)
         lower, upper = limits(self.spec)
         along = [q for Q in self.paths for q in (Q[0], Q[len(Q) // 3])]
-
-        def perturbed(k: int) -> np.ndarray:
-            noise = rng.uniform(-START_NOISE, START_NOISE, self.spec.dof)
-            return np.clip(along[k % len(along)] + noise, lower + 0.06, upper - 0.06)
-
         picks = rng.permutation(len(along) * (n // len(along) + 1))[:n]
-        starts = [perturbed(k) for k in picks]
-        if model is None:
-            return starts
-        clear = [q for q in starts if self.clear_of_floor(model, q)]
-        for _ in range(20 * n):
-            if len(clear) == n:
-                return clear
-            q = perturbed(int(rng.integers(len(along))))
-            if self.clear_of_floor(model, q):
-                clear.append(q)
-        raise AssertionError(f"fewer than {n} starts clear of the floor")
+        return [
+            np.clip(
+                along[k % len(along)] + rng.uniform(-START_NOISE, START_NOISE, self.spec.dof),
+                lower + 0.06,
+                upper - 0.06,
+            )
+            for k in picks
+        ]
 
-    def clear_of_floor(self, model: StableDS, q: np.ndarray) -> bool:
-        """Whether the model's streamline from posture q keeps the hand FLOOR_CLEARANCE
-        above the floor (z = 0, world)."""
-        local = model.rollout(self.frame.to_local(self.kinematics.fk(q)), dt=0.01, steps=800)
-        return bool(self.frame.to_world(local)[:, 2].min() > FLOOR_CLEARANCE)
+    def random_starts(
+        self, n: int, region: tuple[np.ndarray, np.ndarray], seed: int = 0
+    ) -> list[np.ndarray]:
+        """`random_postures` of this arm in this task's target frame."""
+        return random_postures(self.kinematics, self.frame, region, n, seed)
 
-    def well_conditioned_start(self, model: StableDS) -> tuple[np.ndarray, float]:
-        """Of the postures a third of the way along each demonstration, the one where the
-        model's own streamline is least sensitive to its start, with that sensitivity: the
-        largest distance (m) between the streamline and those from six starts 1 mm away.
-
-        Near their starts the learned flows can amplify a 1 mm error into centimetres
-        (the KATANA's `katana_brick` model: 22 cm from the first demonstration's start):
-        there no controller keeps two runs on one path, slowed or not.
-        """
-        best: tuple[np.ndarray, float] | None = None
-        for Q in self.paths:
-            q = Q[len(Q) // 3]
-            sensitivity = streamline_sensitivity(model, self.frame.to_local(self.kinematics.fk(q)))
-            if best is None or sensitivity < best[1]:
-                best = (q, sensitivity)
-        return best
+    def grid_starts(self, n: int) -> list[np.ndarray]:
+        """The postures of `bench tasks`' generalisation grid (`grid_postures`) on an n x n
+        grid, from this task's own demonstrations."""
+        demo_starts = np.array([d.x[0] for d in self.world_demos])
+        _, postures = grid_postures(
+            self.kinematics, demo_starts, [Q[0] for Q in self.paths], self.task.objects, n
+        )
+        return postures
 
     def far_posture(self, lower_c: np.ndarray, upper_c: np.ndarray, seed: int = 0) -> np.ndarray:
         """A posture near the goal's whose end effector lies outside the box [lower_c,
@@ -127,16 +110,70 @@ class ArmTask:
         raise AssertionError("no posture outside region C")
 
 
-def streamline_sensitivity(model: StableDS, x0: np.ndarray, step: float = 1e-3) -> float:
-    """How far (m) the model's streamline from x0 moves when x0 moves by `step` (the
-    worst of six seeded directions), over 7.5 s of flow."""
-    from scipy.spatial import cKDTree
+def random_postures(
+    kinematics: Kinematics,
+    frame: TargetFrame,
+    region: tuple[np.ndarray, np.ndarray],
+    n: int,
+    seed: int = 0,
+) -> list[np.ndarray]:
+    """`n` joint configurations drawn uniformly within the joint limits whose hand lies
+    inside `region` (lower, upper: region C in the target's frame), FLOOR_CLEARANCE above
+    the floor, with no joint below the floor that was not there at home (a posture the
+    arm can be in): where a user may leave the arm."""
+    spec = kinematics.spec
+    rng = np.random.default_rng(seed)
+    lower, upper = limits(spec)
+    floor = np.minimum(kinematics.joint_origins(np.array(spec.home))[:, 2], 0.02)
+    found: list[np.ndarray] = []
+    for _ in range(200_000):
+        q = rng.uniform(lower, upper)
+        hand = kinematics.fk(q)
+        x = frame.to_local(hand)
+        if not np.all((region[0] <= x) & (x <= region[1])) or hand[2] < FLOOR_CLEARANCE:
+            continue
+        if np.all(kinematics.joint_origins(q)[:, 2] >= floor):
+            found.append(q)
+            if len(found) == n:
+                return found
+    raise AssertionError(f"{spec.name}: fewer than {n} postures with the hand in C")
 
-    streamline = cKDTree(model.rollout(x0, dt=0.005, steps=1500))
-    directions = np.random.default_rng(0).normal(size=(6, 3))
-    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
-    moved = model.rollout(x0 + step * directions, dt=0.005, steps=1500)  # (steps, 6, 3)
-    return float(streamline.query(moved.reshape(-1, 3))[0].max())
+
+def grid_plane(demo_starts: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The generalisation grid's plane: horizontal, at the mean height of the
+    demonstrations' starts, over their (x, y) extent widened by half of it on each side
+    (at least 5 cm): (lower (x, y), upper (x, y), height)."""
+    lo, hi = demo_starts[:, :2].min(axis=0), demo_starts[:, :2].max(axis=0)
+    pad = np.maximum(0.5 * (hi - lo), 0.05)
+    return lo - pad, hi + pad, float(demo_starts[:, 2].mean())
+
+
+def grid_postures(
+    kinematics: Kinematics,
+    demo_starts: np.ndarray,
+    seeds: list[np.ndarray],
+    objects,
+    n: int,
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The points of an n x n grid over `grid_plane` that are starts, with their postures:
+    clear of the scene objects by GRID_OBJECT_MARGIN, and reached by position IK from the
+    nearest demonstration's start posture (the branch the task was shown on) within 1 mm,
+    inside the joint limits."""
+    from shared.eval.robot_runs import box_distance, object_boxes, plane_grid
+
+    lower, upper, height = grid_plane(demo_starts)
+    grid = plane_grid(lower, upper, height, n)
+    clear = grid[box_distance(grid, object_boxes(objects)) > GRID_OBJECT_MARGIN]
+    keep, postures = [], []
+    for p in clear:
+        nearest = int(np.argmin(np.linalg.norm(demo_starts - p, axis=1)))
+        solution = solve_position(
+            kinematics, p, seeds[nearest], tolerance=1e-4, max_iterations=300, options=GRID_IK
+        )
+        if solution.error <= 1e-3:
+            keep.append(p)
+            postures.append(solution.q)
+    return np.array(keep).reshape(-1, 3), postures
 
 
 def limits(spec: RobotSpec) -> tuple[np.ndarray, np.ndarray]:

@@ -194,7 +194,8 @@ class Controller:
         )
         self._reposturing = False
         self._repostured = False  # in this motion (until converged or released)
-        self._unreachable: tuple[float, str] | None = None  # (distance, why) when declared
+        # (distance, why, target position) when declared: held until either changes
+        self._unreachable: tuple[float, str, np.ndarray] | None = None
 
     # -- model --------------------------------------------------------------------------
 
@@ -297,8 +298,9 @@ class Controller:
                 obs, Mode.CONVERGED, f"within {limit * 1e3:.1f} mm", now_ns, distance=distance
             )
         if self._unreachable is not None:
-            declared, why = self._unreachable
-            if abs(distance - declared) <= o.stall_release:
+            declared, why, where = self._unreachable
+            moved = float(np.linalg.norm(obs.target.position - where))
+            if abs(distance - declared) <= o.stall_release and moved <= o.resume_distance:
                 return self._hold(obs, Mode.UNREACHABLE, why, now_ns, distance=distance)
             self._repostured, self._unreachable = False, None  # the target or the arm moved
         if self._reposturing:
@@ -364,7 +366,7 @@ class Controller:
         else:
             why = why_stalled(obs.q, self.spec.joint_names, self.limits, o.ik.limit_margin)
         detail = f"stalled {mm:.0f} mm from the goal: {why}"
-        self._unreachable = (p.distance, detail)
+        self._unreachable = (p.distance, detail, obs.target.position.copy())
         return self._hold(obs, Mode.UNREACHABLE, detail, now_ns, distance=p.distance)
 
     def _reposture(self, obs: Observation, distance: float, now_ns: int) -> ControlOutput:

@@ -1,8 +1,8 @@
 """`attractor demo`: teach, train over HTTP, alias `production`, and watch the robot reach.
 
 The stack is started (or found) first; the controller follows `TASK@production` and loads
-the new version on the trainer's ModelEvent; the demo's tracker holds the target at the
-task's goal and shifts it once, `shift_after_s` after it starts (just after the alias
+the new version on the trainer's ModelEvent; the demo's tracker holds the target where
+teaching had it and shifts it once, `shift_after_s` after it starts (just after the alias
 moved, so after the motion starts); the robot must reach the shifted target.
 """
 
@@ -167,8 +167,9 @@ def _task(name: str):
     return get_task(name)
 
 
-def _goal(task: str) -> np.ndarray:
-    return np.asarray(_task(task).goal, dtype=float)
+def _target(task: str) -> np.ndarray:
+    """Where teaching put the target (the frame the demonstrations were recorded in)."""
+    return np.asarray(_task(task).target_position, dtype=float)
 
 
 def _train(url: str, task: str, demos, timeout_s: float) -> ModelSummary:
@@ -194,9 +195,12 @@ def shift_of(task: str, options: DemoOptions) -> np.ndarray:
 
 
 def _shift_scenario(task: str, options: DemoOptions) -> tuple[str, ...]:
-    """The task's goal, then the goal moved by the shift, `shift_after_s` later."""
-    goal = _goal(task)
-    positions = (goal, goal + shift_of(task, options))
+    """The target where teaching had it, then moved by the shift, `shift_after_s` later.
+    (The model's goal is fixed in the target's frame: the brick's release point above the
+    container, the hand above the box; a target published at the goal would put the goal
+    that much higher, 9.5 cm for the HOAP-3, beyond its reach.)"""
+    target = _target(task)
+    positions = (target, target + shift_of(task, options))
     return (
         "--scenario",
         "shifts",

@@ -71,6 +71,12 @@ class Kinematics:
         pin.framesForwardKinematics(self.model, self.data, self._configure(q))
         return self._R_base @ self.data.oMf[self._frame].translation + self._p_base
 
+    def joint_origins(self, q: np.ndarray) -> np.ndarray:
+        """World positions (m, 3) of every joint's frame of the reduced model, base to tip."""
+        pin.forwardKinematics(self.model, self.data, self._configure(q))
+        origins = np.array([m.translation for m in self.data.oMi[1:]])
+        return origins @ self._R_base.T + self._p_base
+
     def fk_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Position (3,) and position Jacobian (3, dof), both in the world frame."""
         J6 = pin.computeFrameJacobian(

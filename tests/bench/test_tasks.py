@@ -67,12 +67,17 @@ def test_bench_tasks_quick_runs_the_experiments_through_the_services(tmp_path):
     shifts = entry["shifts"]
     assert len(shifts["times_s"]) == 3 and len(shifts["targets"]) == 4
     assert shifts["reached_all"] == all(t is not None for t in shifts["times_s"])
-    for key in ("push", "slowed"):
-        assert isinstance(entry[key]["reached"], bool) and entry[key]["deviation_m"] >= 0
-    # The push moved the hand off its path; halving the velocity limits did not slow it
-    # down by less than nothing.
-    assert entry["push"]["deviation_m"] > 0.005
-    assert entry["slowed"]["time_to_target_s"] >= 0.95 * entry["slowed"]["unperturbed_time_s"]
+    assert isinstance(entry["push"]["reached"], bool)
+    assert entry["push"]["deviation_m"] > 0.005  # the push moved the hand off its path
+    home, random = entry["from_home"], entry["random_starts"]
+    assert home["reached"] and home["final_error_mm"] < 5
+    assert random["starts"] == 3 and random["reached_fraction"] == 1.0
+    assert set(entry["slowed"]) == {"0.5", "0.25"}
+    for slowed in entry["slowed"].values():
+        assert slowed["starts"] >= 2 and slowed["reached_fraction"] == 1.0
+        assert 0 <= slowed["max_deviation_m"] < 0.01
+        for run in slowed["runs"]:  # lowered limits did not speed anything up
+            assert run["time_to_target_s"] >= 0.95 * run["unperturbed_time_s"]
 
     for figure in entry["figures"]:
         assert Path(figure).stat().st_size > 5_000, figure
@@ -80,7 +85,7 @@ def test_bench_tasks_quick_runs_the_experiments_through_the_services(tmp_path):
         f"hoap3_box_{name}.png"
         for name in ("learning", "generalisation", "shifts", "perturbations")
     }
-    assert len(entry["recordings"]) == 5  # teaching and each of the four sections
+    assert len(entry["recordings"]) == 6  # teaching and each of the five sections
     for recording in entry["recordings"]:
         _messages, report = read_log(recording)
         assert report.per_topic.get("attractor/robots/hoap3/ee_pose", 0) > 50, recording

@@ -62,6 +62,30 @@ def _seconds(value: float | None) -> str:
     return "-" if value is None else f"{num(value)} s"
 
 
+def _slowed_cell(slowed: dict) -> str:
+    if "reached" in slowed:  # one velocity scale, one start (results before per-scale runs)
+        return (
+            f"{yes(slowed['reached'])}, {mm(slowed['deviation_m'])},"
+            f" {_seconds(slowed['time_to_target_s'])}"
+        )
+    return "; ".join(
+        f"{scale}x: {count(round(v['reached_fraction'] * v['starts']), v['starts'])},"
+        f" {mm(v['max_deviation_m'])}"
+        for scale, v in slowed.items()
+    )
+
+
+def _starts_cell(t: dict) -> str:
+    home, random = t.get("from_home"), t.get("random_starts")
+    if home is None:
+        return "-"
+    cell = f"{yes(home['reached'])}, {num(home['final_error_mm'])} mm"
+    if random and random.get("starts"):
+        reached = round(random["reached_fraction"] * random["starts"])
+        cell += f"; {count(reached, random['starts'])}, {num(random['final_error_mm_max'])} mm"
+    return cell
+
+
 def items(result: dict) -> Block:
     rows = []
     for t in _tasks(result):
@@ -79,8 +103,8 @@ def items(result: dict) -> Block:
                 + " s",
                 f"{yes(push['reached'])}, {_push_force(push)}, {mm(push['deviation_m'])},"
                 f" {_seconds(push['time_to_target_s'])} ({_seconds(push['unperturbed_time_s'])})",
-                f"{yes(slowed['reached'])}, {mm(slowed['deviation_m'])},"
-                f" {_seconds(slowed['time_to_target_s'])}",
+                _slowed_cell(slowed),
+                _starts_cell(t),
             ]
         )
     head = [
@@ -89,7 +113,8 @@ def items(result: dict) -> Block:
         "2. starts, reached, median (max) time",
         "3. all shifts reached, time to positions 2-4",
         "4. push: reached, force, deviation, time (unperturbed)",
-        "4. slowed: reached, deviation, time",
+        "4. slowed: reached, largest deviation (per velocity scale)",
+        "from home; random joint starts: reached, largest final error",
     ]
     tasks = _tasks(result)
     shares = [t["generalisation"]["reached_fraction"] for t in tasks]
@@ -98,7 +123,8 @@ def items(result: dict) -> Block:
         f"Generalisation reached {percent(min(shares))} to {percent(max(shares))} of the"
         f" starts on a plane at the demonstrations' start height; every target shift was"
         f" reached on {all_shifts} of {len(tasks)} arms. Deviation: the largest distance from"
-        " the perturbed path to the unperturbed one (velocity limits halved when slowed)."
+        " the perturbed path to the unperturbed one (slowed: the largest over the first"
+        " demonstration's start and every 5th grid start)."
         if tasks
         else "No task ran."
     )

@@ -31,14 +31,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shared.bench.arms import grid_postures
 from shared.bench.provenance import log
 from shared.bench.tasks.context import TaskContext
-from shared.bench.tasks.generalisation import plane_of, reachable_starts
 from shared.bench.tasks.perturbations import PUSH_S, UP, VELOCITY_SCALE, push_force
 from shared.bench.tasks.shifts import ShiftRun, _reachable, play_shifts, shift_offsets
 from shared.bench.tasks.stack import Reproduction
 from shared.control import TargetFrame
-from shared.eval.robot_runs import box_distance, deviation, object_boxes, plane_grid
+from shared.eval.robot_runs import deviation
 from shared.eval.trajectory_metrics import approach_direction
 
 GRID = 4
@@ -48,7 +48,6 @@ ARRIVAL_RADIUS_M = 0.03
 RIGHT_SIDE_DEG = 45.0
 SIDE_FRACTION = 0.25  # of the demonstrations' extent (as `bench dmp`'s spatial perturbation)
 SIDE_AT = 0.2  # the sideways jump comes this far through the unperturbed reach
-OBJECT_MARGIN_M = 0.03
 
 
 @dataclass(frozen=True)
@@ -98,11 +97,8 @@ def generalisation(ctx: TaskContext, methods: list[Method], quick: bool) -> tupl
     n_demos = len(ctx.demos)
     demo_starts = np.array([ctx.demo_world(k)[0] for k in range(n_demos)])
     seeds = [ctx.demo_start_posture(k) for k in range(n_demos)]
-    lower, upper, height = plane_of(demo_starts)
     n = QUICK_GRID if quick else GRID
-    grid = plane_grid(lower, upper, height, n)
-    clear = grid[box_distance(grid, object_boxes(stack.task.objects)) > OBJECT_MARGIN_M]
-    starts, postures = reachable_starts(ctx, clear, seeds, demo_starts)
+    starts, postures = grid_postures(stack.kinematics, demo_starts, seeds, stack.task.objects, n)
     log(f"  dmp: {len(starts)} reachable starts of a {n} x {n} grid")
     demos = _demo_points(ctx)
     out: dict = {"starts": len(starts), "grid": f"{n} x {n}"}

@@ -152,7 +152,8 @@ def perturbations_figure(path: Path, task: str, runs: dict, goal: np.ndarray) ->
     fig = plt.figure(figsize=(10, 4.2))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     speed = fig.add_subplot(1, 2, 2)
-    styles = {"unperturbed": "k", "push": "tab:red", "slowed": "tab:blue"}
+    styles = {"unperturbed": "k", "push": "tab:red", "slowed 0.5x": "tab:blue"}
+    styles["slowed 0.25x"] = "tab:cyan"
     for name, rep in runs.items():
         ax.plot(*rep.x.T, color=styles.get(name, "grey"), label=name)
         speed.plot(rep.t, _speed(rep.t, rep.x), color=styles.get(name, "grey"), label=name)
@@ -161,7 +162,7 @@ def perturbations_figure(path: Path, task: str, runs: dict, goal: np.ndarray) ->
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
     ax.legend(fontsize=8)
-    ax.set_title(f"{task}: push mid-motion, velocity limits halved", fontsize=9)
+    ax.set_title(f"{task}: push mid-motion, velocity limits at 0.5x and 0.25x", fontsize=9)
     speed.set_xlabel("time (s)")
     speed.set_ylabel("speed (m/s)")
     speed.legend(fontsize=8)

@@ -170,15 +170,30 @@ def table(entries: list[dict]) -> str:
                 + ", ".join(_fmt(t) for t in s["times_s"])
                 + " s"
             )
-        for key in ("push", "slowed"):
-            p = e.get(key)
-            if p:
-                deviation_mm = p["deviation_m"] * 1e3
-                lines.append(
-                    f"  {key}: reached {_fmt(p['reached'])}, deviation {deviation_mm:.1f} mm, "
-                    f"time {_fmt(p['time_to_target_s'])} s "
-                    f"(unperturbed {_fmt(p['unperturbed_time_s'])} s)"
-                )
+        home, random = e.get("from_home"), e.get("random_starts")
+        if home:
+            lines.append(
+                f"  from home: reached {_fmt(home['reached'])}, "
+                f"final error {_fmt(home['final_error_mm'])} mm"
+            )
+        if random and random.get("starts"):
+            lines.append(
+                f"  random joint starts: {random['starts']}, reached "
+                f"{_fmt(random['reached_fraction'])}, "
+                f"largest final error {_fmt(random['final_error_mm_max'])} mm"
+            )
+        p = e.get("push")
+        if p:
+            lines.append(
+                f"  push: reached {_fmt(p['reached'])}, deviation {p['deviation_m'] * 1e3:.1f} mm, "
+                f"time {_fmt(p['time_to_target_s'])} s "
+                f"(unperturbed {_fmt(p['unperturbed_time_s'])} s)"
+            )
+        for scale, v in (e.get("slowed") or {}).items():
+            lines.append(
+                f"  slowed {scale}x: {v['starts']} starts, reached {_fmt(v['reached_fraction'])}, "
+                f"largest deviation {v['max_deviation_m'] * 1e3:.1f} mm"
+            )
         for key, value in e.items():
             if key.endswith("_error"):
                 lines.append(f"  {key}: {value}")

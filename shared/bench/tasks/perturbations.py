@@ -8,9 +8,11 @@ there (|J^T F| against each joint's effort), at most MAX_PUSH_N. Velocity motors
 against anything less (measured: 1.0x moved the HOAP-3's hand 0.6 mm, 1.5x 12 cm, 3x
 23 cm); the iCub's catalogue efforts (5e4 N m) hold against MAX_PUSH_N.
 
-The slowed robot: a controller with `--velocity-scale 0.5`, so the IK
-scales every joint velocity to at most half its limit (direction kept). Deviation: the
-largest distance from a point of the perturbed path to the unperturbed path.
+The slowed robot: controllers with `--velocity-scale 0.5` and `0.25`, so the IK scales
+every joint velocity to at most that share of its limit (direction kept), from the first
+demonstration's start and from every SLOWED_GRID_EVERY-th start of the generalisation
+grid, each against the unslowed run from there. Deviation: the largest distance from a
+point of the perturbed path to the unperturbed path.
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ UP = np.array([0.0, 0.0, 1.0])
 PUSH_FACTOR = 1.5
 MAX_PUSH_N = 60.0
 PUSH_S = 0.2
-VELOCITY_SCALE = 0.5
+VELOCITY_SCALES = (0.5, 0.25)
+SLOWED_GRID_EVERY = 5  # every 5th grid start (1 with --quick: the 3 x 3 grid's few)
 TIMEOUT_S = 20.0
 
 
@@ -66,12 +69,24 @@ def run(ctx: TaskContext, quick: bool) -> dict:
             pushed.update(at_s=(s.trace.poses[-1][0] - stamp0) / 1e9, force_n=force)
 
     pushed_run = stack.reproduce(q0, timeout_s=TIMEOUT_S, during=push_half_way)
-    stack.start_controller("--velocity-scale", f"{VELOCITY_SCALE:g}")
-    slowed = stack.reproduce(q0, timeout_s=2 * TIMEOUT_S)  # the slowed controller stays
+    references = [("first demonstration", q0, unperturbed)]
+    grid = ctx.shared.get("generalisation", [])
+    every = 1 if quick else SLOWED_GRID_EVERY
+    references += [(f"grid {i}", q, rep) for i, (q, rep) in enumerate(grid) if i % every == 0]
+    slowed_runs: dict[float, list] = {}
+    for scale in VELOCITY_SCALES:
+        stack.start_controller("--velocity-scale", f"{scale:g}")  # the last one stays
+        slowed_runs[scale] = [
+            stack.reproduce(q, timeout_s=TIMEOUT_S / scale) for _, q, _ in references
+        ]
     perturbations_figure(
         ctx.figure_path("perturbations"),
         ctx.task,
-        {"unperturbed": unperturbed, "push": pushed_run, "slowed": slowed},
+        {
+            "unperturbed": unperturbed,
+            "push": pushed_run,
+            **{f"slowed {s:g}x": runs[0] for s, runs in slowed_runs.items()},
+        },
         stack.goal(),
     )
     return {
@@ -81,5 +96,19 @@ def run(ctx: TaskContext, quick: bool) -> dict:
             "duration_s": PUSH_S,
             "pushed_at_s": pushed.get("at_s"),
         },
-        "slowed": {**_summary(slowed, unperturbed), "velocity_scale": VELOCITY_SCALE},
+        "slowed": {f"{scale:g}": _slowed(references, runs) for scale, runs in slowed_runs.items()},
+    }
+
+
+def _slowed(references, runs) -> dict:
+    """One velocity scale: each start's deviation from its unslowed run, and the worst."""
+    each = [
+        {"start": name, **_summary(rep, reference)}
+        for (name, _, reference), rep in zip(references, runs, strict=True)
+    ]
+    return {
+        "starts": len(each),
+        "reached_fraction": float(np.mean([e["reached"] for e in each])),
+        "max_deviation_m": max(e["deviation_m"] for e in each),
+        "runs": each,
     }

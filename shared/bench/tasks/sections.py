@@ -29,6 +29,7 @@ class Section:
 SECTIONS: list[Section] = [
     Section("learning", "shared.bench.tasks.learning"),  # Table IV's robot rows (item 1)
     Section("generalisation", "shared.bench.tasks.generalisation"),  # Fig. 21-II (item 2)
+    Section("starts", "shared.bench.tasks.starts"),  # from home, from random joint postures
     # These two change the loop (a slowed controller, a moving target), so they come last.
     Section("perturbations", "shared.bench.tasks.perturbations"),  # push, slowed robot (item 4)
     Section("shifts", "shared.bench.tasks.shifts"),  # Fig. 21-I (item 3)

@@ -49,6 +49,7 @@ class Model:
     K: int  # noqa: N815 - the paper's name
     attractor: np.ndarray  # in the target's frame
     passed: bool
+    region: tuple[np.ndarray, np.ndarray] | None = None  # region C (lower, upper), target frame
 
 
 @dataclass
@@ -187,6 +188,7 @@ class TaskStack(RobotStack):
             K=int(info["k"]),
             attractor=np.array(artifact["attractors"][0], dtype=float),
             passed=bool(info["passed"]),
+            region=_region(artifact),
         )
         log.info("%s: trained %s@%d, K=%d", self.task.name, name, model.version, model.K)
         if name == self.task.name:
@@ -452,3 +454,11 @@ class TaskStack(RobotStack):
     def in_world(self, x_local: np.ndarray) -> np.ndarray:
         """Points of the task's target frame (where teaching put the target) in the world."""
         return self.frame.to_world(np.asarray(x_local, dtype=float))
+
+
+def _region(artifact: dict) -> tuple[np.ndarray, np.ndarray] | None:
+    """Region C of a model file's first attractor, or None when it has none."""
+    regions = artifact.get("report", {}).get("regions") or []
+    if not regions:
+        return None
+    return np.array(regions[0]["lower"]), np.array(regions[0]["upper"])

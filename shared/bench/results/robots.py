@@ -224,6 +224,17 @@ def headline(results: Results) -> str | None:
         f" reached; generalisation {percent(min(shares))} to {percent(max(shares))} of the starts;"
         f" every target shift reached on {shifted} of {len(tasks)} arms"
     )
+    homes = [t["from_home"]["reached"] for t in tasks if "from_home" in t]
+    if homes:
+        text += f"; from home {count(sum(homes), len(homes))}"
+    randoms = [t["random_starts"] for t in tasks if t.get("random_starts", {}).get("starts")]
+    if randoms:
+        reached = sum(round(r["reached_fraction"] * r["starts"]) for r in randoms)
+        text += f", from random joint postures {count(reached, sum(r['starts'] for r in randoms))}"
+    slowed = [v for t in tasks for v in t.get("slowed", {}).values() if isinstance(v, dict)]
+    if slowed:
+        worst = max(v["max_deviation_m"] for v in slowed)
+        text += f"; slowed 0.5x and 0.25x: paths within {mm(worst)} of the unslowed"
     s5 = result.get("system5_katana")
     if s5 and s5.get("starts"):
         reached = sum(x["reached"] for x in s5["starts"])

@@ -81,7 +81,9 @@ class ControllerOptions:
     flow_steps: int = 2
     settle_radius: float = 0.01  # m: within this of the goal, a position-error term takes over
     settle_gain: float = 4.0  # 1/s, that term's gain (alone within half the radius)
-    stuck_s: float = 1.5  # this long without getting stuck_progress closer: stalled
+    # This long without getting stuck_progress closer: stalled (None: no watchdog, for a
+    # bench that steps one posture over and over)
+    stuck_s: float | None = 1.5
     stuck_progress: float = 0.002  # m
     reposture: bool = True  # a stalled motion first goes back toward home (once)
     ik: IKOptions = field(default_factory=IKOptions)
@@ -188,9 +190,13 @@ class Controller:
         # The share of its Cartesian velocity the last driving tick's IK delivered (< 1
         # where the joint limits bind, a slowed arm): how far along the flow it gets a tick.
         self.step_share = 1.0
-        self._progress = Progress(
-            max(1, round(self.options.stuck_s / self.options.period_s)),
-            self.options.stuck_progress,
+        stuck_s = self.options.stuck_s
+        self._progress = (
+            None
+            if stuck_s is None
+            else Progress(
+                max(1, round(stuck_s / self.options.period_s)), self.options.stuck_progress
+            )
         )
         self._reposturing = False
         self._repostured = False  # in this motion (until converged or released)
@@ -234,7 +240,7 @@ class Controller:
         )
 
     def _emit(self, output: ControlOutput, now_ns: int) -> ControlOutput:
-        if output.mode not in (Mode.RUNNING, Mode.FALLBACK):
+        if self._progress is not None and output.mode not in (Mode.RUNNING, Mode.FALLBACK):
             self._progress.reset()  # the watchdog counts driving ticks in a row
         if output.mode != self.mode:
             self.events.append(f"{self.mode} -> {output.mode}: {output.detail}")
@@ -337,7 +343,8 @@ class Controller:
             velocity, fallback = p.policy.fallback_velocity(p.x_local[None])[0], True
         if not (inside and confident) and not fallback:
             return self._hold(p.observation, Mode.OUTSIDE, f"{why}; stopped", now_ns, **facts)
-        if p.policy.autonomous and o.speed_factor > 0 and self._progress.stalled(p.distance):
+        watched = self._progress is not None and p.policy.autonomous and o.speed_factor > 0
+        if watched and self._progress.stalled(p.distance):
             return self._stalled_far(p, float(np.linalg.norm(velocity)), now_ns)
         if fallback:
             share = 1.0 - float(out.weight[row])

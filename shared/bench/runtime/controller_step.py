@@ -25,7 +25,7 @@ def cpu_per_call(fn, number: int, repeat: int = 5) -> float:
 def step_batch_cpu_ms(spec, kinematics, policy, obs, robots: int) -> float:
     from shared.control import Controller, ControllerOptions, step_batch
 
-    many = [Controller(spec, ControllerOptions(), kinematics) for _ in range(robots)]
+    many = [Controller(spec, ControllerOptions(stuck_s=None), kinematics) for _ in range(robots)]
     for c in many:
         c.set_policy(policy)
     observations = [obs] * robots
@@ -49,7 +49,7 @@ def measure(arm: str) -> dict[str, float]:
     home = np.array(spec.home)
     v = np.array([0.05, -0.02, 0.03])
     policy = DSPolicy(model, "bench")
-    controller = Controller(spec, ControllerOptions(), kinematics)
+    controller = Controller(spec, ControllerOptions(stuck_s=None), kinematics)
     controller.set_policy(policy)
     obs = Observation(q=q, state_stamp_ns=1, target=task.frame)
     local = task.frame.to_local(x)[None]

@@ -34,7 +34,8 @@ def run(args: argparse.Namespace) -> int:
     task = ArmTask.of("icub")
     policy = DSPolicy(load_model(task_model("icub", cache_dir())[0]), "bench")
     controllers = [
-        Controller(task.spec, ControllerOptions(), task.kinematics) for _ in range(args.robots)
+        Controller(task.spec, ControllerOptions(stuck_s=None), task.kinematics)
+        for _ in range(args.robots)
     ]
     for c in controllers:
         c.set_policy(policy)

@@ -37,7 +37,7 @@ def measure(
     spec, kinematics, frame = task.spec, task.kinematics, task.frame
     q = task.paths[0][len(task.paths[0]) // 3]  # a third of the way along a demonstration
     policy = DSPolicy(model, "bench")
-    controller = Controller(spec, ControllerOptions(), kinematics)
+    controller = Controller(spec, ControllerOptions(stuck_s=None), kinematics)
     controller.set_policy(policy)
     observation = Observation(q=q, state_stamp_ns=1, target=frame)
     payload = (

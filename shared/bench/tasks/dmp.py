@@ -34,7 +34,7 @@ import numpy as np
 from shared.bench.arms import grid_postures
 from shared.bench.provenance import log
 from shared.bench.tasks.context import TaskContext
-from shared.bench.tasks.perturbations import PUSH_S, UP, VELOCITY_SCALE, push_force
+from shared.bench.tasks.perturbations import PUSH_S, UP, VELOCITY_SCALES, push_force
 from shared.bench.tasks.shifts import ShiftRun, _reachable, play_shifts, shift_offsets
 from shared.bench.tasks.stack import Reproduction
 from shared.control import TargetFrame
@@ -242,7 +242,7 @@ def perturbations(ctx: TaskContext, methods: list[Method], unperturbed: dict) ->
 
         method.start(ctx)
         pushed = _run(ctx, method, q0, during=push_half_way)
-        method.start(ctx, "--velocity-scale", f"{VELOCITY_SCALE:g}")
+        method.start(ctx, "--velocity-scale", f"{VELOCITY_SCALES[0]:g}")
         slowed = _run(ctx, method, q0, timeout_s=2 * TIMEOUT_S)
         for key, rep in (("push", pushed), ("slowed", slowed)):
             out[key][method.name] = {

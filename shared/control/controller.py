@@ -84,7 +84,7 @@ class ControllerOptions:
     # This long without getting stuck_progress closer: stalled (None: no watchdog, for a
     # bench that steps one posture over and over)
     stuck_s: float | None = 1.5
-    stuck_progress: float = 0.002  # m
+    stuck_progress: float = 0.002  # m, of motion or of approach
     reposture: bool = True  # a stalled motion first goes back toward home (once)
     ik: IKOptions = field(default_factory=IKOptions)
 
@@ -344,7 +344,7 @@ class Controller:
         if not (inside and confident) and not fallback:
             return self._hold(p.observation, Mode.OUTSIDE, f"{why}; stopped", now_ns, **facts)
         watched = self._progress is not None and p.policy.autonomous and o.speed_factor > 0
-        if watched and self._progress.stalled(p.distance):
+        if watched and self._progress.stalled(p.distance, p.x_local):
             return self._stalled_far(p, float(np.linalg.norm(velocity)), now_ns)
         if fallback:
             share = 1.0 - float(out.weight[row])

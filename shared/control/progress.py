@@ -4,7 +4,7 @@ A Cartesian flow read out through local inverse kinematics can stall away from i
 where the arm cannot follow it: a joint at its limit with the flow asking for more (the
 KATANA folded back on its own lift joints, its pan joint at -173 deg with the goal the
 other way round), a hand pressed to the floor, a goal beyond the arm's reach. The
-watchdog sees it as distance to the goal that has not shrunk for a while; the controller
+watchdog sees it as a hand that has neither moved nor come closer for a while; the controller
 then brings the arm back toward its home posture in joint space, once per motion, and lets
 the flow drive again from there; stuck a second time, or short of a goal beyond the arm's
 reach, it holds and says why (`unreachable`).
@@ -27,26 +27,34 @@ REACH_TOLERANCE = 0.005  # m: the goal counts as within the arm's reach this clo
 
 @dataclass
 class Progress:
-    """The best distance to the goal of the current motion and how long ago it was set.
+    """The hand's progress in the current motion: the best distance to the goal, where
+    the hand was when it last moved, and how many driving ticks ago.
 
-    `stuck_ticks` driving ticks without getting `stuck_progress` m closer (or half the
-    distance, whichever is less, so that the slow last millimetres count) is a stall.
+    `stuck_ticks` driving ticks in which the hand neither moved `stuck_progress` m nor got
+    that much closer (or half the distance, whichever is less, so that the slow last
+    millimetres count) is a stall. Moving counts: a learned flow need not approach the
+    goal monotonically (the KATANA lifts the brick first), and a slowed arm lifts slowly.
     """
 
     stuck_ticks: int
     stuck_progress: float
     best: float = np.inf
+    anchor: np.ndarray | None = None
     ticks: int = 0
 
     def reset(self) -> None:
-        self.best, self.ticks = np.inf, 0
+        self.best, self.anchor, self.ticks = np.inf, None, 0
 
-    def stalled(self, distance: float) -> bool:
-        """Count one driving tick at `distance`; whether the motion has stalled. A jump
-        away from the best (a push, a target that moved) starts the count again."""
-        jumped = distance > self.best + JUMP
-        if jumped or distance < self.best - min(self.stuck_progress, 0.5 * self.best):
-            self.best, self.ticks = distance, 0
+    def stalled(self, distance: float, x: np.ndarray) -> bool:
+        """Count one driving tick with the hand at x, `distance` from the goal; whether
+        the motion has stalled. A jump away from the best (a push, a target that moved)
+        starts the count again."""
+        moved = self.anchor is None or np.linalg.norm(x - self.anchor) > self.stuck_progress
+        closer = distance < self.best - min(self.stuck_progress, 0.5 * self.best)
+        if moved or closer or distance > self.best + JUMP:
+            jumped = distance > self.best + JUMP
+            self.best = distance if jumped else min(self.best, distance)
+            self.anchor, self.ticks = x.copy(), 0
             return False
         self.ticks += 1
         return self.ticks >= self.stuck_ticks

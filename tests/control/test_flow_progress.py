@@ -48,14 +48,18 @@ def test_chord_follows_a_bend_that_one_euler_step_cuts() -> None:
     np.testing.assert_allclose(np.linalg.norm(cap_speed(rotation(X) * 5, np.array([2.0]))), 2.0)
 
 
-def test_progress_flags_a_stall_and_a_jump_starts_the_count_again() -> None:
+def test_progress_flags_a_hand_that_neither_moves_nor_approaches() -> None:
     progress = Progress(stuck_ticks=5, stuck_progress=0.002)
-    assert not any(progress.stalled(0.1 - 0.003 * k) for k in range(20))  # getting closer
-    assert not progress.stalled(0.04)  # a new best
-    assert not any(progress.stalled(0.0395) for _ in range(4))
-    assert progress.stalled(0.039)  # the fifth tick since without 2 mm of progress
-    assert not progress.stalled(0.08)  # pushed away: a new motion
-    assert not any(progress.stalled(0.08) for _ in range(3))
+    here = np.zeros(3)
+    # Getting closer, in place (a flow that turns the arm about the hand): not stalled.
+    assert not any(progress.stalled(0.1 - 0.003 * k, here) for k in range(20))
+    # Moving 3 mm a tick without approaching (the KATANA lifting the brick): not stalled.
+    assert not any(progress.stalled(0.05, np.array([0.0, 0.0, 0.003 * k])) for k in range(20))
+    still = np.array([0.0, 0.0, 0.06])
+    assert not any(progress.stalled(0.05, still) for _ in range(5))  # arrived, then 4 ticks
+    assert progress.stalled(0.05, still)  # the fifth tick neither moving nor approaching
+    assert not progress.stalled(0.08, still)  # pushed away: the best is reset...
+    assert not any(progress.stalled(0.08, still) for _ in range(3))
 
 
 def test_reposture_heads_home_within_the_limits_and_names_blocked_joints() -> None:

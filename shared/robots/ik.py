@@ -24,7 +24,6 @@ class IKOptions:
     manipulability_threshold: float = 1e-3  # below this, damping ramps up
     null_gain: float = 0.5  # 1/s, toward the home posture
     limit_margin: float = 0.05  # rad kept from each position limit
-    limit_gain: float = 0.0  # 1/s, on the joint-limit barrier's gradient (0: none)
 
 
 @dataclass(frozen=True)
@@ -72,19 +71,6 @@ def velocity_bounds(
     room_up = np.maximum(limits.upper - margin - q, 0.0) / dt
     room_down = np.maximum(q - (limits.lower + margin), 0.0) / dt
     return -room_down, room_up
-
-
-def limit_avoidance(q: np.ndarray, limits: JointLimits) -> np.ndarray:
-    """Minus the gradient of the joint-limit barrier H(q) = sum (u - l)^2 / (4 (u - q)(q - l))
-    / dof (Chan and Dubey): zero at mid-range, growing without bound at either limit, so a
-    null-space motion along it moves the joints away from the limits they are close to."""
-    lower, upper = limits.lower, limits.upper
-    span = np.maximum(upper - lower, 1e-9)
-    up = np.maximum(upper - q, 1e-3 * span)
-    down = np.maximum(q - lower, 1e-3 * span)
-    gradient = span**2 * (2 * q - upper - lower) / (4 * (up * down) ** 2)
-    # Scaled by the span, so that the term reads in rad/s per unit of gain at any range.
-    return -gradient * span / (16 * q.shape[-1])
 
 
 def _solve_free(
@@ -173,8 +159,6 @@ def ik_step_batch(
     """
     J, v, q = np.asarray(J, dtype=float), np.asarray(v, dtype=float), np.asarray(q, dtype=float)
     posture = options.null_gain * (q_home - q)  # q_home (dof,) broadcasts over the rows
-    if options.limit_gain:
-        posture = posture + options.limit_gain * limit_avoidance(q, limits)
     low, high = velocity_bounds(q, limits, dt, options.limit_margin)
     _, q_dot = clamping_loop(J, v, posture, low, high, options, hold=True)
     return scale_to_limits(q_dot, limits.velocity)

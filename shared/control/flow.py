@@ -30,8 +30,8 @@ def settle(
     Near their goal the learned flows are least certain: they slow to a crawl where the
     demonstrations came to rest (0.05 mm/s 2 mm from the iCub's goal) or even point a
     little away from it, and a velocity-controlled arm comes to rest there, millimetres
-    short. The position-error term decreases the quadratic Lyapunov function at rate
-    2 gain, so the last few millimetres converge, at whatever speed the model had there.
+    short. Alone (within half the radius) the position-error term brings the hand in
+    exponentially at rate `gain`, at whatever speed the model had there.
     """
     error = goal - X
     distance = np.linalg.norm(error, axis=1)

@@ -108,10 +108,11 @@ class DSPolicy:
         With the fallback rule the velocity blends the model and the attractor's linear
         system, by a weight that rises smoothly from 0 on C's faces and at the confidence
         threshold to 1 a reentry margin inside C and REENTRY_NATS above the threshold. Both
-        fields decrease the same quadratic Lyapunov function |x - x*|^2 (the Table III loop
-        checks each component's A_k + A_k^T, and the fallback's), so any mixture of them
-        does too; a switch between them would make the path depend on where the 50 Hz
-        ticks fall (a slowed arm once switched where the unslowed one did not, 35 mm off).
+        fields lead to the same attractor; the mixture is not proven to (the learned flows
+        need not decrease |x - x*|^2: the KATANA's lifts the brick first), which is why
+        the controller watches the progress. A switch between them made the path depend on
+        where the 50 Hz ticks fell (a slowed arm once switched where the unslowed one did
+        not, 35 mm off).
 
         `strict` rows (those already outside) count as inside only well within C (the box
         shrunk by `reentry_margin` of its extent on each side) and above the threshold

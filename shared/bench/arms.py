@@ -87,13 +87,12 @@ class ArmTask:
         return random_postures(self.kinematics, self.frame, region, n, seed)
 
     def grid_starts(self, n: int) -> list[np.ndarray]:
-        """The postures of `bench tasks`' generalisation grid (`grid_postures`) on an n x n
-        grid, from this task's own demonstrations."""
+        """The postures of `bench tasks`' generalisation grid (`grid_points`,
+        `grid_postures`) on an n x n grid, from this task's own demonstrations."""
         demo_starts = np.array([d.x[0] for d in self.world_demos])
-        _, postures = grid_postures(
-            self.kinematics, demo_starts, [Q[0] for Q in self.paths], self.task.objects, n
-        )
-        return postures
+        points = grid_points(demo_starts, self.task.objects, n)
+        seeds = [Q[0] for Q in self.paths]
+        return grid_postures(self.kinematics, points, demo_starts, seeds)[1]
 
     def far_posture(self, lower_c: np.ndarray, upper_c: np.ndarray, seed: int = 0) -> np.ndarray:
         """A posture near the goal's whose end effector lies outside the box [lower_c,
@@ -148,24 +147,24 @@ def grid_plane(demo_starts: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     return lo - pad, hi + pad, float(demo_starts[:, 2].mean())
 
 
-def grid_postures(
-    kinematics: Kinematics,
-    demo_starts: np.ndarray,
-    seeds: list[np.ndarray],
-    objects,
-    n: int,
-) -> tuple[np.ndarray, list[np.ndarray]]:
-    """The points of an n x n grid over `grid_plane` that are starts, with their postures:
-    clear of the scene objects by GRID_OBJECT_MARGIN, and reached by position IK from the
-    nearest demonstration's start posture (the branch the task was shown on) within 1 mm,
-    inside the joint limits."""
+def grid_points(demo_starts: np.ndarray, objects, n: int) -> np.ndarray:
+    """The points of an n x n grid over `grid_plane` clear of the scene objects by
+    GRID_OBJECT_MARGIN, (m, 3) world."""
     from shared.eval.robot_runs import box_distance, object_boxes, plane_grid
 
     lower, upper, height = grid_plane(demo_starts)
     grid = plane_grid(lower, upper, height, n)
-    clear = grid[box_distance(grid, object_boxes(objects)) > GRID_OBJECT_MARGIN]
+    return grid[box_distance(grid, object_boxes(objects)) > GRID_OBJECT_MARGIN]
+
+
+def grid_postures(
+    kinematics: Kinematics, points: np.ndarray, demo_starts: np.ndarray, seeds: list[np.ndarray]
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Of `points` (`grid_points`), the starts, with their postures: those reached by
+    position IK from the nearest demonstration's start posture (the branch the task was
+    shown on) within 1 mm, inside the joint limits."""
     keep, postures = [], []
-    for p in clear:
+    for p in points:
         nearest = int(np.argmin(np.linalg.norm(demo_starts - p, axis=1)))
         solution = solve_position(
             kinematics, p, seeds[nearest], tolerance=1e-4, max_iterations=300, options=GRID_IK

@@ -134,8 +134,7 @@ class DSPolicy:
         used = weight > 0.0
         if used.any():
             V[used] = self.model.velocity(X[used])
-        fallback = weight < 1.0 if self.outside is OutsidePolicy.FALLBACK else ~used
-        fallback &= self.outside is OutsidePolicy.FALLBACK
+        fallback = (weight < 1.0) & (self.outside is OutsidePolicy.FALLBACK)
         if fallback.any():
             w = weight[fallback, None]
             V[fallback] = w * V[fallback] + (1.0 - w) * self.fallback_velocity(X[fallback])

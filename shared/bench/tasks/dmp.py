@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shared.bench.arms import grid_postures
+from shared.bench.arms import grid_points, grid_postures
 from shared.bench.provenance import log
 from shared.bench.tasks.context import TaskContext
 from shared.bench.tasks.perturbations import PUSH_S, UP, VELOCITY_SCALES, push_force
@@ -98,7 +98,8 @@ def generalisation(ctx: TaskContext, methods: list[Method], quick: bool) -> tupl
     demo_starts = np.array([ctx.demo_world(k)[0] for k in range(n_demos)])
     seeds = [ctx.demo_start_posture(k) for k in range(n_demos)]
     n = QUICK_GRID if quick else GRID
-    starts, postures = grid_postures(stack.kinematics, demo_starts, seeds, stack.task.objects, n)
+    points = grid_points(demo_starts, stack.task.objects, n)
+    starts, postures = grid_postures(stack.kinematics, points, demo_starts, seeds)
     log(f"  dmp: {len(starts)} reachable starts of a {n} x {n} grid")
     demos = _demo_points(ctx)
     out: dict = {"starts": len(starts), "grid": f"{n} x {n}"}

@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from shared.bench.arms import GRID_OBJECT_MARGIN, grid_plane, grid_postures
+from shared.bench.arms import grid_plane, grid_points, grid_postures
 from shared.bench.provenance import log
 from shared.bench.tasks.context import TaskContext
 from shared.bench.tasks.figures import grid_figure
 from shared.bench.tasks.stack import REACH_M
-from shared.eval.robot_runs import box_distance, object_boxes, plane_grid
 
 MIN_STARTS = 50
 GRID_SIZES = (8, 9, 10, 12)
@@ -32,14 +31,10 @@ def run(ctx: TaskContext, quick: bool) -> dict:
     seeds = [ctx.demo_start_posture(k) for k in range(n_demos)]
     lower, upper, height = grid_plane(demo_starts)
     for n in (QUICK_GRID,) if quick else GRID_SIZES:
-        starts, postures = grid_postures(
-            stack.kinematics, demo_starts, seeds, stack.task.objects, n
-        )
+        clear = grid_points(demo_starts, stack.task.objects, n)
+        starts, postures = grid_postures(stack.kinematics, clear, demo_starts, seeds)
         if quick or len(starts) >= MIN_STARTS:
             break
-    boxes = object_boxes(stack.task.objects)
-    grid = plane_grid(lower, upper, height, n)
-    clear = grid[box_distance(grid, boxes) > GRID_OBJECT_MARGIN]
     log(f"  {ctx.task}: {len(starts)} reachable starts of a {n} x {n} grid")
     reached, times, errors, ended = [], [], [], []
     ctx.shared["generalisation"] = runs = []  # (posture, run): the slowed robot's references

@@ -108,7 +108,12 @@ def test_state_loss_gives_zero_within_three_ticks_and_resumes(realtime) -> None:
         os.kill(stack.simulator.pid, signal.SIGCONT)
     answering_last = [c for c in stack.trace.commands if c.state_stamp_ns == last]
     moving = [c for c in answering_last if any(c.velocities)]
-    assert 1 <= len(moving) <= 3, f"{len(moving)} ticks moved on the last state"
+    # The rule is "no state for more than 3 periods": the ticks within 3 periods of the
+    # state's arrival move, so 3 of them, or 4 when the state arrived during a tick and
+    # that tick answered it too. From the state's stamp, a period more for transport.
+    assert 1 <= len(moving) <= 4, f"{len(moving)} ticks moved on the last state"
+    late = max(c.header.stamp_ns for c in moving) - last
+    assert late < 4 * PERIOD_NS, f"moved {late / 1e6:.1f} ms after the last state"
     assert len(answering_last) > len(moving), "never commanded zero"
     assert not any(answering_last[-1].velocities)
     resumed = time.time_ns()

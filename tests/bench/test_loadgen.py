@@ -87,3 +87,28 @@ def test_max_robots_is_the_largest_run_holding_50hz():
     assert max_robots(points, batch=False) == 50
     assert max_robots([_point(1, True, 1, 0.1)]) == 0
     assert points[0].as_dict()["holds_50hz"] is True
+
+
+def test_a_point_with_no_tick_or_no_run_did_not_hold_and_is_reported():
+    """A machine too slow for a point gives a point that did not hold, not a crash."""
+    from shared.bench.results.scaling import robots
+    from shared.bench.runtime.plan import _point_cell
+
+    empty = Point(200, True, 0, 0, None, None, None, None, 0, {"count": 0}, 0, 0)
+    failed = Point.failed(400, True, "RuntimeError: the controller wrote no status")
+    assert not empty.holds_50hz and empty.missed_share == 1.0 and not failed.holds_50hz
+    points = [_point(1, True, 0, 0.2), _point(1, False, 0, 0.2), empty, failed]
+    assert max_robots(points) == 1
+    assert _point_cell(empty.as_dict()) == "no tick ran (did not hold)"
+    assert _point_cell(failed.as_dict()).startswith("not measured (RuntimeError")
+    scaling = {
+        "arm": "icub",
+        "seconds_per_point": 10.0,
+        "points": [p.as_dict() for p in points],
+        "max_robots_at_50hz": max_robots(points),
+        "max_robots_at_50hz_without_batching": max_robots(points, batch=False),
+        "max_robots_compute_p50_under_period": 1,
+        "max_robots_compute_p50_under_period_without_batching": 1,
+    }
+    table = robots({"scaling": scaling, "provenance": {}}).table
+    assert "not measured: RuntimeError: the controller wrote no status" in table

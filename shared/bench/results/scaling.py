@@ -31,6 +31,8 @@ def _points(result: dict) -> dict[tuple[int, bool], dict]:
 def _cell(point: dict | None) -> list[str]:
     if point is None:
         return ["-", "-"]
+    if point.get("error"):
+        return [f"not measured: {point['error']}", "no"]
     schedule = point["ticks"] + point["missed"]
     return [
         f"{num(point['compute_p50_ms'])} / {ms(point['compute_p99_ms'])},"
@@ -45,9 +47,9 @@ def robots(result: dict) -> Block:
     rows = []
     for n in counts:
         ours, theirs = by.get((n, True)), by.get((n, False))
-        ratio = (
-            f"{num(theirs['compute_p50_ms'] / ours['compute_p50_ms'])}x" if ours and theirs else "-"
-        )
+        ratio = "-"
+        if ours and theirs and ours["compute_p50_ms"] and theirs["compute_p50_ms"]:
+            ratio = f"{num(theirs['compute_p50_ms'] / ours['compute_p50_ms'])}x"
         rows.append([str(n), *_cell(ours), *_cell(theirs), ratio])
     stalled = [
         f"{p['running']} of {p['robots']} robots {'batched' if p['batch'] else 'one by one'}"

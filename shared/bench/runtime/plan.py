@@ -84,7 +84,12 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
     from shared.bench.arms import ArmTask
     from shared.bench.runtime.loadgen import LoadTask
     from shared.bench.runtime.loop import run_loop
-    from shared.bench.runtime.scaling import max_robots, max_robots_within_period, measure_point
+    from shared.bench.runtime.scaling import (
+        Point,
+        max_robots,
+        max_robots_within_period,
+        measure_point,
+    )
     from shared.bench.runtime.task_model import task_model
     from shared.bench.runtime.tick_cost import measure as tick_cost
     from shared.launch.robot_stack import RobotStack
@@ -122,8 +127,8 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
         for batch in (True, False):
             for n in plan.robots:
                 say_when(f"scaling: {n} robots, batching {'on' if batch else 'off'}")
-                points.append(
-                    measure_point(
+                try:
+                    point = measure_point(
                         stack.supervisor,
                         stack.bus,
                         model_path,
@@ -133,7 +138,11 @@ def loop_and_scaling(plan: Plan, repeats: int, say: Callable[[str], None]) -> di
                         batch,
                         plan.scaling_s,
                     )
-                )
+                except (RuntimeError, OSError, ValueError, KeyError) as error:
+                    # A point the machine cannot run is a point that did not hold.
+                    point = Point.failed(n, batch, f"{type(error).__name__}: {error}")
+                    say_when(f"scaling: {n} robots not measured ({point.error})")
+                points.append(point)
     say_when("the bus (attractor bench bus)")
     bus_figures = bus_bench.measure(plan.quick)
     say_when("the trainer (attractor bench trainer)")
@@ -167,6 +176,18 @@ def _code_version() -> dict:
 
     with contextlib.chdir(REPO):  # git runs where the code is
         return code_version()
+
+
+def _point_cell(p: dict) -> str:
+    """A scaling point's compute p50/p99, lateness p99 and missed ticks, or why not."""
+    if p.get("error"):
+        return f"not measured ({p['error']})"
+    if not p["ticks"]:
+        return "no tick ran (did not hold)"
+    return (
+        f"{p['compute_p50_ms']:6.2f}/{p['compute_p99_ms']:6.2f} ms"
+        f" {p['lateness_p99_ms']:6.2f} ms {p['missed']:4d}"
+    )
 
 
 def _ms(seconds: float | None) -> float | None:
@@ -248,12 +269,7 @@ def print_tables(result: dict) -> None:
         cells = []
         for batch in (True, False):
             p = by.get((n, batch))
-            cells.append(
-                "-"
-                if p is None
-                else f"{p['compute_p50_ms']:6.2f}/{p['compute_p99_ms']:6.2f} ms"
-                f" {p['lateness_p99_ms']:6.2f} ms {p['missed']:4d}"
-            )
+            cells.append("-" if p is None else _point_cell(p))
         ratio = (
             _ratio(by[(n, False)]["compute_p50_ms"], by[(n, True)]["compute_p50_ms"])
             if (n, True) in by and (n, False) in by

@@ -25,28 +25,44 @@ LATENESS_GOAL_S = 1e-3  # p99 lateness under 1 ms and no missed tick: "holds 50 
 
 @dataclass(frozen=True)
 class Point:
+    """One run's figures; a figure is None where the run counted no tick, and `error`
+    says why a run could not be measured at all (the point did not hold)."""
+
     robots: int
     batch: bool
     ticks: int
     missed: int
-    compute_p50_ms: float
-    compute_p99_ms: float
-    lateness_p99_ms: float
-    period_mean_ms: float
+    compute_p50_ms: float | None
+    compute_p99_ms: float | None
+    lateness_p99_ms: float | None
+    period_mean_ms: float | None
     running: int  # robots the controller was driving at the end (state `running`)
     state_to_command_ms: dict
     states_published: int
     generator_late_ticks: int
     modes: dict[str, int] = field(default_factory=dict)  # robots per state at the end
+    error: str | None = None
+
+    @classmethod
+    def failed(cls, robots: int, batch: bool, error: str) -> Point:
+        return cls(robots, batch, 0, 0, None, None, None, None, 0, {"count": 0}, 0, 0, {}, error)
 
     @property
     def missed_share(self) -> float:
-        """Of the ticks the 50 Hz schedule had, the share that did not run."""
-        return self.missed / max(1, self.ticks + self.missed)
+        """Of the ticks the 50 Hz schedule had, the share that did not run (all of them
+        when none ran)."""
+        if self.ticks == 0:
+            return 1.0
+        return self.missed / (self.ticks + self.missed)
 
     @property
     def holds_50hz(self) -> bool:
-        return self.missed == 0 and self.lateness_p99_ms < LATENESS_GOAL_S * 1e3
+        return (
+            self.ticks > 0
+            and self.missed == 0
+            and self.lateness_p99_ms is not None
+            and self.lateness_p99_ms < LATENESS_GOAL_S * 1e3
+        )
 
     def as_dict(self) -> dict:
         return {**asdict(self), "holds_50hz": self.holds_50hz, "missed_share": self.missed_share}
@@ -61,7 +77,11 @@ def max_robots(points: list[Point], batch: bool = True) -> int:
 def max_robots_within_period(points: list[Point], batch: bool = True) -> int:
     """The most robots whose median tick fits in the period (what the CPU allows, the
     tails aside: on a shared machine the tails are mostly the other processes')."""
-    fit = [p.robots for p in points if p.batch == batch and p.compute_p50_ms < 20.0]
+    fit = [
+        p.robots
+        for p in points
+        if p.batch == batch and p.compute_p50_ms is not None and p.compute_p50_ms < 20.0
+    ]
     return max(fit, default=0)
 
 
@@ -112,16 +132,21 @@ def measure_point(
         batch=batch,
         ticks=ticks["ticks"],
         missed=ticks["missed"],
-        compute_p50_ms=ticks["compute_p50_s"] * 1e3,
-        compute_p99_ms=ticks["compute_p99_s"] * 1e3,
-        lateness_p99_ms=ticks["lateness_p99_s"] * 1e3,
-        period_mean_ms=ticks["period_mean_s"] * 1e3,
+        compute_p50_ms=_ms(ticks.get("compute_p50_s")),
+        compute_p99_ms=_ms(ticks.get("compute_p99_s")),
+        lateness_p99_ms=_ms(ticks.get("lateness_p99_s")),
+        period_mean_ms=_ms(ticks.get("period_mean_s")),
         running=sum(s["state"] == "running" for s in statuses.values()),
         state_to_command_ms=percentiles(load["latencies_ns"], 1e-6),
         states_published=load["states"],
         generator_late_ticks=load["late_ticks"],
         modes=dict(Counter(s["state"] for s in statuses.values())),
     )
+
+
+def _ms(seconds: float | None) -> float | None:
+    """Milliseconds; None where the controller counted no tick to take a figure from."""
+    return None if seconds is None else seconds * 1e3
 
 
 def _wait_gone(bus, service: str, timeout_s: float = 5.0) -> None:
@@ -142,7 +167,9 @@ def plot(points: list[Point], path: Path, title: str) -> None:
 
     fig, (left, middle, right) = plt.subplots(1, 3, figsize=(13, 4))
     for batch, marker, colour in ((True, "o", "tab:blue"), (False, "s", "tab:orange")):
-        rows = sorted((p for p in points if p.batch == batch), key=lambda p: p.robots)
+        rows = sorted(
+            (p for p in points if p.batch == batch and p.ticks > 0), key=lambda p: p.robots
+        )
         if not rows:
             continue
         n = np.array([p.robots for p in rows])

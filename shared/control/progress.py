@@ -22,6 +22,7 @@ from shared.robots.kinematics import Kinematics
 REPOSTURE_GAIN = 1.5  # 1/s toward home, before the joint velocity limits
 HOME_REACHED = 0.05  # rad: re-posturing ends when every joint is this close to home
 JUMP = 0.01  # m: farther than this beyond the best, the motion starts anew
+SMOOTHING = 0.25  # per tick: the hand's position is low-passed before "moved" is judged
 REACH_TOLERANCE = 0.005  # m: the goal counts as within the arm's reach this close
 
 
@@ -34,27 +35,37 @@ class Progress:
     that much closer (or half the distance, whichever is less, so that the slow last
     millimetres count) is a stall. Moving counts: a learned flow need not approach the
     goal monotonically (the KATANA lifts the brick first), and a slowed arm lifts slowly.
+    Whether the hand moved is judged on its low-passed position: an arm chattering at a
+    singularity (the KATANA stretched toward a goal beyond reach flips its elbow by 2 mm
+    from tick to tick) is not making progress.
     """
 
     stuck_ticks: int
     stuck_progress: float
     best: float = np.inf
     anchor: np.ndarray | None = None
+    smoothed: np.ndarray | None = None
     ticks: int = 0
 
     def reset(self) -> None:
-        self.best, self.anchor, self.ticks = np.inf, None, 0
+        self.best, self.anchor, self.smoothed, self.ticks = np.inf, None, None, 0
 
     def stalled(self, distance: float, x: np.ndarray) -> bool:
         """Count one driving tick with the hand at x, `distance` from the goal; whether
         the motion has stalled. A jump away from the best (a push, a target that moved)
         starts the count again."""
-        moved = self.anchor is None or np.linalg.norm(x - self.anchor) > self.stuck_progress
+        if self.smoothed is None:
+            self.smoothed = x.copy()
+        else:
+            self.smoothed += SMOOTHING * (x - self.smoothed)
+        moved = self.anchor is None or np.linalg.norm(self.smoothed - self.anchor) > (
+            self.stuck_progress
+        )
         closer = distance < self.best - min(self.stuck_progress, 0.5 * self.best)
         if moved or closer or distance > self.best + JUMP:
             jumped = distance > self.best + JUMP
             self.best = distance if jumped else min(self.best, distance)
-            self.anchor, self.ticks = x.copy(), 0
+            self.anchor, self.ticks = self.smoothed.copy(), 0
             return False
         self.ticks += 1
         return self.ticks >= self.stuck_ticks

@@ -89,11 +89,11 @@ class FitOptions(_Options):
         description="EM's samples spaced by time (0) or evenly along each path (1), or between",
     )
     rest_speed: float | None = Field(
-        None,
+        0.1,
         ge=0,
         le=1,
         description="drop each demonstration's leading samples slower than this share of its"
-        " median speed: the motion had not started (None: keep them; LASA is better with 0.1)",
+        " median speed: the motion had not started (None: keep them)",
     )
     rest_share: float = Field(
         0.0,
@@ -103,9 +103,9 @@ class FitOptions(_Options):
         " the demonstration",
     )
     spurious_check: bool = Field(
-        False,
+        True,
         description="fail a fit with a stable equilibrium among the data found by Newton's"
-        " method (equilibria.py); off: it refuses the quick fits of small data sets",
+        " method (equilibria.py), which the region check's rollouts can step over",
     )
     tracking_tolerance: float | None = Field(
         0.05, gt=0, description="mean path deviation, share of the extent (None: no check)"

@@ -56,10 +56,20 @@ def test_progress_flags_a_hand_that_neither_moves_nor_approaches() -> None:
     # Moving 3 mm a tick without approaching (the KATANA lifting the brick): not stalled.
     assert not any(progress.stalled(0.05, np.array([0.0, 0.0, 0.003 * k])) for k in range(20))
     still = np.array([0.0, 0.0, 0.06])
-    assert not any(progress.stalled(0.05, still) for _ in range(5))  # arrived, then 4 ticks
-    assert progress.stalled(0.05, still)  # the fifth tick neither moving nor approaching
+    # Arrived: once the low-passed position has settled, the fifth still tick is a stall.
+    flags = [progress.stalled(0.05, still) for _ in range(30)]
+    assert 5 <= flags.index(True) <= 15
     assert not progress.stalled(0.08, still)  # pushed away: the best is reset...
     assert not any(progress.stalled(0.08, still) for _ in range(3))
+
+
+def test_progress_flags_an_arm_chattering_in_place() -> None:
+    """An elbow flipping 2.4 mm from tick to tick (a stretched arm at its singularity)
+    is not progress."""
+    progress = Progress(stuck_ticks=75, stuck_progress=0.002)
+    flip = np.array([0.0, 0.0, 0.0012])
+    flags = [progress.stalled(0.69, flip * (-1) ** k) for k in range(100)]
+    assert 75 <= flags.index(True) <= 85
 
 
 def test_reposture_heads_home_within_the_limits_and_names_blocked_joints() -> None:

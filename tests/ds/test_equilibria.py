@@ -38,13 +38,14 @@ def test_a_flow_with_one_sink_has_none():
     assert found.shape == (0, 2)
 
 
-def test_the_loop_refuses_a_fit_with_a_sink_among_the_data_when_asked():
+def test_the_loop_refuses_a_fit_with_a_sink_among_the_data():
     """Two S-shape demonstrations on a coarse mesh: the K = 4 fit passes the region check
-    with a stable equilibrium near (11, 9), which only the Newton check sees."""
+    with a stable equilibrium near (11, 9), which only the Newton check (the default)
+    sees."""
     from shared.ds import FitOptions, RegionOptions, fit, load_demos
 
     demos = load_demos(REPO / "examples" / "sshape_2d.csv")[:2]
     coarse = FitOptions(k_max=4, restarts=1, region=RegionOptions(mesh_per_dim=4, max_steps=300))
-    assert fit(demos, coarse).report_.passed
-    checked = fit(demos, coarse.with_overrides({"spurious_check": True})).report_
+    assert fit(demos, coarse.with_overrides({"spurious_check": False})).report_.passed
+    checked = fit(demos, coarse).report_
     assert not checked.passed and "stable spurious attractor" in checked.failure

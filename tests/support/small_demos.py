@@ -14,7 +14,10 @@ def sshape(n_demos: int = 2) -> list[Demonstration]:
 
 
 def quick_options() -> FitOptions:
-    return FitOptions(k_max=4, restarts=1, region=RegionOptions(mesh_per_dim=4, max_steps=300))
+    """A coarse region check; K up to 6 and two restarts, because the fits of two S-shape
+    demonstrations at K 4 have a stable spurious attractor near (11, 9) that the Newton
+    check refuses."""
+    return FitOptions(k_max=6, restarts=2, region=RegionOptions(mesh_per_dim=4, max_steps=300))
 
 
 def quick_options_json() -> dict:

@@ -73,7 +73,10 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
 
     version = http.get("/v1/models/sshape/versions/1").json()
     assert version["passed"] and version["aliases"] == ["production"]
-    assert version["dataset_id"] == dataset["id"] and version["options"]["k_max"] == 4
+    assert (
+        version["dataset_id"] == dataset["id"]
+        and version["options"]["k_max"] == quick_options().k_max
+    )
     assert version["regions"] and version["stability"][0]["locally_stable"]
     assert version["code_version"].startswith("attractor")
     artifact = http.get("/v1/models/sshape/versions/1/artifact")
@@ -96,10 +99,11 @@ def test_life_cycle_and_restart(procs, env, hub, bus, tmp_path):
 
     # The alias moves; an aliased version cannot be deleted.
     # A fit that passes no check fails its job, with the reason, and makes no version.
-    hopeless = {**body, "alias": None, "targets": [[0.0, 0.0]], "plot": False}
+    # The target in the middle of the S, where the demonstrations pass through it.
+    hopeless = {**body, "alias": None, "targets": [[20.0, 20.0]], "plot": False}
     failed = wait_for_job(http, http.post("/v1/jobs", json=hopeless).json()["id"])
     assert failed["status"] == "failed" and failed["version"] is None, failed
-    assert failed["error"].startswith("no model passed every check: region of attractor 0")
+    assert failed["error"].startswith("no model passed every check: attractor 0")
 
     # A second version, with the target given (near where the demonstrations end).
     second = {**body, "alias": None, "targets": [[-0.1, 0.02]], "plot": False}

@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import argparse
 import logging
+from pathlib import Path
 from typing import TYPE_CHECKING
 
+from shared.cli.network import check_endpoints_free, connect_endpoints, listen_endpoints
 from shared.cli.parser import Help
+from shared.cli.paths import UsageError, check_files
 
 if TYPE_CHECKING:
     from shared.bus.settings import BusSettings
@@ -29,10 +32,14 @@ def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--prefix", help=Help("key prefix", owner=f"{SETTINGS}.prefix"))
     group.add_argument(
         "--zenoh-connect",
+        type=connect_endpoints,
+        metavar="ENDPOINTS",
         help=Help("comma-separated endpoints to connect to, the hub", owner=f"{SETTINGS}.connect"),
     )
     group.add_argument(
         "--zenoh-listen",
+        type=listen_endpoints,
+        metavar="ENDPOINTS",
         help=Help(
             "comma-separated endpoints to listen on (port 0: a free one)",
             owner=f"{SETTINGS}.listen",
@@ -73,7 +80,8 @@ def key_expressions(text: str) -> list[str]:
 
 def settings_from_args(args: argparse.Namespace) -> BusSettings:
     """The bus's own variables (`BusSettings.from_env`), then the flags, which hold their
-    own variables already (the parser's)."""
+    own variables already (the parser's); UsageError for a config file that Zenoh cannot
+    read or a listening port that is taken, before any session opens."""
     from shared.bus.settings import BusSettings  # pydantic: not needed for --help
 
     settings = BusSettings.from_env(
@@ -82,9 +90,23 @@ def settings_from_args(args: argparse.Namespace) -> BusSettings:
         listen=args.zenoh_listen,
         config_file=args.zenoh_config,
     )
-    if settings.config_file is not None and not settings.config_file.is_file():
-        raise ValueError(f"--zenoh-config {settings.config_file}: no such file")
+    if settings.config_file is not None:
+        check_zenoh_config(settings.config_file)
+    if args.zenoh_listen:
+        check_endpoints_free("--zenoh-listen", args.zenoh_listen)
     return settings
+
+
+def check_zenoh_config(path: Path) -> None:
+    """A readable file that Zenoh reads as its configuration (JSON5)."""
+    import zenoh
+
+    check_files({"--zenoh-config": path})
+    try:
+        zenoh.Config.from_file(str(path))
+    except zenoh.ZError as error:
+        reason = " ".join(str(error).split(" at /")[0].split())  # JSON5 errors span lines
+        raise UsageError(f"--zenoh-config {path}: not a Zenoh configuration ({reason})") from None
 
 
 def setup_logging(level: str) -> None:

@@ -20,7 +20,8 @@ forget it:
   given, off is its default (`--no-batch` for `--batch/--no-batch`);
 - a flag that takes several values (`action="append"`, `nargs="+"`/`"*"`/N) reads them
   comma-separated, each converted by its `type`: `ATTRACTOR_ROBOT=a,b` is
-  `--robot a --robot b`;
+  `--robot a --robot b`; for `action="extend"` (a type that gives a list) the lists are
+  joined, as on the command line;
 - a required flag, or a required group of flags, is satisfied by a member's variable;
 - a value the flag would refuse exits 2 with one line naming the variable, its value and
   the flag: `ATTRACTOR_RATE='0' (--rate): must be a finite number > 0, got '0'`.
@@ -256,6 +257,8 @@ class Parser(argparse.ArgumentParser):
                 return
             if self._appends(action) or action.nargs in _SEVERAL or isinstance(action.nargs, int):
                 value: Any = [self._checked(action, item.strip()) for item in text.split(",")]
+                if isinstance(action, argparse._ExtendAction):  # each item's type gives a list
+                    value = [one for item in value for one in item]
                 if self._appends(action):
                     value = list(action.default or []) + value
             else:

@@ -75,6 +75,31 @@ def check_folder(flag: str, folder: PathLike) -> Path:
     return folder
 
 
+def check_recording(flag: str, path: PathLike) -> Path:
+    """An input that must be an MCAP recording (checked as an input first): refused when
+    empty, without MCAP's magic, or damaged so that no message can be read. A read costs
+    little before any work: bus logs are small."""
+    import logging
+
+    from shared.bus.mcap_log import LogReader, is_mcap
+
+    path = check_files({flag: path})[flag]
+    where = _label(flag, path)
+    if path.stat().st_size == 0:
+        raise UsageError(f"{where}: empty, not an MCAP file")
+    if not is_mcap(path):
+        raise UsageError(f"{where}: not an MCAP file (it does not start with MCAP's magic)")
+    reader = LogReader(path)
+    logging.disable(logging.WARNING)  # the reader's own warning would repeat our one line
+    try:
+        empty = not any(True for _ in reader.messages())
+    finally:
+        logging.disable(logging.NOTSET)
+    if empty and reader.report.damaged:
+        raise UsageError(f"{where}: damaged, no message could be read ({reader.report.error})")
+    return path
+
+
 def _label(flag: str, path: Path) -> str:
     return f"{flag} {path}" if flag.startswith("-") else str(path)
 

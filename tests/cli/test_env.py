@@ -19,9 +19,12 @@ from shared.cli.parser import Help, env_name, flag_of, owner_default, shown_defa
 PARSER = build_parser()
 # Values a flag may take, tried in order until one parses on the command line and differs
 # from the flag's default (choices come first: a choice that is not the default).
-CANDIDATES = ("3", "0.5", "DEBUG", "1,2,3", "320x240", "tcp/127.0.0.1:7000", "x")
+CANDIDATES = (
+    *("3", "0.5", "DEBUG", "1,2,3", "320x240", "tcp/127.0.0.1:7000", "x"),
+    *("katana", "katana_brick", "viewer", "dask://127.0.0.1:8786", "12"),  # names, in range
+)
 # Required flags the command line gives when they are not the flag under test.
-REQUIRED = {"--start": "1,1", "--dt": "0.1", "--steps": "5", "--out": "out.x", "--robot": "a"}
+REQUIRED = {"--start": "1,1", "--dt": "0.1", "--steps": "5", "--out": "out.x", "--robot": "katana"}
 
 
 def commands(parser: argparse.ArgumentParser, path: tuple[str, ...] = ()):
@@ -300,6 +303,8 @@ def test_the_demo_records_under_the_robot_it_runs_when_no_robot_is_given(monkeyp
 
     for name in [n for n in __import__("os").environ if n.startswith("ATTRACTOR_")]:
         monkeypatch.delenv(name)
-    stack = stack_options(build_parser().parse_args(["demo", "--headless"]))
+    from shared.bus.settings import BusSettings
+
+    stack = stack_options(build_parser().parse_args(["demo", "--headless"]), BusSettings())
     assert stack.robot == "katana"  # StackOptions' default
     assert default_recording(stack.robot).name.startswith("demo-katana-")

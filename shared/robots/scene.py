@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
+from numbers import Real
 from typing import Any, Literal
 
 Shape = Literal["box", "cylinder", "sphere"]
@@ -45,13 +46,22 @@ class SceneObject:
                 f"scene object {self.name!r}: a {self.shape} needs size ({', '.join(fields)}),"
                 f" got {len(self.size)} values"
             )
-        if not all(math.isfinite(s) and s > 0 for s in self.size):
+        if not all(_finite(s) and s > 0 for s in self.size):
             raise ValueError(f"scene object {self.name!r}: sizes must be positive, {self.size}")
         if len(self.position) != 3 or len(self.orientation) != 4 or len(self.colour) != 4:
             raise ValueError(
                 f"scene object {self.name!r}: position needs 3 values, orientation 4, colour 4"
             )
-        if not (math.isfinite(self.mass) and self.mass >= 0):
+        # PyBullet takes NaN for a position and fails later, far from the file's line.
+        for field in ("position", "orientation", "colour"):
+            values = getattr(self, field)
+            if not all(_finite(v) for v in values):
+                raise ValueError(f"scene object {self.name!r}: {field} must be finite numbers")
+        if math.hypot(*self.orientation) == 0:
+            raise ValueError(f"scene object {self.name!r}: orientation is a zero quaternion")
+        if not all(0 <= c <= 1 for c in self.colour):
+            raise ValueError(f"scene object {self.name!r}: colour values must be in [0, 1]")
+        if not (_finite(self.mass) and self.mass >= 0):
             raise ValueError(f"scene object {self.name!r}: mass must be >= 0, got {self.mass}")
 
     def to_dict(self) -> dict[str, Any]:
@@ -68,6 +78,11 @@ class SceneObject:
         if unknown:
             raise ValueError(f"scene object {data['name']!r}: unknown field {', '.join(unknown)}")
         return cls(**{k: _tupled(v) for k, v in data.items()})
+
+
+def _finite(value: Any) -> bool:
+    """A real number (not a bool, not text), finite: what a file may give for one."""
+    return isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _tupled(value: Any) -> Any:

@@ -79,6 +79,8 @@ def read_mapping(path: Path, what: str) -> dict:
         text = path.read_text()
     except OSError as exc:
         raise SceneError(f"{path}: cannot read the {what} ({exc.strerror})") from None
+    if not text.strip():
+        raise SceneError(f"{path}: empty, not a {what}")
     try:
         data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:

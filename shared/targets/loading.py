@@ -71,6 +71,15 @@ def parse_scenario(data: Mapping[str, Any], where: str) -> ScenarioBase:
         raise ScenarioError(f"{where}: {kind} scenario: {_one_line(exc)}") from None
 
 
+def scenario_file(text: str) -> Path | None:
+    """The file `--scenario TEXT` names, or None for a kind's name (or a misspelt one:
+    no suffix and no such file, which `scenario_from_options` names the kinds for)."""
+    if text in KINDS:
+        return None
+    path = Path(text)
+    return None if not path.suffix and not path.exists() else path
+
+
 def load_scenario(path: Path) -> ScenarioBase:
     try:
         data = read_mapping(path, "scenario file")

@@ -19,7 +19,8 @@ Vec3 = tuple[float, float, float]
 
 
 class ScenarioBase(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    # NaN or infinity from a file (JSON's NaN, YAML's .nan) is refused with the field.
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
     orientation: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)  # x, y, z, w
 

@@ -18,12 +18,14 @@ from shared.bus.defaults import DEFAULT_TARGET
 from shared.cli.boundary import parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.parser import Help, Parser, given
-from shared.cli.paths import write_json
+from shared.cli.paths import check_files, write_json
+from shared.cli.values import bus_name, number
 from shared.sim.defaults import DEFAULT_SPACING
 
 log = logging.getLogger("services.controller")
 
 PER_ROBOT = ("model", "model_file", "target")
+RATE = number(gt=0, le=1000)  # Hz
 # The owner of the control law flags' defaults (--rate, --speed-factor, ...).
 OPTIONS = "shared.control.controller:ControllerOptions"
 
@@ -62,6 +64,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--target",
         action=PerRobot,
+        type=bus_name,
         default=DEFAULT_TARGET,
         help="target whose pose to reach, targets/NAME/pose",
     )
@@ -72,9 +75,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="what the model files hold: ds, a learned stable DS (attractor fit, the "
         "trainer); dmp, the DMP baseline (attractor dmp-fit), read from --model-file only",
     )
-    parser.add_argument(
-        "--rate", type=float, help=Help("loop rate, Hz", owner=f"{OPTIONS}.rate_hz")
-    )
+    parser.add_argument("--rate", type=RATE, help=Help("loop rate, Hz", owner=f"{OPTIONS}.rate_hz"))
     parser.add_argument(
         "--lockstep",
         action="store_true",
@@ -109,17 +110,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--speed-factor",
-        type=float,
+        type=number(ge=0, le=100),
         help=Help("scales the model's velocity", owner=f"{OPTIONS}.speed_factor"),
     )
     parser.add_argument(
         "--max-speed",
-        type=float,
+        type=number(gt=0, le=100),
         help=Help("Cartesian speed clamp, m/s", owner=f"{OPTIONS}.max_speed"),
     )
     parser.add_argument(
         "--tolerance",
-        type=float,
+        type=number(gt=0, le=10),
         help=Help(
             "converged within this distance of the target, m; moves again beyond twice it",
             owner=f"{OPTIONS}.tolerance",
@@ -127,7 +128,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--velocity-scale",
-        type=float,
+        type=number(gt=0, le=100),
         help=Help(
             "factor on the joint velocity limits (below 1: a slowed robot)",
             owner=f"{OPTIONS}.velocity_scale",
@@ -135,23 +136,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--confidence-threshold",
-        type=float,
+        type=number(ge=0),
         help=Help("confidence map threshold (Eq. 18)", "the model's own"),
     )
     parser.add_argument(
         "--spacing",
-        type=float,
+        type=number(ge=-100, le=100),
         default=DEFAULT_SPACING,
         help="robot i sits i * SPACING m along y from its catalogue base, as in the simulator",
     )
-    parser.add_argument("--status-rate", type=float, default=4.0, help="status messages per second")
+    parser.add_argument("--status-rate", type=RATE, default=4.0, help="status messages per second")
     parser.add_argument(
         "--fetch-timeout",
-        type=float,
+        type=number(gt=0, le=3600),
         default=3.0,
         help="wait this long for the trainer's answer to a model query, s",
     )
-    parser.add_argument("--duration", type=float, help="stop after, s")
+    parser.add_argument("--duration", type=number(gt=0), help="stop after, s")
     parser.add_argument("--json", help="write the final status as JSON on exit")
     add_bus_arguments(parser)
 
@@ -194,8 +195,6 @@ def controller_options(args: argparse.Namespace):  # -> ControllerOptions
     """The control law's options: the flags given, ControllerOptions' defaults for the rest."""
     from shared.control import ControllerOptions
 
-    if (args.rate is not None and not args.rate > 0) or not args.status_rate > 0:
-        raise StartupError("--rate and --status-rate must be positive")
     options = given(
         period_s=None if args.rate is None else 1.0 / args.rate,
         speed_factor=args.speed_factor,
@@ -276,8 +275,17 @@ def build(args: argparse.Namespace):
     return slots, sources, file_policies, settings
 
 
+def check_files_of(args: argparse.Namespace) -> None:
+    """Each --model-file readable, --json writable and not one of them (UsageError)."""
+    files = {entry.get("model_file") for entry in args.robots or []} | {args.model_file}
+    for path in sorted(f for f in files if f) or [None]:
+        check_files({"--model-file": path}, {"--json": args.json})
+
+
 def run(args: argparse.Namespace) -> int:
     setup_logging(args.log_level)
+    check_files_of(args)  # and the bus settings, before anything loads
+    settings = settings_from_args(args)
     try:
         slots, sources, file_policies, settings = build(args)
     except StartupError as exc:
@@ -345,7 +353,7 @@ def run(args: argparse.Namespace) -> int:
         runner.run()
         outcome["status"] = runner.final_status
 
-    code = run_service("controller", body, settings_from_args(args), ready_at_start=False)
+    code = run_service("controller", body, settings, ready_at_start=False)
     if args.json and "status" in outcome:
         write_json(args.json, outcome["status"])
     return code or int(outcome["code"])

@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING
 from shared.cli.boundary import parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.parser import Help, Parser, given
-from shared.cli.paths import write_json
+from shared.cli.paths import UsageError, check_files, write_json
+from shared.cli.values import integer, known, known_list, number
 from shared.sim.defaults import DEFAULT_SPACING
 
 if TYPE_CHECKING:
@@ -37,22 +38,23 @@ REPUBLISH_S = 0.1  # a paused or waiting lock-step tick is re-sent this often (l
 SCENE_PERIOD_S = 1.0  # the scene description's period (robots' bases, objects' shapes)
 
 
-def robot_list(values: Sequence[str] | None) -> list[str]:
-    """`--robot a --robot b,c` -> [a, b, c]."""
-    return [name.strip() for value in values or [] for name in value.split(",") if name.strip()]
+ROBOTS = known_list("robot", "shared.robots.catalogue:robot_names")
+TASK = known("task", "shared.robots.tasks:task_names")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot",
-        action="append",
+        action="extend",  # `--robot a --robot b,c` is [a, b, c]
+        type=ROBOTS,
+        metavar="NAME[,NAME...]",
         help=Help(
             "robot to simulate, repeatable or comma-separated",
             f"the task's robot with --task, else {DEFAULT_ROBOT}",
         ),
     )
     parser.add_argument(
-        "--task", help="add a task's objects: katana_brick, hoap3_box, icub_pingpong"
+        "--task", type=TASK, help="add a task's objects: katana_brick, hoap3_box, icub_pingpong"
     )
     parser.add_argument(
         "--scene",
@@ -61,13 +63,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--spacing",
-        type=float,
+        type=number(ge=-100, le=100),
         default=DEFAULT_SPACING,
         help="robot i is placed i * SPACING m along y from its catalogue base",
     )
     parser.add_argument(
         "--rate",
-        type=int,
+        type=integer(ge=1, le=MAX_RATE_HZ),
         help=Help(
             f"state rate, Hz, up to {MAX_RATE_HZ} (physics runs at 240 Hz)",
             owner="shared.sim.schedule:StepSchedule.rate_hz",
@@ -80,19 +82,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--lockstep-timeout",
-        type=float,
+        type=number(gt=0, le=3600),
         default=1.0,
         help="wall seconds to wait for a commander's answer before it counts as holding",
     )
     parser.add_argument(
         "--command-timeout",
-        type=float,
+        type=number(gt=0, le=3600),
         default=0.1,
         help="hold a robot whose last command is this old, s (simulation time in lock-step)",
     )
     parser.add_argument(
         "--duration",
-        type=float,
+        type=number(gt=0),
         help=Help(
             "stop after this many seconds of simulation time (in real time, about as many "
             "wall seconds)",
@@ -336,31 +338,25 @@ class Runner:
 
 def run(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import run_service
-    from shared.robots.catalogue import UnknownRobotError, get_robot
-    from shared.robots.urdf_limits import URDFError
-    from shared.sim.scene import SceneError, scene_objects, task_robot
+    from shared.robots.catalogue import get_robot
+    from shared.sim.scene import scene_objects, task_robot
     from shared.sim.schedule import StepSchedule
     from shared.sim.world import World
 
     setup_logging(args.log_level)
-    try:
-        names = robot_list(args.robot)  # ATTRACTOR_ROBOT=a,b is --robot a --robot b
-        if not names:  # a task alone brings its own robot
-            names = [task_robot(args.task) if args.task else DEFAULT_ROBOT]
-        if args.rate is not None and not 0 < args.rate <= MAX_RATE_HZ:
-            raise ValueError(f"--rate must be in 1..{MAX_RATE_HZ} Hz, got {args.rate}")
-        schedule = StepSchedule(**given(rate_hz=args.rate))
-        if args.gui and not os.environ.get("DISPLAY"):
-            raise ValueError("--gui needs a display (DISPLAY is not set); run without --gui")
-        if args.lockstep_timeout <= 0 or args.command_timeout <= 0:
-            raise ValueError("--lockstep-timeout and --command-timeout must be positive")
-        specs = [get_robot(n) for n in names]
-        scene = Path(args.scene) if args.scene else None
-        objects = scene_objects(args.task, scene, specs, args.spacing)
-        world = World(specs, schedule, objects, args.spacing, gui=args.gui)
-    except (UnknownRobotError, URDFError, SceneError, ValueError) as exc:
-        log.error("%s", exc)
-        return 2
+    # Files and the bus settings first: nothing is built on input that cannot be used.
+    check_files({"--scene": args.scene}, {"--json": args.json})
+    settings = settings_from_args(args)
+    if args.gui and not os.environ.get("DISPLAY"):
+        raise UsageError("--gui needs a display (DISPLAY is not set); run without --gui")
+    names = list(args.robot or [])  # ATTRACTOR_ROBOT=a,b is --robot a --robot b
+    if not names:  # a task alone brings its own robot
+        names = [task_robot(args.task) if args.task else DEFAULT_ROBOT]
+    schedule = StepSchedule(**given(rate_hz=args.rate))
+    specs = [get_robot(n) for n in names]  # a URDF that does not read: URDFError, exit 2
+    scene = Path(args.scene) if args.scene else None
+    objects = scene_objects(args.task, scene, specs, args.spacing)  # SceneError, exit 2
+    world = World(specs, schedule, objects, args.spacing, gui=args.gui)
     for name, robot in world.robots.items():
         log.info("robot %s (%d joints) at base %s", name, robot.spec.dof, robot.base_position)
     stats: dict[str, object] = {}
@@ -378,7 +374,7 @@ def run(args: argparse.Namespace) -> int:
         runner.run()
 
     try:
-        code = run_service("simulator", body, settings_from_args(args), ready_at_start=False)
+        code = run_service("simulator", body, settings, ready_at_start=False)
     finally:
         world.close()
     if args.json and stats:

@@ -19,7 +19,17 @@ from shared.bus.defaults import DEFAULT_TARGET
 from shared.cli.boundary import parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.parser import Help, Parser, given
-from shared.cli.paths import write_json
+from shared.cli.paths import check_files, write_json
+from shared.cli.values import (
+    bus_name,
+    dimensions,
+    integer,
+    known,
+    number,
+    vector,
+    vector_of,
+    vectors_of,
+)
 
 if TYPE_CHECKING:
     import numpy as np
@@ -32,32 +42,21 @@ log = logging.getLogger("services.tracker")
 CAMERA = "shared.targets.camera:PinholeCamera"  # the owners of the camera flags' defaults
 CAMERA_TRACKER = "shared.targets.camera_tracker:CameraTracker"
 
+POSITION = vector_of(3)
 SCENARIO_FLAGS = {
-    # flag -> (scenario field, parser): each given flag overrides the kind's default
-    "--position": ("position", "vec"),
-    "--positions": ("positions", "vecs"),
-    "--times": ("times", "floats"),
-    "--start": ("start", "vec"),
-    "--end": ("end", "vec"),
-    "--center": ("center", "vec"),
-    "--normal": ("normal", "vec"),
-    "--radius": ("radius", "float"),
-    "--speed": ("speed", "float"),
-    "--sigma": ("sigma", "float"),
-    "--seed": ("seed", "int"),
+    # flag -> (scenario field, type, metavar): each given flag overrides the kind's default
+    "--position": ("position", POSITION, "X,Y,Z"),
+    "--positions": ("positions", vectors_of(3), "X,Y,Z;X,Y,Z;..."),
+    "--times": ("times", vector, "T1,T2,..."),
+    "--start": ("start", POSITION, "X,Y,Z"),
+    "--end": ("end", POSITION, "X,Y,Z"),
+    "--center": ("center", POSITION, "X,Y,Z"),
+    "--normal": ("normal", POSITION, "X,Y,Z"),
+    "--radius": ("radius", number(gt=0), None),
+    "--speed": ("speed", number(gt=0), None),
+    "--sigma": ("sigma", number(gt=0), None),
+    "--seed": ("seed", integer(ge=0, le=2**63 - 1), None),
 }
-
-
-def parse_value(text: str, kind: str) -> object:
-    if kind == "float":
-        return float(text)
-    if kind == "int":
-        return int(text)
-    if kind == "floats":
-        return [float(x) for x in text.split(",")]
-    if kind == "vec":
-        return tuple(float(x) for x in text.split(","))
-    return [tuple(float(x) for x in part.split(",")) for part in text.split(";")]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -66,8 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="static",
         help="static | shifts | line | circle | random-walk, or a YAML/JSON scenario file",
     )
-    parser.add_argument("--target", default=DEFAULT_TARGET, help="target name")
-    parser.add_argument("--rate", type=float, default=50.0, help="Hz")
+    parser.add_argument("--target", type=bus_name, default=DEFAULT_TARGET, help="target name")
+    parser.add_argument("--rate", type=number(gt=0, le=1000), default=50.0, help="Hz")
     parser.add_argument(
         "--clock",
         choices=["wall", "sim"],
@@ -75,9 +74,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="scenario time from the wall clock, or from the simulator's sim/clock (lock-step)",
     )
     group = parser.add_argument_group("scenario options (override the kind's defaults)")
-    for flag, (name, kind) in SCENARIO_FLAGS.items():
-        hint = {"vec": "X,Y,Z", "vecs": "X,Y,Z;X,Y,Z;...", "floats": "T1,T2,..."}.get(kind, "")
-        group.add_argument(flag, metavar=hint or None, help=Help(f"scenario {name}", "the kind's"))
+    for flag, (name, kind, metavar) in SCENARIO_FLAGS.items():
+        group.add_argument(
+            flag, type=kind, metavar=metavar, help=Help(f"scenario {name}", "the kind's")
+        )
     cam = parser.add_argument_group("camera source")
     cam.add_argument(
         "--source",
@@ -86,32 +86,48 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="scripted positions, or a simulated camera finding the ball",
     )
     parser.add_argument(
-        "--task", help="a task: scenarios centre on its target; the camera builds its objects"
+        "--task",
+        type=known("task", "shared.robots.tasks:task_names"),
+        help="a task: scenarios centre on its target; the camera builds its objects",
     )
     cam.add_argument("--scene", help="scene file (as simulator)")
     cam.add_argument("--ball", default="ball", help="ball object")
     cam.add_argument(
-        "--camera-position", metavar="X,Y,Z", help=Help("camera position", "1 m off the ball")
+        "--camera-position",
+        type=POSITION,
+        metavar="X,Y,Z",
+        help=Help("camera position", "1 m off the ball"),
     )
-    cam.add_argument("--camera-target", metavar="X,Y,Z", help=Help("looked at", "the ball"))
     cam.add_argument(
-        "--camera-fov", type=float, help=Help("vertical, degrees", owner=f"{CAMERA}.fov_deg")
+        "--camera-target", type=POSITION, metavar="X,Y,Z", help=Help("looked at", "the ball")
     )
     cam.add_argument(
-        "--camera-size", metavar="WIDTHxHEIGHT", help=Help("pixels", default_camera_size)
+        "--camera-fov",
+        type=number(gt=0, lt=180),
+        help=Help("vertical, degrees", owner=f"{CAMERA}.fov_deg"),
+    )
+    cam.add_argument(
+        "--camera-size",
+        type=dimensions(least=8, most=4096),
+        metavar="WIDTHxHEIGHT",
+        help=Help("pixels", default_camera_size),
     )
     cam.add_argument(
         "--noise",
-        type=float,
+        type=number(ge=0, le=10),
         help=Help("measurement noise std, m", owner=f"{CAMERA_TRACKER}.noise_m"),
     )
-    cam.add_argument("--latency", type=float, default=0.0, help="measurement latency, s")
+    cam.add_argument(
+        "--latency", type=number(ge=0, le=60), default=0.0, help="measurement latency, s"
+    )
     cam.add_argument(
         "--noise-seed",
-        type=int,
+        type=integer(ge=0, le=2**63 - 1),
         help=Help("seed of the noise", owner=f"{CAMERA_TRACKER}.random_state"),
     )
-    parser.add_argument("--duration", type=float, help=Help("stop after, s", "until SIGTERM"))
+    parser.add_argument(
+        "--duration", type=number(gt=0), help=Help("stop after, s", "until SIGTERM")
+    )
     parser.add_argument("--json", help="write the run's counts as JSON on exit")
     add_bus_arguments(parser)
 
@@ -129,31 +145,26 @@ def build_scenario(args: argparse.Namespace) -> ScenarioBase:
         DEFAULT_CENTRE,
         ScenarioError,
         load_scenario,
+        scenario_file,
         scenario_from_options,
     )
-    from shared.targets.scenario import KINDS
 
     given = {}
-    for flag, (name, kind) in SCENARIO_FLAGS.items():
-        text = getattr(args, flag.lstrip("-").replace("-", "_"))
-        if text is not None:
-            try:
-                given[name] = parse_value(text, kind)
-            except ValueError:
-                raise ScenarioError(f"{flag} {text!r}: not a valid value ({kind})") from None
+    for flag, (name, _kind, _metavar) in SCENARIO_FLAGS.items():
+        value = getattr(args, flag.lstrip("-").replace("-", "_"))
+        if value is not None:  # already checked and converted by the flag's type
+            given[name] = value
     centre, orientation = DEFAULT_CENTRE, None
     if args.task:  # around the task's target, in the target's orientation
         target = task_target(args.task)
         centre, orientation = target.position, target.orientation
         given.setdefault("orientation", orientation)
-    if args.scenario in KINDS:
+    path = scenario_file(args.scenario)
+    if path is None:  # a kind, or a misspelt one (the error names the kinds)
         return scenario_from_options(args.scenario, given, centre)
-    path = Path(args.scenario)
-    if not path.suffix and not path.exists():
-        return scenario_from_options(args.scenario, given, centre)  # misspelt: name the kinds
     if given.keys() - {"orientation"}:
         raise ScenarioError(f"{', '.join(given)}: options apply to a named kind, not a file")
-    return load_scenario(path)
+    return load_scenario(check_files({"--scenario": path})["--scenario"])
 
 
 def build_camera_source(args: argparse.Namespace):
@@ -165,16 +176,11 @@ def build_camera_source(args: argparse.Namespace):
 
     objects = scene_objects(args.task, Path(args.scene) if args.scene else None)
     ball = pick_ball(objects, args.ball)
-    target = parse_value(args.camera_target, "vec") if args.camera_target else ball.position
-    position = (
-        parse_value(args.camera_position, "vec")
-        if args.camera_position
-        else tuple(np.add(ball.position, DEFAULT_CAMERA_OFFSET))
-    )
+    target = args.camera_target or ball.position
+    position = args.camera_position or tuple(np.add(ball.position, DEFAULT_CAMERA_OFFSET))
     size = {}
     if args.camera_size is not None:
-        width, _, height = args.camera_size.partition("x")
-        size = {"width": int(width), "height": int(height)}
+        size = dict(zip(("width", "height"), args.camera_size, strict=True))
     camera = PinholeCamera(
         position=position, target=target, **given(fov_deg=args.camera_fov), **size
     )
@@ -289,23 +295,13 @@ def camera_measure(
 
 def run(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import run_service
-    from shared.sim.scene import SceneError
-    from shared.targets.loading import ScenarioError
 
     setup_logging(args.log_level)
-    source = None
-    try:
-        if not 0 < args.rate <= 1000:
-            raise ValueError(f"--rate must be in (0, 1000] Hz, got {args.rate}")
-        if (args.noise or 0.0) < 0 or args.latency < 0:
-            raise ValueError("--noise and --latency must not be negative")
-        if args.source == "camera":
-            source = build_camera_source(args)
-        else:
-            scenario = build_scenario(args)
-    except (ScenarioError, SceneError, ValueError) as exc:
-        log.error("%s", exc)
-        return 2
+    # Before the bus opens; a bad scenario or scene is a ValueError: one line, exit 2.
+    check_files({"--scene": args.scene}, {"--json": args.json})
+    settings = settings_from_args(args)
+    source = build_camera_source(args) if args.source == "camera" else None
+    scenario = build_scenario(args) if source is None else None
     stats: dict[str, object] = {}
 
     def body(ctx: ServiceContext) -> None:
@@ -316,7 +312,7 @@ def run(args: argparse.Namespace) -> int:
         run_tracker(ctx, args, measure, stats)
 
     try:
-        code = run_service("tracker", body, settings_from_args(args), ready_at_start=False)
+        code = run_service("tracker", body, settings, ready_at_start=False)
     finally:
         if source is not None:
             source.close()

@@ -13,7 +13,10 @@ from typing import TYPE_CHECKING
 from shared.bus.defaults import DEFAULT_TRAINER_HOST, DEFAULT_TRAINER_PORT
 from shared.cli.boundary import parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
+from shared.cli.network import check_port_free
 from shared.cli.parser import Help, Parser, given
+from shared.cli.paths import check_folder
+from shared.cli.values import PORT, integer, number
 
 if TYPE_CHECKING:
     from shared.bus.lifecycle import ServiceContext
@@ -29,17 +32,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_TRAINER_HOST,
         help="address to bind (127.0.0.1: this machine only)",
     )
-    parser.add_argument("--port", type=int, default=DEFAULT_TRAINER_PORT, help="HTTP port")
+    parser.add_argument("--port", type=PORT, default=DEFAULT_TRAINER_PORT, help="HTTP port")
     parser.add_argument("--data-dir", default="trainer-data", help="registry and artifacts")
     parser.add_argument(
         "--executor",
+        type=executor_spec,
         default="process",
         help="'process' (a local pool) or dask://HOST:PORT",
     )
-    parser.add_argument("--workers", type=int, help=Help("local pool size", "the number of cores"))
+    parser.add_argument(
+        "--workers",
+        type=integer(ge=1, le=1024),
+        help=Help("local pool size", "the number of cores"),
+    )
     parser.add_argument(
         "--max-queued",
-        type=int,
+        type=integer(ge=0, le=10**6),
         help=Help(
             "jobs waiting for a worker before new ones get 429",
             owner="shared.training.runner:JobRunner.max_queued",
@@ -47,12 +55,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--max-upload-mb",
-        type=float,
+        type=number(gt=0, le=100_000),
         help=Help("largest request body, MB", owner=f"{SETTINGS}.max_upload_mb"),
     )
     parser.add_argument(
         "--max-samples",
-        type=int,
+        type=integer(ge=1, le=10**9),
         help=Help("most samples in one dataset", owner=f"{SETTINGS}.max_samples"),
     )
     parser.add_argument(
@@ -61,20 +69,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_bus_arguments(parser)
 
 
+def executor_spec(text: str) -> str:
+    """`process` or `dask://HOST:PORT` (the scheduler's port, 1-65535)."""
+    if text == "process":
+        return text
+    address = text.removeprefix("dask://")
+    host, _, port = address.rpartition(":")
+    if text.startswith("dask://") and host and port.isdigit() and 1 <= int(port) <= 65535:
+        return text
+    raise argparse.ArgumentTypeError(f"must be 'process' or dask://HOST:PORT, got {text!r}")
+
+
 def run(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import run_service
 
     setup_logging(args.log_level)
-    upload_mb, queued = args.max_upload_mb, args.max_queued
-    if (upload_mb is not None and upload_mb <= 0) or (queued or 0) < 0 or (args.workers or 1) < 1:
-        log.error("--max-upload-mb must be > 0, --max-queued >= 0 and --workers >= 1")
-        return 2
-    if not (args.executor == "process" or args.executor.startswith("dask://")):
-        log.error("--executor must be 'process' or dask://HOST:PORT, not %r", args.executor)
-        return 2
-    return run_service(
-        "trainer", lambda ctx: serve(ctx, args), settings_from_args(args), ready_at_start=False
-    )
+    # Before the bus opens: the registry's folder, the HTTP port, the bus's own settings.
+    check_folder("--data-dir", args.data_dir)
+    check_port_free(f"--host {args.host} --port {args.port}", args.host, args.port)
+    settings = settings_from_args(args)
+    return run_service("trainer", lambda ctx: serve(ctx, args), settings, ready_at_start=False)
 
 
 def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:

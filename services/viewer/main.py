@@ -17,7 +17,8 @@ from pathlib import Path
 from shared.cli.boundary import parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.parser import Help, Parser, given
-from shared.cli.paths import write_json
+from shared.cli.paths import check_files, check_recording, write_json
+from shared.cli.values import dimensions, number
 
 log = logging.getLogger("services.viewer")
 
@@ -48,7 +49,7 @@ class ViewerStats:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--rate",
-        type=float,
+        type=number(ge=RATE_RANGE[0], le=RATE_RANGE[1]),
         default=DEFAULT_RATE_HZ,
         help=f"scene updates per second, {RATE_RANGE[0]:g}-{RATE_RANGE[1]:g}",
     )
@@ -73,7 +74,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--trail-seconds",
-        type=float,
+        type=number(gt=0, le=3600),
         help=Help(
             "how much of the end effector's past to draw, s",
             owner="shared.viewer.world:WorldState.trail_seconds",
@@ -86,16 +87,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--screenshot-size",
+        type=dimensions(least=64),
         metavar="WIDTHxHEIGHT",
         help=Help("of --screenshot", default_screenshot_size),
     )
     parser.add_argument(
         "--screenshot-delay",
-        type=float,
+        type=number(ge=0, le=3600),
         default=SCREENSHOT_SETTLE_S,
         help="seconds after the first robot is drawn to take it",
     )
-    parser.add_argument("--duration", type=float, help="stop after this many seconds")
+    parser.add_argument("--duration", type=number(gt=0), help="stop after this many seconds")
     parser.add_argument("--json", help="write the run's measurements as JSON")
     add_bus_arguments(parser)
 
@@ -108,34 +110,18 @@ def default_screenshot_size() -> str:
 
 
 def screenshot_size(args: argparse.Namespace) -> dict[str, tuple[int, int]]:
-    """{"size": (WIDTH, HEIGHT)} from --screenshot-size, {} without it; ValueError if bad."""
-    if args.screenshot_size is None:
-        return {}
-    width, height = (int(v) for v in args.screenshot_size.lower().split("x"))
-    return {"size": (width, height)}
+    """{"size": (WIDTH, HEIGHT)} from --screenshot-size, {} without it."""
+    return {} if args.screenshot_size is None else {"size": args.screenshot_size}
 
 
-def _check(args: argparse.Namespace) -> str | None:
-    """The first problem with the flags, as one line, or None."""
-    low, high = RATE_RANGE
-    if not low <= args.rate <= high:
-        return f"--rate {args.rate:g}: must be between {low:g} and {high:g} Hz"
-    for flag, value in (("--log", args.log), ("--model-file", args.model_file)):
-        if value and not Path(value).is_file():
-            return f"{flag} {value}: no such file"
-    if args.demos and not Path(args.demos).is_file():
-        return f"--demos {args.demos}: no such file"
-    if args.screenshot_delay < 0:
-        return "--screenshot-delay must not be negative"
-    if args.trail_seconds is not None and args.trail_seconds <= 0:
-        return "--trail-seconds must be positive"
-    try:
-        size = screenshot_size(args).get("size", (64, 64))
-    except ValueError:
-        return f"--screenshot-size {args.screenshot_size}: expected WIDTHxHEIGHT"
-    if min(size) < 64:
-        return "--screenshot-size: at least 64x64"
-    return None
+def check_inputs(args: argparse.Namespace) -> None:
+    """Every file, before the Meshcat server starts: UsageError naming the flag."""
+    check_files(
+        {"--model-file": args.model_file, "--demos": args.demos},
+        {"--screenshot": args.screenshot, "--json": args.json},
+    )
+    if args.log is not None:
+        check_recording("--log", args.log)
 
 
 class Viewer:
@@ -251,19 +237,14 @@ def _announce(url: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     setup_logging(args.log_level)
-    problem = _check(args)
-    if problem:
-        log.error("%s", problem)
-        return 2
+    check_inputs(args)
+    settings = settings_from_args(args)
     from shared.bus.lifecycle import ServiceContext, install_stop_handlers, run_service
     from shared.viewer.meshcat_server import MeshcatServerError
     from shared.viewer.model_source import bus_fetcher, file_fetcher, read_inputs
 
-    try:
-        demos = read_inputs(args.model_file, args.demos)
-    except ValueError as exc:  # a model file or demonstrations that do not read
-        log.error("%s", exc)
-        return 2
+    # A model file or demonstrations that do not read: ValueError, one line, exit 2.
+    demos = read_inputs(args.model_file, args.demos)
     result: dict[str, object] = {}
 
     def serve(viewer: Viewer, stop: threading.Event) -> None:
@@ -288,7 +269,7 @@ def run(args: argparse.Namespace) -> int:
         player = threading.Thread(
             target=play_log,
             args=(args.log, viewer.world, stop),
-            kwargs={"keys": Keys(settings_from_args(args).prefix)},
+            kwargs={"keys": Keys(settings.prefix)},
             name="log-player",
             daemon=True,
         )
@@ -319,7 +300,7 @@ def run(args: argparse.Namespace) -> int:
                 for subscriber in subscribers:
                     subscriber.undeclare()
 
-        code = run_service("viewer", body, settings_from_args(args), ready_at_start=False)
+        code = run_service("viewer", body, settings, ready_at_start=False)
         code = 1 if "error" in result else code
     if args.json and result:
         write_json(args.json, result)

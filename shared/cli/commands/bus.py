@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 
 from shared.cli.parser import Help, given
-from shared.cli.paths import UsageError, check_files, write_json
+from shared.cli.paths import UsageError, check_files, check_recording, write_json
 from shared.cli.values import number
 
 REPLAY = "shared.bus.replay:replay"  # the owner of --rate's and --settle's defaults
@@ -17,6 +17,7 @@ REPLAY = "shared.bus.replay:replay"  # the owner of --rate's and --settle's defa
 def _bus_handler(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import ServiceContext, run_service
     from shared.cli.bus_options import settings_from_args, setup_logging
+    from shared.cli.network import check_endpoints_free
 
     setup_logging(args.log_level)
     settings = settings_from_args(args)
@@ -24,6 +25,8 @@ def _bus_handler(args: argparse.Namespace) -> int:
     listen = args.listen or next((e for e in settings.connect if e.startswith("tcp/")), None)
     if listen is None:
         raise UsageError("attractor bus: give --listen ENDPOINT (no tcp/ endpoint to listen on)")
+    # The hub must own its endpoint: a taken port is named now, not by Zenoh's words.
+    check_endpoints_free("--listen" if args.listen else "--zenoh-connect", [listen])
 
     def body(ctx: ServiceContext) -> None:
         ctx.stop.wait()
@@ -32,28 +35,16 @@ def _bus_handler(args: argparse.Namespace) -> int:
 
 
 def _replay_handler(args: argparse.Namespace) -> int:
-    import logging
     from dataclasses import asdict
 
     from shared.bus.lifecycle import ServiceContext, run_service
-    from shared.bus.mcap_log import LogReader, is_mcap
     from shared.bus.replay import replay
     from shared.cli.bus_options import settings_from_args, setup_logging
 
     setup_logging(args.log_level)
     check_files({"LOG.mcap": args.log}, {"--json": args.json})
-    if not is_mcap(args.log):
-        raise UsageError(f"{args.log}: not an MCAP file (it does not start with MCAP's magic)")
-    # Before the bus opens (a read costs little: bus logs are small): a log that has magic
-    # and nothing readable after it is bad input, not an empty replay.
-    reader = LogReader(args.log)
-    logging.disable(logging.WARNING)  # the reader's own warning would repeat our one line
-    try:
-        empty = not any(True for _ in reader.messages())
-    finally:
-        logging.disable(logging.NOTSET)
-    if empty and reader.report.damaged:
-        raise UsageError(f"{args.log}: damaged, no message could be read ({reader.report.error})")
+    check_recording("LOG.mcap", args.log)
+    settings = settings_from_args(args)
     topics = [key for item in args.topics or [] for key in item]  # each item: a list of keys
     result: dict[str, object] = {}
 
@@ -64,7 +55,7 @@ def _replay_handler(args: argparse.Namespace) -> int:
         report = replay(ctx.bus, args.log, ctx.stop, topics=topics or None, **options)
         result.update(asdict(report))
 
-    code = run_service("replay", body, settings_from_args(args))
+    code = run_service("replay", body, settings)
     if args.json and result:
         write_json(args.json, result)
     return code
@@ -74,11 +65,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from services.recorder.main import add_arguments as add_recorder_arguments
     from services.recorder.main import run as recorder_run
     from shared.cli.bus_options import add_bus_arguments, key_expressions
+    from shared.cli.network import hub_endpoint
 
     bus = subparsers.add_parser(
         "bus", help="run the bus hub (tcp/127.0.0.1:7447) that other processes connect to"
     )
-    bus.add_argument("--listen", help=Help("hub endpoint", "the first of --zenoh-connect"))
+    bus.add_argument(
+        "--listen",
+        type=hub_endpoint,
+        metavar="ENDPOINT",
+        help=Help("hub endpoint, tcp/HOST:PORT", "the first of --zenoh-connect"),
+    )
     add_bus_arguments(bus)
     bus.set_defaults(handler=_bus_handler)
 

@@ -23,36 +23,47 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     from shared.bus.defaults import DEFAULT_TARGET
     from shared.cli.bus_options import add_bus_arguments
     from shared.cli.parser import Help
+    from shared.cli.values import bus_name, integer, known, number, vector_of
+
+    robot = known("robot", "shared.robots.catalogue:robot_names")
 
     teach = subparsers.add_parser(
         "teach", help="drive a simulated arm along Cartesian paths and record it (MCAP)"
     )
     source = teach.add_mutually_exclusive_group(required=True)
     source.add_argument("--paths", help="CSV demo,t,x1,x2,x3: end-effector paths, world frame")
-    source.add_argument("--task", help="a built-in task's demonstrations (katana_brick, ...)")
-    teach.add_argument("--robot", help=Help("catalogue robot name", "the task's"))
+    source.add_argument(
+        "--task",
+        type=known("task", "shared.robots.tasks:task_names"),
+        help="a built-in task's demonstrations (katana_brick, ...)",
+    )
+    teach.add_argument("--robot", type=robot, help=Help("catalogue robot name", "the task's"))
     teach.add_argument("--out", required=True, help="recording to write (MCAP)")
-    teach.add_argument("--target", default=DEFAULT_TARGET, help="target frame name")
+    teach.add_argument("--target", type=bus_name, default=DEFAULT_TARGET, help="target frame name")
     teach.add_argument(
         "--target-position",
+        type=vector_of(3),
+        metavar="X,Y,Z",
         help=Help("X,Y,Z of the target (with --paths)", "the paths' mean end point"),
     )
     teach.add_argument(
-        "--demos", type=int, help=Help("with --task: how many demonstrations", "one per start")
+        "--demos",
+        type=integer(ge=1, le=1000),
+        help=Help("with --task: how many demonstrations", "one per start"),
     )
     teach.add_argument(
         "--seed",
-        type=int,
+        type=integer(ge=0, le=2**32 - 1),
         help=Help("with --task: random_state", owner=f"{TASK}.demonstrations.seed"),
     )
     teach.add_argument(
         "--rate",
-        type=float,
+        type=integer(ge=1, le=240),
         help=Help("the simulator's state rate, Hz", owner=f"{SCHEDULE}.rate_hz"),
     )
     teach.add_argument(
         "--timeout",
-        type=float,
+        type=number(gt=0, le=3600),
         help=Help("seconds to wait for a state", owner="shared.teach.session:teach.timeout_s"),
     )
     teach.add_argument("--json", metavar="PATH", help="write what was taught as JSON")
@@ -63,8 +74,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "demos-from-log", help="demonstrations (CSV for `attractor fit`) from a recording"
     )
     extract.add_argument("log", help="recording (MCAP) made by `attractor teach`")
-    extract.add_argument("--robot", required=True, help="robot whose end effector to take")
-    extract.add_argument("--target-frame", default=DEFAULT_TARGET, help="target name")
+    extract.add_argument(
+        "--robot", type=robot, required=True, help="robot whose end effector to take"
+    )
+    extract.add_argument(
+        "--target-frame", type=bus_name, default=DEFAULT_TARGET, help="target name"
+    )
     extract.add_argument("--out", required=True, help="demonstrations CSV to write")
     extract.set_defaults(handler=run_demos_from_log)
 
@@ -91,6 +106,7 @@ def run_teach(args: argparse.Namespace) -> int:
     setup_logging(args.log_level)
     # Files first, before any work: an output never destroys an input or another output.
     check_files({"--paths": args.paths}, {"--out": args.out, "--json": args.json})
+    settings = settings_from_args(args)
     dt = 1.0 / (args.rate if args.rate is not None else StepSchedule().rate_hz)
     try:
         if args.task:
@@ -109,13 +125,7 @@ def run_teach(args: argparse.Namespace) -> int:
                 return _fail("--paths needs --robot")
             robot = args.robot
             demos = load_paths(args.paths)
-            position = (
-                [float(v) for v in args.target_position.split(",")]
-                if args.target_position
-                else np.mean([d.x[-1] for d in demos], axis=0)
-            )
-            if len(position) != 3:
-                return _fail(f"--target-position needs X,Y,Z, got {args.target_position!r}")
+            position = args.target_position or np.mean([d.x[-1] for d in demos], axis=0)
             target = TeachTarget(args.target, tuple(float(v) for v in position))
         spec = get_robot(robot)
         kinematics = Kinematics(spec)
@@ -137,7 +147,7 @@ def run_teach(args: argparse.Namespace) -> int:
             joint_paths.append(Q)
     except ValueError as error:  # unknown robot/task, bad CSV, unreachable path, bad URDF
         return _fail(str(error))
-    return _teach_on_bus(args, spec, paths, joint_paths, target, settings_from_args(args), dt)
+    return _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt)
 
 
 def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
@@ -219,11 +229,12 @@ def _teach_on_bus(args, spec, paths, joint_paths, target, settings, dt) -> int:
 
 
 def run_demos_from_log(args: argparse.Namespace) -> int:
-    from shared.cli.paths import check_files
+    from shared.cli.paths import check_files, check_recording
     from shared.ds.demos import save_demos
     from shared.teach.extract import RecordingError, demos_from_log
 
     check_files({"LOG": args.log}, {"--out": args.out})
+    check_recording("LOG", args.log)
 
     try:
         demos = demos_from_log(args.log, args.robot, args.target_frame)

@@ -20,6 +20,8 @@ from pydantic import BaseModel
 
 from shared.bus.mcap_log import read_log
 from shared.bus.settings import BusSettings
+from shared.cli.paths import UsageError
+from shared.launch.checks import check_stack
 from shared.launch.environment import child_env
 from shared.launch.services import (
     ServiceSpec,
@@ -98,6 +100,19 @@ def demo_stages(options: StackOptions) -> tuple[list[ServiceSpec], list[ServiceS
     first = [specs["bus"], recorder_spec(options, reuse=False), specs["trainer"]]
     first += [specs["simulator"]] + ([specs["viewer"]] if "viewer" in specs else [])
     return first, [specs["controller"]]
+
+
+def check_demo(options: DemoOptions) -> None:
+    """UsageError for what the demo cannot run with, before any process starts: a robot
+    without a task, a task of another robot, and what its services would refuse."""
+    o = options.stack
+    task = o.task_name
+    if task is None:
+        raise UsageError(f"--robot {o.robot}: has no task to teach; give --task")
+    if _task(task).robot != o.robot:
+        raise UsageError(f"--task {task} is the {_task(task).robot}'s, not --robot {o.robot}'s")
+    first, after = demo_stages(o)
+    check_stack(o, [*first, *after, tracker_spec(o, *_shift_scenario(task, options))])
 
 
 def run_demo(

@@ -70,6 +70,17 @@ class StackOptions:
         return f"http://{self.trainer_host}:{self.trainer_port}"
 
 
+def service_names() -> list[str]:
+    """The services a stack runs (what `attractor up --without` may leave out)."""
+    return [spec.name for spec in stack_services(StackOptions())]
+
+
+def alive_names() -> list[str]:
+    """Every name a service declares itself alive under (`attractor alive SERVICE`): the
+    stack's, and the commands that join the bus as services of their own."""
+    return [*service_names(), "replay", "teach", "bench-loadgen", "bench-sink"]
+
+
 def hub_spec(options: StackOptions) -> ServiceSpec:
     return ServiceSpec("bus", ("--listen", options.hub), stage=0, ready_timeout_s=20.0)
 

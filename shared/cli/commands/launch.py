@@ -6,10 +6,15 @@ import argparse
 from pathlib import Path
 
 from shared.cli.parser import Help, given
+from shared.cli.values import PORT, bus_name, known, known_list, number, vector_of
 
 ALIVE_TIMEOUT_S = 2.0  # `attractor alive`'s wait for liveliness tokens
 STACK = "shared.launch.services:StackOptions"  # the owner of the stack flags' defaults
 DEMO = "shared.launch.demo:DemoOptions"
+ROBOT = known("robot", "shared.robots.catalogue:robot_names")
+TASK = known("task", "shared.robots.tasks:task_names")
+SERVICES = known_list("service", "shared.launch.services:service_names")
+SECONDS = number(ge=0, le=600)
 
 
 def add_stack_arguments(
@@ -20,12 +25,17 @@ def add_stack_arguments(
     from shared.cli.bus_options import add_bus_arguments
 
     parser.add_argument(
-        "--robot", help=Help("robot to simulate and control", owner=f"{STACK}.robot")
+        "--robot", type=ROBOT, help=Help("robot to simulate and control", owner=f"{STACK}.robot")
     )
-    parser.add_argument("--task", help=Help("task", "the robot's task"))
+    parser.add_argument("--task", type=TASK, help=Help("task", "the robot's task"))
     if scenario:
-        parser.add_argument("--scenario", help=Help("tracker scenario", owner=f"{STACK}.scenario"))
-    parser.add_argument("--target", help=Help("target name", owner=f"{STACK}.target"))
+        parser.add_argument(
+            "--scenario",
+            help=Help("tracker scenario: a kind or a file", owner=f"{STACK}.scenario"),
+        )
+    parser.add_argument(
+        "--target", type=bus_name, help=Help("target name", owner=f"{STACK}.target")
+    )
     parser.add_argument(
         "--record",
         type=Path,
@@ -40,7 +50,7 @@ def add_stack_arguments(
     )
     parser.add_argument(
         "--trainer-port",
-        type=int,
+        type=PORT,
         help=Help("trainer's HTTP port", owner=f"{STACK}.trainer_port"),
     )
     parser.add_argument(
@@ -50,15 +60,14 @@ def add_stack_arguments(
     )
     parser.add_argument(
         "--grace",
-        type=float,
+        type=SECONDS,
         help=Help("seconds between SIGTERM and SIGKILL when stopping", owner=grace_owner),
     )
     add_bus_arguments(parser)
 
 
-def stack_options(args: argparse.Namespace, **overrides: object):  # -> StackOptions
+def stack_options(args: argparse.Namespace, settings, **overrides: object):  # -> StackOptions
     """The flags given, StackOptions' defaults for the others; `overrides` win."""
-    from shared.cli.bus_options import settings_from_args
     from shared.launch.services import StackOptions
     from shared.launch.stack import hub_endpoint
 
@@ -72,7 +81,7 @@ def stack_options(args: argparse.Namespace, **overrides: object):  # -> StackOpt
         trainer_port=args.trainer_port,
         data_dir=args.data_dir,
     )
-    values.update(hub=hub_endpoint(settings_from_args(args)), lockstep=args.lockstep)
+    values.update(hub=hub_endpoint(settings), lockstep=args.lockstep)
     values.update(overrides)
     return StackOptions(**values)
 
@@ -80,13 +89,19 @@ def stack_options(args: argparse.Namespace, **overrides: object):  # -> StackOpt
 def _up_handler(args: argparse.Namespace) -> int:
     from shared.cli.bus_options import settings_from_args, setup_logging
     from shared.cli.commands import command_names
+    from shared.launch.checks import check_scenario, check_stack
+    from shared.launch.services import stack_services
     from shared.launch.up import run_up
 
     setup_logging(args.log_level)
-    options = stack_options(args, viewer=not args.no_viewer)  # ValueError: exit 2, one line
-    without = {name.strip() for name in args.without.split(",") if name.strip()}
-    commands = command_names() - without
-    return run_up(options, settings_from_args(args), commands, **given(grace_s=args.grace))
+    settings = settings_from_args(args)
+    options = stack_options(args, settings, viewer=not args.no_viewer)  # ValueError: exit 2
+    if args.scenario is not None:
+        check_scenario("--scenario", args.scenario)
+    commands = command_names() - set(args.without or [])
+    # Everything a service would refuse, before the first one starts.
+    check_stack(options, [s for s in stack_services(options) if s.command in commands])
+    return run_up(options, settings, commands, **given(grace_s=args.grace))
 
 
 def default_recording(robot: str) -> Path:
@@ -103,22 +118,20 @@ def _demo_handler(args: argparse.Namespace) -> int:
 
     from shared.cli.bus_options import settings_from_args, setup_logging
     from shared.cli.commands import command_names
-    from shared.cli.paths import write_json
-    from shared.launch.demo import DemoError, DemoOptions, format_summary, run_demo
+    from shared.cli.paths import check_files, write_json
+    from shared.launch.demo import DemoError, DemoOptions, check_demo, format_summary, run_demo
 
     setup_logging(args.log_level)
     logging.getLogger("httpx").setLevel(logging.WARNING)  # one line per job poll otherwise
-    stack = stack_options(args, viewer=not args.headless)  # ValueError: exit 2
-    record = args.record or default_recording(stack.robot)
-    record.parent.mkdir(parents=True, exist_ok=True)
-    stack = dataclasses.replace(stack, record=record)
-    shift = tuple(float(v) for v in args.shift.split(",")) if args.shift else None
-    if shift is not None and len(shift) != 3:
-        raise ValueError(f"--shift needs DX,DY,DZ, got {args.shift!r}")
+    check_files(outputs={"--json": args.json})
+    settings = settings_from_args(args)
+    stack = stack_options(args, settings, viewer=not args.headless)  # ValueError: exit 2
+    stack = dataclasses.replace(stack, record=args.record or default_recording(stack.robot))
     timing = given(shift_after_s=args.shift_after, grace_s=args.grace)
-    options = DemoOptions(stack, shift=shift, **timing)
+    options = DemoOptions(stack, shift=args.shift, **timing)
+    check_demo(options)  # everything, before the first service starts
     try:
-        summary = run_demo(options, settings_from_args(args), command_names())
+        summary = run_demo(options, settings, command_names())
     except DemoError as exc:
         logging.getLogger("launch.demo").error("demo failed: %s", exc)
         return 1
@@ -157,12 +170,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     alive = subparsers.add_parser(
         "alive", help="list live services (liveliness tokens); exit 1 if a named one is not"
     )
-    alive.add_argument("services", nargs="*", metavar="SERVICE", help="services that must be alive")
+    alive.add_argument(
+        "services",
+        nargs="*",
+        type=known("service", "shared.launch.services:alive_names"),
+        metavar="SERVICE",
+        help="services that must be alive",
+    )
     alive.add_argument(
         "--here", action="store_true", help="only instances on this host (a health check)"
     )
     alive.add_argument(
-        "--timeout", type=float, default=ALIVE_TIMEOUT_S, help="seconds to collect tokens"
+        "--timeout",
+        type=number(gt=0, le=600),
+        default=ALIVE_TIMEOUT_S,
+        help="seconds to collect tokens",
     )
     add_bus_arguments(alive)
     alive.set_defaults(handler=_alive_handler)
@@ -174,7 +196,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     up.add_argument("--no-viewer", action="store_true", help="do not start the viewer")
     up.add_argument(
         "--without",
-        default="",
+        type=SERVICES,
         metavar="SERVICE,...",
         help="services not to start, e.g. controller,tracker to leave the arm to `attractor demo`",
     )
@@ -189,12 +211,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     demo.add_argument("--headless", action="store_true", help="no viewer")
     demo.add_argument(
         "--shift",
+        type=vector_of(3, "DX,DY,DZ"),
         metavar="DX,DY,DZ",
         help=Help("how the target moves once the motion has started, m", _default_shift),
     )
     demo.add_argument(
         "--shift-after",
-        type=float,
+        type=SECONDS,
         help=Help("seconds after the target appears that it moves", owner=f"{DEMO}.shift_after_s"),
     )
     demo.add_argument("--json", metavar="SUMMARY", help="write the summary as JSON")

@@ -84,10 +84,10 @@ def run(args: argparse.Namespace) -> int:
     from shared.bus.lifecycle import run_service
 
     setup_logging(args.log_level)
-    # Before the bus opens: the registry's folder, the HTTP port, the bus's own settings.
+    # Before the bus opens: the bus's own settings, the registry's folder, the HTTP port.
+    settings = settings_from_args(args)
     check_folder("--data-dir", args.data_dir)
     check_port_free(f"--host {args.host} --port {args.port}", args.host, args.port)
-    settings = settings_from_args(args)
     return run_service("trainer", lambda ctx: serve(ctx, args), settings, ready_at_start=False)
 
 

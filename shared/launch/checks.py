@@ -23,12 +23,12 @@ def check_stack(options: StackOptions, specs: Iterable[ServiceSpec]) -> None:
     refuse at start; nothing is started or written."""
     specs = list(specs)
     commands = {spec.command for spec in specs}
+    check_command_lines(specs)
     if "recorder" in commands and options.record is not None:
         check_new_recording(options.record)
     if "trainer" in commands:
         check_folder("--data-dir", options.data_dir)
-        check_trainer_port(options)
-    check_command_lines(specs)
+        check_trainer_port(options)  # last: the only check that depends on other processes
 
 
 def check_scenario(flag: str, text: str) -> None:
@@ -45,9 +45,9 @@ def check_scenario(flag: str, text: str) -> None:
 def check_new_recording(path: Path) -> None:
     """`--record`: a file that can be written and is not there yet (the recorder keeps an
     existing recording, and the launcher has no --force to pass on)."""
+    check_files(outputs={"--record": path})  # a folder, a pipe, a folder not writable
     if path.exists():
         raise UsageError(f"--record {path}: exists; the recorder keeps it, name a new file")
-    check_files(outputs={"--record": path})
 
 
 def check_trainer_port(options: StackOptions) -> None:

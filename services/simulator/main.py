@@ -19,9 +19,10 @@ from typing import TYPE_CHECKING
 
 from shared.cli.boundary import parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
+from shared.cli.names import ROBOTS, TASK
 from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import UsageError, check_files, write_json
-from shared.cli.values import integer, known, known_list, number
+from shared.cli.values import integer, number
 from shared.sim.defaults import DEFAULT_SPACING
 
 if TYPE_CHECKING:
@@ -36,10 +37,6 @@ DEFAULT_ROBOT = "kuka_iiwa"  # with neither --robot nor --task
 LATE_NS = 100_000_000  # further behind than this (or 5 periods): resynchronise, no burst
 REPUBLISH_S = 0.1  # a paused or waiting lock-step tick is re-sent this often (late joiners)
 SCENE_PERIOD_S = 1.0  # the scene description's period (robots' bases, objects' shapes)
-
-
-ROBOTS = known_list("robot", "shared.robots.catalogue:robot_names")
-TASK = known("task", "shared.robots.tasks:task_names")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -18,13 +18,13 @@ from typing import TYPE_CHECKING
 from shared.bus.defaults import DEFAULT_TARGET
 from shared.cli.boundary import parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
+from shared.cli.names import TASK
 from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import check_files, write_json
 from shared.cli.values import (
     bus_name,
     dimensions,
     integer,
-    known,
     number,
     vector,
     vector_of,
@@ -87,7 +87,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--task",
-        type=known("task", "shared.robots.tasks:task_names"),
+        type=TASK,
         help="a task: scenarios centre on its target; the camera builds its objects",
     )
     cam.add_argument("--scene", help="scene file (as simulator)")

@@ -35,7 +35,9 @@ TEXT_SCENE = (
 NAN_SCENARIO = '{"kind": "static", "position": [NaN, 0, 0]}'
 DAMAGED_MCAP = b"\x89MCAP0\r\n" + b"\x07" * 64
 NOT_JSON5 = '{mode: "nonsense"}'
+NOT_ZENOH = "--zenoh-config c.json5: not a Zenoh configuration"
 NO_DISPLAY = {"DISPLAY": None}  # None: the variable is removed for the row
+DRIVEN = "--robot katana --model-file model.json"  # a controller's valid start
 
 # Per command: (id, argv after the command, files to create, environment, exit code,
 # words the one line must hold). A file's content is text, bytes or fn(path) (folder,
@@ -71,7 +73,7 @@ TABLES: dict[str, list[tuple]] = {
         ("gui-without-display", "--gui", {}, NO_DISPLAY, 2, "display"),
         ("connect-port", "--zenoh-connect tcp/127.0.0.1:99999", {}, {}, 2, "--zenoh-connect"),
         ("listen-busy", "--zenoh-listen tcp/127.0.0.1:{busy}", {}, {}, 2, "already in use"),
-        ("config-not-zenoh", "--zenoh-config c.json5", {"c.json5": NOT_JSON5}, {}, 2, "Zenoh"),
+        ("config-not-zenoh", "--zenoh-config c.json5", {"c.json5": NOT_JSON5}, {}, 2, NOT_ZENOH),
     ],
     "tracker": [
         ("position-nan", "--position nan,0,0", {}, {}, 2, "--position"),
@@ -125,64 +127,22 @@ TABLES: dict[str, list[tuple]] = {
             2,
             "would overwrite",
         ),
-        ("rate-0", "--robot katana --model-file model.json --rate 0", {}, {}, 2, "--rate"),
-        ("rate-nan", "--robot katana --model-file model.json --rate nan", {}, {}, 2, "--rate"),
-        (
-            "rate-env-0",
-            "--robot katana --model-file model.json",
-            {},
-            {"ATTRACTOR_RATE": "0"},
-            2,
-            "ATTRACTOR_RATE",
-        ),
-        (
-            "status-rate-0",
-            "--robot katana --model-file model.json --status-rate 0",
-            {},
-            {},
-            2,
-            "--status-rate",
-        ),
-        (
-            "speed-factor-nan",
-            "--robot katana --model-file model.json --speed-factor nan",
-            {},
-            {},
-            2,
-            "--speed-factor",
-        ),
-        (
-            "max-speed-0",
-            "--robot katana --model-file model.json --max-speed 0",
-            {},
-            {},
-            2,
-            "--max-speed",
-        ),
-        (
-            "tolerance-negative",
-            "--robot katana --model-file model.json --tolerance -0.001",
-            {},
-            {},
-            2,
-            "--tolerance",
-        ),
-        (
-            "velocity-scale-inf",
-            "--robot katana --model-file model.json --velocity-scale inf",
-            {},
-            {},
-            2,
-            "--velocity-scale",
-        ),
-        (
-            "confidence-threshold-text",
-            "--robot katana --model-file model.json --confidence-threshold high",
-            {},
-            {},
-            2,
-            "--confidence-threshold",
-        ),
+        *[
+            (f"{flag}-{text}", f"{DRIVEN} --{flag} {text}", {}, {}, 2, f"--{flag}")
+            for flag, text in [
+                ("rate", "0"),
+                ("rate", "nan"),
+                ("status-rate", "0"),
+                ("speed-factor", "nan"),
+                ("max-speed", "0"),
+                ("tolerance", "-0.001"),
+                ("velocity-scale", "inf"),
+                ("confidence-threshold", "high"),
+                ("spacing", "nan"),
+                ("target", "a*"),
+            ]
+        ],
+        ("rate-env-0", DRIVEN, {}, {"ATTRACTOR_RATE": "0"}, 2, "ATTRACTOR_RATE"),
         (
             "fetch-timeout-0",
             "--robot katana --model katana_brick@production --fetch-timeout 0",
@@ -190,22 +150,6 @@ TABLES: dict[str, list[tuple]] = {
             {},
             2,
             "--fetch-timeout",
-        ),
-        (
-            "spacing-nan",
-            "--robot katana --model-file model.json --spacing nan",
-            {},
-            {},
-            2,
-            "--spacing",
-        ),
-        (
-            "target-wildcard",
-            "--robot katana --model-file model.json --target 'a*'",
-            {},
-            {},
-            2,
-            "--target",
         ),
         (
             "robot-unknown",
@@ -217,7 +161,7 @@ TABLES: dict[str, list[tuple]] = {
         ),
         (
             "connect-protocol",
-            "--robot katana --model-file model.json --zenoh-connect carrier/pigeon",
+            f"{DRIVEN} --zenoh-connect carrier/pigeon",
             {},
             {},
             2,
@@ -309,12 +253,19 @@ TABLES: dict[str, list[tuple]] = {
             "ATTRACTOR_LISTEN",
         ),
         ("connect-protocol", "--zenoh-connect quick/x:1", {}, {}, 2, "unknown protocol"),
-        ("config-not-zenoh", "--zenoh-config c.json5", {"c.json5": NOT_JSON5}, {}, 2, "Zenoh"),
+        ("config-not-zenoh", "--zenoh-config c.json5", {"c.json5": NOT_JSON5}, {}, 2, NOT_ZENOH),
     ],
     "replay": [
         ("connect-port", "log.mcap --zenoh-connect tcp/127.0.0.1:0", {}, {}, 2, "--zenoh-connect"),
         ("settle-nan", "log.mcap --settle nan", {}, {}, 2, "--settle"),
-        ("listen-busy", "log.mcap --zenoh-listen tcp/127.0.0.1:{busy}", {}, {}, 2, "in use"),
+        (
+            "listen-busy",
+            "log.mcap --zenoh-listen tcp/127.0.0.1:{busy}",
+            {},
+            {},
+            2,
+            "--zenoh-listen tcp/127.0.0.1:{busy}: port {busy}",
+        ),
     ],
     "alive": [
         ("service-unknown", "controler", {}, {}, 2, "known services: bus"),

@@ -5,15 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from shared.cli.names import ALIVE_SERVICE, ROBOT, STACK_SERVICES, TASK
 from shared.cli.parser import Help, given
-from shared.cli.values import PORT, bus_name, known, known_list, number, vector_of
+from shared.cli.values import PORT, bus_name, number, vector_of
 
 ALIVE_TIMEOUT_S = 2.0  # `attractor alive`'s wait for liveliness tokens
 STACK = "shared.launch.services:StackOptions"  # the owner of the stack flags' defaults
 DEMO = "shared.launch.demo:DemoOptions"
-ROBOT = known("robot", "shared.robots.catalogue:robot_names")
-TASK = known("task", "shared.robots.tasks:task_names")
-SERVICES = known_list("service", "shared.launch.services:service_names")
 SECONDS = number(ge=0, le=600)
 
 
@@ -173,7 +171,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     alive.add_argument(
         "services",
         nargs="*",
-        type=known("service", "shared.launch.services:alive_names"),
+        type=ALIVE_SERVICE,
         metavar="SERVICE",
         help="services that must be alive",
     )
@@ -196,7 +194,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     up.add_argument("--no-viewer", action="store_true", help="do not start the viewer")
     up.add_argument(
         "--without",
-        type=SERVICES,
+        type=STACK_SERVICES,
         metavar="SERVICE,...",
         help="services not to start, e.g. controller,tracker to leave the arm to `attractor demo`",
     )

@@ -22,10 +22,10 @@ SCHEDULE = "shared.sim.schedule:StepSchedule"
 def register(subparsers: argparse._SubParsersAction) -> None:
     from shared.bus.defaults import DEFAULT_TARGET
     from shared.cli.bus_options import add_bus_arguments
+    from shared.cli.names import ROBOT
+    from shared.cli.names import TASK as TASK_NAME  # TASK here: the defaults' owner
     from shared.cli.parser import Help
-    from shared.cli.values import bus_name, integer, known, number, vector_of
-
-    robot = known("robot", "shared.robots.catalogue:robot_names")
+    from shared.cli.values import bus_name, integer, number, vector_of
 
     teach = subparsers.add_parser(
         "teach", help="drive a simulated arm along Cartesian paths and record it (MCAP)"
@@ -34,10 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     source.add_argument("--paths", help="CSV demo,t,x1,x2,x3: end-effector paths, world frame")
     source.add_argument(
         "--task",
-        type=known("task", "shared.robots.tasks:task_names"),
+        type=TASK_NAME,
         help="a built-in task's demonstrations (katana_brick, ...)",
     )
-    teach.add_argument("--robot", type=robot, help=Help("catalogue robot name", "the task's"))
+    teach.add_argument("--robot", type=ROBOT, help=Help("catalogue robot name", "the task's"))
     teach.add_argument("--out", required=True, help="recording to write (MCAP)")
     teach.add_argument("--target", type=bus_name, default=DEFAULT_TARGET, help="target frame name")
     teach.add_argument(
@@ -75,7 +75,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     extract.add_argument("log", help="recording (MCAP) made by `attractor teach`")
     extract.add_argument(
-        "--robot", type=robot, required=True, help="robot whose end effector to take"
+        "--robot", type=ROBOT, required=True, help="robot whose end effector to take"
     )
     extract.add_argument(
         "--target-frame", type=bus_name, default=DEFAULT_TARGET, help="target name"

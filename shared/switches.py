@@ -3,6 +3,8 @@ variables read below it (the bus settings): a low module that every room may imp
 
 from __future__ import annotations
 
+import os
+
 ON = ("1", "true", "yes", "on")
 OFF = ("0", "false", "no", "off")
 
@@ -17,3 +19,13 @@ def on_off(text: str) -> bool:
     if lowered in OFF:
         return False
     raise ValueError(f"must be {'/'.join(ON)} or {'/'.join(OFF)}, got {text!r}")
+
+
+def debugging() -> bool:
+    """ATTRACTOR_DEBUG, on or off (not set or empty: off): whether an unexpected error shows
+    its traceback; ValueError naming the variable otherwise."""
+    text = os.environ.get("ATTRACTOR_DEBUG", "")
+    try:
+        return text != "" and on_off(text)
+    except ValueError as error:
+        raise ValueError(f"ATTRACTOR_DEBUG={text!r}: {error}") from None

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from shared.cli.boundary import parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
+from shared.cli.network import check_port_free
 from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import check_files, check_recording, write_json
 from shared.cli.values import dimensions, number
@@ -115,7 +116,10 @@ def screenshot_size(args: argparse.Namespace) -> dict[str, tuple[int, int]]:
 
 
 def check_inputs(args: argparse.Namespace) -> None:
-    """Every file, before the Meshcat server starts: UsageError naming the flag."""
+    """Every file and the web page's address, before the Meshcat server starts:
+    UsageError naming the flag."""
+    if args.host is not None:  # port 0: any; only whether the address is this machine's
+        check_port_free(f"--host {args.host}", args.host, 0)
     check_files(
         {"--model-file": args.model_file, "--demos": args.demos},
         {"--screenshot": args.screenshot, "--json": args.json},

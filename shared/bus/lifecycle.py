@@ -19,8 +19,9 @@ from types import FrameType
 
 import zenoh
 
-from shared.bus.session import Bus
+from shared.bus.session import Bus, describe_error
 from shared.bus.settings import BusSettings
+from shared.switches import debugging
 
 log = logging.getLogger(__name__)
 
@@ -179,8 +180,12 @@ def run_service(
                 body(ctx)
             finally:
                 watchdog = _exit_if_close_hangs(service)
-    except Exception:
-        log.exception("%s failed", service)
+    except Exception as exc:
+        # A failure while running: exit 1 with one line; ATTRACTOR_DEBUG=1 shows where.
+        if debugging():
+            log.exception("%s failed", service)
+        else:
+            log.error("%s failed: %s: %s", service, type(exc).__name__, describe_error(exc))
         return 1
     finally:
         if watchdog is not None:

@@ -9,10 +9,11 @@ variable: `values.on_off`, checked before the command runs).
 from __future__ import annotations
 
 import argparse
-import os
 import signal
 import sys
 from collections.abc import Callable, Sequence
+
+from shared.switches import debugging
 
 EXIT_OK, EXIT_NO_MODEL, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -55,17 +56,6 @@ def parse_and_run(
     except SystemExit as done:  # --help, or a parse error already printed as one line
         return int(done.code or 0)
     return run_handler(handler, args)
-
-
-def debugging() -> bool:
-    """ATTRACTOR_DEBUG, on or off (not set or empty: off); ValueError naming it otherwise."""
-    from shared.switches import on_off
-
-    text = os.environ.get("ATTRACTOR_DEBUG", "")
-    try:
-        return text != "" and on_off(text)
-    except ValueError as error:
-        raise ValueError(f"ATTRACTOR_DEBUG={text!r}: {error}") from None
 
 
 def describe(error: BaseException) -> str:

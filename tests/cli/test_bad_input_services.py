@@ -13,6 +13,7 @@ port a real process listens on (`busy_port`, killed by pid at the end).
 from __future__ import annotations
 
 import shlex
+import signal
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -221,6 +222,11 @@ TABLES: dict[str, list[tuple]] = {
         ("json-is-model", "--model-file model.json --json model.json", {}, {}, 2, "overwrite"),
         ("duration-0", "--duration 0", {}, {}, 2, "--duration"),
         ("prefix-wildcard", "--prefix 'a/*'", {}, {}, 2, "prefix"),
+        ("host-not-here", "--host 192.0.2.1", {}, {}, 2, "--host 192.0.2.1"),
+    ],
+    "robots": [
+        ("robot-unknown", "--robot r2d2", {}, {}, 2, "known robots: hoap3"),
+        ("json-folder", "--json d", {"d": folder}, {}, 2, "folder"),
     ],
     "bus": [
         ("listen-port-99999", "--listen tcp/127.0.0.1:99999", {}, {}, 2, "--listen"),
@@ -437,7 +443,7 @@ def test_bad_input(
 def test_every_service_and_workflow_command_has_a_table():
     from shared.cli.commands import COMMANDS
 
-    learning = {"fit", "rollout", "plot", "examples", "dmp-fit", "bench", "docs", "robots"}
+    learning = {"fit", "rollout", "plot", "examples", "dmp-fit", "bench", "docs"}
     covered = set(TABLES) | {"record"}  # record: tests/cli/test_bad_input.py
     assert set(COMMANDS) - learning <= covered
 
@@ -470,3 +476,24 @@ def test_a_hub_on_a_taken_port_is_one_line(busy_port):
     assert result.returncode == 2, result.stderr
     assert len(result.stderr.strip().splitlines()) == 1, result.stderr
     assert f"--listen tcp/127.0.0.1:{busy_port}: port {busy_port}" in result.stderr
+
+
+def test_a_failure_while_running_is_exit_1_and_one_line(caplog):
+    from shared.bus.lifecycle import run_service
+    from shared.bus.settings import BusSettings
+
+    def body(ctx) -> None:
+        raise RuntimeError("the HTTP server stopped")
+
+    settings = BusSettings(connect=[free_endpoint()], hub_fallback=False)
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        assert run_service("trainer", body, settings) == 1
+    finally:  # run_service installs a service's stop handlers: give pytest its own back
+        for number, handler in handlers.items():
+            signal.signal(number, handler)
+    failed = [r for r in caplog.records if "failed" in r.getMessage()]
+    assert [r.getMessage() for r in failed] == [
+        "trainer failed: RuntimeError: the HTTP server stopped"
+    ]
+    assert failed[0].exc_info is None  # no traceback

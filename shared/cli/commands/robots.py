@@ -5,19 +5,21 @@ from __future__ import annotations
 import argparse
 import sys
 
-from shared.cli.paths import write_json
+from shared.cli.names import ROBOT
+from shared.cli.paths import check_files, write_json
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("robots", help="the robot catalogue (joints, limits, sources)")
     parser.add_argument("--json", metavar="PATH", help="write the catalogue as JSON")
-    parser.add_argument("--robot", help="only this robot")
+    parser.add_argument("--robot", type=ROBOT, help="only this robot")
     parser.set_defaults(handler=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from shared.robots.catalogue import describe, get_robot, robot_names
 
+    check_files(outputs={"--json": args.json})
     names = [args.robot] if args.robot else robot_names()
     try:
         entries = [describe(get_robot(name)) for name in names]

@@ -115,5 +115,7 @@ def test_cli_unknown_robot_names_the_known_ones() -> None:
     )
     assert result.returncode == 2
     assert result.stderr.strip().splitlines() == [
-        "error: unknown robot 'r2d2'; known robots: " + ", ".join(robot_names())
+        "attractor robots: error: argument --robot: unknown robot 'r2d2'; known robots: "
+        + ", ".join(robot_names())
+        + " (see attractor robots --help)"
     ]

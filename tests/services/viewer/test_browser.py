@@ -104,7 +104,7 @@ def test_viewer_refuses_bad_flags(procs: Supervisor, env: dict[str, str], tmp_pa
     (tmp_path / "bad.json").write_text("not a model")
     (tmp_path / "bad.csv").write_text("demo,t,x1\n")
     for args, message in (
-        (["--rate", "50"], "--rate 50: must be between 10 and 30 Hz"),
+        (["--rate", "50"], "argument --rate: must be a finite number >= 10 and <= 30, got '50'"),
         (["--log", str(tmp_path / "none.mcap")], "no such file"),
         (["--model-file", str(tmp_path / "none.json")], "no such file"),
         (["--model-file", str(tmp_path / "bad.json")], "not JSON"),

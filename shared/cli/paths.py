@@ -70,8 +70,8 @@ def check_folder(flag: str, folder: PathLike) -> Path:
     """An output folder (many files go there): a folder, or creatable, and writable."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
-        raise UsageError(f"{flag} {folder}: is a file, not a folder")
-    _check_output(flag, folder / ".attractor-probe", replace=True)
+        raise UsageError(f"{_label(flag, folder)}: is a file, not a folder")
+    _check_writable(_label(flag, folder), folder)
     return folder
 
 
@@ -132,13 +132,19 @@ def _check_output(flag: str, path: Path, *, replace: bool) -> None:
             raise UsageError(f"{where}: not a regular file (a pipe or a device)")
         if not replace:
             raise UsageError(f"{where}: exists; give --force to replace it")
-    folder = _nearest_existing(path.parent)
-    if not folder.is_dir():
-        raise UsageError(f"{where}: {folder} is a file, not a folder")
-    if folder == path.parent.absolute():
-        _probe_writable(where, folder)
-    elif not os.access(folder, os.W_OK | os.X_OK):
-        raise UsageError(f"{where}: cannot create its folder in {folder} (permission denied)")
+    _check_writable(where, path.parent)
+
+
+def _check_writable(where: str, folder: Path) -> None:
+    """Files can be written in `folder`, or it can be created (its nearest existing
+    parent is a folder this process may write)."""
+    nearest = _nearest_existing(folder)
+    if not nearest.is_dir():
+        raise UsageError(f"{where}: {nearest} is a file, not a folder")
+    if nearest == folder.absolute():
+        _probe_writable(where, nearest)
+    elif not os.access(nearest, os.W_OK | os.X_OK):
+        raise UsageError(f"{where}: cannot create its folder in {nearest} (permission denied)")
 
 
 def _nearest_existing(folder: Path) -> Path:

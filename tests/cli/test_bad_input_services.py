@@ -179,6 +179,8 @@ TABLES: dict[str, list[tuple]] = {
         ("host-unknown", "--host nosuch.invalid", {}, {}, 2, "not an address"),
         ("data-dir-file", "--data-dir f", {"f": "x"}, {}, 2, "--data-dir f: is a file"),
         ("data-dir-under-file", "--data-dir f/d", {"f": "x"}, {}, 2, "not a folder"),
+        # Not writable even by root: permissions alone (chmod) would not hold for root.
+        ("data-dir-not-writable", "--data-dir /proc", {}, {}, 2, "cannot write in /proc"),
         ("executor-unknown", "--executor threads", {}, {}, 2, "--executor"),
         ("executor-no-port", "--executor dask://scheduler", {}, {}, 2, "dask://HOST:PORT"),
         ("workers-0", "--workers 0", {}, {}, 2, "--workers"),
@@ -291,6 +293,7 @@ TABLES: dict[str, list[tuple]] = {
         ("record-exists", "--record log.mcap", {}, {}, 2, "--record log.mcap: exists"),
         ("record-folder", "--record d", {"d": folder}, {}, 2, "folder"),
         ("data-dir-file", "--data-dir f", {"f": "x"}, {}, 2, "--data-dir f: is a file"),
+        ("data-dir-not-writable", "--data-dir /proc/sys", {}, {}, 2, "cannot write in"),
         ("trainer-port-99999", "--trainer-port 99999", {}, {}, 2, "--trainer-port"),
         ("trainer-port-busy", "--trainer-port {busy}", {}, {}, 2, "--trainer-port {busy}"),
         ("trainer-host-not-here", "--trainer-host 192.0.2.1", {}, {}, 2, "--trainer-host"),

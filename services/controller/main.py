@@ -285,7 +285,7 @@ def check_files_of(args: argparse.Namespace) -> None:
 def run(args: argparse.Namespace) -> int:
     setup_logging(args.log_level)
     check_files_of(args)  # and the bus settings, before anything loads
-    settings = settings_from_args(args)
+    bus_settings = settings_from_args(args)
     try:
         slots, sources, file_policies, settings = build(args)
     except StartupError as exc:
@@ -353,7 +353,7 @@ def run(args: argparse.Namespace) -> int:
         runner.run()
         outcome["status"] = runner.final_status
 
-    code = run_service("controller", body, settings, ready_at_start=False)
+    code = run_service("controller", body, bus_settings, ready_at_start=False)
     if args.json and "status" in outcome:
         write_json(args.json, outcome["status"])
     return code or int(outcome["code"])

@@ -70,9 +70,34 @@ def check_folder(flag: str, folder: PathLike) -> Path:
     """An output folder (many files go there): a folder, or creatable, and writable."""
     folder = Path(folder)
     if folder.exists() and not folder.is_dir():
-        raise UsageError(f"{flag} {folder}: is a file, not a folder")
-    _check_output(flag, folder / ".attractor-probe", replace=True)
+        raise UsageError(f"{_label(flag, folder)}: is a file, not a folder")
+    _check_writable(_label(flag, folder), folder)
     return folder
+
+
+def check_recording(flag: str, path: PathLike) -> Path:
+    """An input that must be an MCAP recording (checked as an input first): refused when
+    empty, without MCAP's magic, or damaged so that no message can be read. A read costs
+    little before any work: bus logs are small."""
+    import logging
+
+    from shared.bus.mcap_log import LogReader, is_mcap
+
+    path = check_files({flag: path})[flag]
+    where = _label(flag, path)
+    if path.stat().st_size == 0:
+        raise UsageError(f"{where}: empty, not an MCAP file")
+    if not is_mcap(path):
+        raise UsageError(f"{where}: not an MCAP file (it does not start with MCAP's magic)")
+    reader = LogReader(path)
+    logging.disable(logging.WARNING)  # the reader's own warning would repeat our one line
+    try:
+        empty = not any(True for _ in reader.messages())
+    finally:
+        logging.disable(logging.NOTSET)
+    if empty and reader.report.damaged:
+        raise UsageError(f"{where}: damaged, no message could be read ({reader.report.error})")
+    return path
 
 
 def _label(flag: str, path: Path) -> str:
@@ -107,13 +132,19 @@ def _check_output(flag: str, path: Path, *, replace: bool) -> None:
             raise UsageError(f"{where}: not a regular file (a pipe or a device)")
         if not replace:
             raise UsageError(f"{where}: exists; give --force to replace it")
-    folder = _nearest_existing(path.parent)
-    if not folder.is_dir():
-        raise UsageError(f"{where}: {folder} is a file, not a folder")
-    if folder == path.parent.absolute():
-        _probe_writable(where, folder)
-    elif not os.access(folder, os.W_OK | os.X_OK):
-        raise UsageError(f"{where}: cannot create its folder in {folder} (permission denied)")
+    _check_writable(where, path.parent)
+
+
+def _check_writable(where: str, folder: Path) -> None:
+    """Files can be written in `folder`, or it can be created (its nearest existing
+    parent is a folder this process may write)."""
+    nearest = _nearest_existing(folder)
+    if not nearest.is_dir():
+        raise UsageError(f"{where}: {nearest} is a file, not a folder")
+    if nearest == folder.absolute():
+        _probe_writable(where, nearest)
+    elif not os.access(nearest, os.W_OK | os.X_OK):
+        raise UsageError(f"{where}: cannot create its folder in {nearest} (permission denied)")
 
 
 def _nearest_existing(folder: Path) -> Path:

@@ -136,7 +136,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--confidence-threshold",
-        type=number(ge=0),
+        type=number(),  # a log density: negative as often as not (the paper's -10)
         help=Help("confidence map threshold (Eq. 18)", "the model's own"),
     )
     parser.add_argument(

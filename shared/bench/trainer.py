@@ -22,7 +22,9 @@ from pathlib import Path
 
 from shared.files import write_json
 
-QUICK = {"k_max": 4, "restarts": 1, "region": {"mesh_per_dim": 4, "max_steps": 300}}
+# A coarse region check; up to K 6 with two restarts: at K 4 the fits of these S-shape
+# demonstrations have a stable spurious attractor that the Newton check refuses.
+QUICK = {"k_max": 6, "restarts": 2, "region": {"mesh_per_dim": 4, "max_steps": 300}}
 # Every K up to 25 is tried (the path tolerance is out of reach), each on a dense mesh.
 SLOW = {
     "k_max": 25,

@@ -83,6 +83,8 @@ def _starts_cell(t: dict) -> str:
     if random and random.get("starts"):
         reached = round(random["reached_fraction"] * random["starts"])
         cell += f"; {count(reached, random['starts'])}, {num(random['final_error_mm_max'])} mm"
+    if random and random.get("not_run"):
+        cell += f" ({len(random['not_run'])} not run: the simulator did not take the posture)"
     return cell
 
 
@@ -231,6 +233,8 @@ def headline(results: Results) -> str | None:
     if randoms:
         reached = sum(round(r["reached_fraction"] * r["starts"]) for r in randoms)
         text += f", from random joint postures {count(reached, sum(r['starts'] for r in randoms))}"
+        not_run = sum(len(r.get("not_run", [])) for r in randoms)
+        text += f" ({not_run} not run)" if not_run else ""
     slowed = [v for t in tasks for v in t.get("slowed", {}).values() if isinstance(v, dict)]
     if slowed:
         worst = max(v["max_deviation_m"] for v in slowed)

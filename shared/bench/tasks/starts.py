@@ -14,6 +14,7 @@ import numpy as np
 from shared.bench.arms import random_postures
 from shared.bench.provenance import log
 from shared.bench.tasks.context import TaskContext
+from shared.launch.robot_stack import StackError
 
 RANDOM_STARTS = 20
 QUICK_STARTS = 3
@@ -50,18 +51,25 @@ def run(ctx: TaskContext, quick: bool) -> dict:
         return out
     n = QUICK_STARTS if quick else RANDOM_STARTS
     postures = random_postures(stack.kinematics, stack.frame, region, n, seed=ctx.seed)
-    reps = []
+    runs, not_run = [], []
     for i, q in enumerate(postures):
-        reps.append(stack.reproduce(q, timeout_s=TIMEOUT_S))
-        if not reps[-1].reached:
-            log(f"  {ctx.task}: random start {i} ended {reps[-1].final_error_m * 1e3:.1f} mm away")
+        try:
+            rep = stack.reproduce(q, timeout_s=TIMEOUT_S)
+        except StackError as error:  # a start the bench could not set up: say so, go on
+            not_run.append({"posture": np.round(q, 4).tolist(), "why": str(error)})
+            log(f"  {ctx.task}: random start {i} not run: {error}")
+            continue
+        runs.append((q, rep))
+        if not rep.reached:
+            log(f"  {ctx.task}: random start {i} ended {rep.final_error_m * 1e3:.1f} mm away")
     out["random_starts"] = {
-        **_summary(reps),
+        **_summary([r for _, r in runs]),
         "seed": ctx.seed,
         "not_reached": [
             {"posture": np.round(q, 4).tolist(), "final_error_mm": round(r.final_error_m * 1e3, 1)}
-            for q, r in zip(postures, reps, strict=True)
+            for q, r in runs
             if not r.reached
         ],
+        "not_run": not_run,
     }
     return out

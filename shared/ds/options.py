@@ -89,11 +89,12 @@ class FitOptions(_Options):
         description="EM's samples spaced by time (0) or evenly along each path (1), or between",
     )
     rest_speed: float | None = Field(
-        0.1,
+        None,
         ge=0,
         le=1,
         description="drop each demonstration's leading samples slower than this share of its"
-        " median speed: the motion had not started (None: keep them)",
+        " median speed: the motion had not started (None: keep them; LASA is slightly better"
+        " with 0.1, the taught robot tasks worse)",
     )
     rest_share: float = Field(
         0.0,

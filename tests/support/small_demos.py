@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from shared.ds import Demonstration, FitOptions, RegionOptions, load_demos
+from shared.bench.trainer import QUICK
+from shared.ds import Demonstration, FitOptions, load_demos
 from shared.launch.environment import REPO
 
 EXAMPLES = REPO / "examples"
@@ -14,10 +15,9 @@ def sshape(n_demos: int = 2) -> list[Demonstration]:
 
 
 def quick_options() -> FitOptions:
-    """A coarse region check; K up to 6 and two restarts, because the fits of two S-shape
-    demonstrations at K 4 have a stable spurious attractor near (11, 9) that the Newton
-    check refuses."""
-    return FitOptions(k_max=6, restarts=2, region=RegionOptions(mesh_per_dim=4, max_steps=300))
+    """The bench trainer's quick fits (`shared.bench.trainer.QUICK`): a coarse region
+    check, K up to 6 and two restarts."""
+    return FitOptions.from_dict(QUICK)
 
 
 def quick_options_json() -> dict:

@@ -190,21 +190,19 @@ def _point_cell(p: dict) -> str:
     )
 
 
-def _ms(seconds: float | None) -> float | None:
-    return None if seconds is None else seconds * 1e3
-
-
 def _timer_figures(ticks: dict) -> dict:
     """One timer's tick statistics (seconds) in milliseconds."""
+    from shared.bench.runtime.scaling import milliseconds
+
     return {
-        "lateness_p50_ms": _ms(ticks.get("lateness_p50_s")),
-        "lateness_p99_ms": _ms(ticks.get("lateness_p99_s")),
-        "lateness_max_ms": _ms(ticks.get("lateness_max_s")),
-        "compute_p50_ms": _ms(ticks.get("compute_p50_s")),
-        "compute_p99_ms": _ms(ticks.get("compute_p99_s")),
+        "lateness_p50_ms": milliseconds(ticks.get("lateness_p50_s")),
+        "lateness_p99_ms": milliseconds(ticks.get("lateness_p99_s")),
+        "lateness_max_ms": milliseconds(ticks.get("lateness_max_s")),
+        "compute_p50_ms": milliseconds(ticks.get("compute_p50_s")),
+        "compute_p99_ms": milliseconds(ticks.get("compute_p99_s")),
         "missed_ticks": ticks["missed"],
         "ticks": ticks["ticks"],
-        "period_mean_ms": _ms(ticks.get("period_mean_s")),
+        "period_mean_ms": milliseconds(ticks.get("period_mean_s")),
     }
 
 

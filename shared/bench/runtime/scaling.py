@@ -132,10 +132,10 @@ def measure_point(
         batch=batch,
         ticks=ticks["ticks"],
         missed=ticks["missed"],
-        compute_p50_ms=_ms(ticks.get("compute_p50_s")),
-        compute_p99_ms=_ms(ticks.get("compute_p99_s")),
-        lateness_p99_ms=_ms(ticks.get("lateness_p99_s")),
-        period_mean_ms=_ms(ticks.get("period_mean_s")),
+        compute_p50_ms=milliseconds(ticks.get("compute_p50_s")),
+        compute_p99_ms=milliseconds(ticks.get("compute_p99_s")),
+        lateness_p99_ms=milliseconds(ticks.get("lateness_p99_s")),
+        period_mean_ms=milliseconds(ticks.get("period_mean_s")),
         running=sum(s["state"] == "running" for s in statuses.values()),
         state_to_command_ms=percentiles(load["latencies_ns"], 1e-6),
         states_published=load["states"],
@@ -144,7 +144,7 @@ def measure_point(
     )
 
 
-def _ms(seconds: float | None) -> float | None:
+def milliseconds(seconds: float | None) -> float | None:
     """Milliseconds; None where the controller counted no tick to take a figure from."""
     return None if seconds is None else seconds * 1e3
 

@@ -15,12 +15,15 @@ import time
 from dataclasses import dataclass, field
 
 from services.controller.models import ModelLoader, Swap
+from services.controller.scenes import ScenePainter
 from shared.bus.lifecycle import ServiceContext
-from shared.bus.messages import JointState
+from shared.bus.messages import ControllerEvent, JointState, LoopHealth, ModelProvenance
 from shared.bus.session import Publisher, describe_error
 from shared.control import Controller, Deadlines, Mode, TickRecorder, step_batch
 from shared.control.conversions import command_message, status_message
+from shared.control.health import HealthWindow, SecondFigures
 from shared.control.inputs import LatestInputs
+from shared.foxglove.model_scene import model_frame_transforms
 
 log = logging.getLogger("services.controller")
 
@@ -72,6 +75,14 @@ class Runner:
         self.status_pubs: list[Publisher] = [
             bus.publisher(keys.controller_status(s.name)) for s in slots
         ]
+        # For the recording: loop health each second, model swaps, each model's scene.
+        self.health = HealthWindow(len(slots))
+        self.health_pubs = [bus.publisher(keys.controller_health(s.name)) for s in slots]
+        self.event_pubs = [bus.publisher(keys.controller_events(s.name)) for s in slots]
+        self.frame_pubs = [bus.publisher(keys.controller_frames(s.name)) for s in slots]
+        self.painter = ScenePainter(bus, [s.name for s in slots])
+        self._provenance: dict[str, ModelProvenance | None] = {}
+        self._targets: list = [None] * len(slots)  # each robot's last TargetFrame
         self._subscribers = []
         for i, slot in enumerate(slots):
             self._subscribers += [
@@ -107,6 +118,9 @@ class Runner:
     def run(self) -> None:
         if self.loader is not None:
             self.loader.start()
+        for i, slot in enumerate(self.slots):  # the models set before the loop starts
+            if slot.controller.policy is not None:
+                self._announce(i, slot.controller.policy, previous="")
         self.ctx.ready()
         started = time.monotonic()
         try:
@@ -119,6 +133,7 @@ class Runner:
         finally:
             if self.loader is not None:
                 self.loader.stop()
+            self.painter.stop()
             self._publish_status()
             self._log_status()
             self.final_status = self.status_dicts()
@@ -181,13 +196,19 @@ class Runner:
             outputs = [
                 s.controller.step(o, now_ns) for s, o in zip(slots, observations, strict=True)
             ]
-        for i, slot, out in zip(robots, slots, outputs, strict=True):
+        for i, slot, out, obs in zip(robots, slots, outputs, observations, strict=True):
             if out.answer:
                 pub = self.command_pubs[i]
-                pub.put(command_message(pub.header(), slot.controller.spec.joint_names, out))
+                names = slot.controller.spec.joint_names
+                provenance = self._provenance.get(out.model)
+                pub.put(command_message(pub.header(), names, out, provenance))
             self._log_events(slot)
+            self._targets[i] = obs.target or self._targets[i]
+            self.health.stale(i, slot.controller.mode is Mode.STALE)
         end = time.monotonic()
-        self.recorder.record(start, max(start - due, 0.0), end - start)
+        lateness = max(start - due, 0.0)
+        self.recorder.record(start, lateness, end - start)
+        self.health.record(start, lateness, end - start)
         self._housekeeping(end)
 
     def _install_swaps(self) -> None:
@@ -201,6 +222,7 @@ class Runner:
             controller = self.slots[swap.robot].controller
             if swap.policy is None:
                 controller.set_model_error(swap.error)
+                self._event(swap.robot, "model_refused", detail=swap.error)
                 continue
             before = controller.model_label
             controller.set_policy(swap.policy)
@@ -210,10 +232,43 @@ class Runner:
                 swap.policy.label,
                 before,
             )
+            self._announce(swap.robot, swap.policy, before)
+
+    def _announce(self, robot: int, policy, previous: str) -> None:
+        """A model now drives `robot`: an event in the recording, and its scene drawn."""
+        provenance = getattr(policy, "provenance", None)
+        self._provenance[policy.label] = provenance
+        self._event(robot, "model_swap", policy.label, previous, provenance)
+        self.painter.paint(robot, policy)
+
+    def _event(
+        self,
+        robot: int,
+        event: str,
+        model: str = "",
+        previous: str = "",
+        provenance=None,
+        detail: str = "",
+    ) -> None:
+        pub = self.event_pubs[robot]
+        pub.put(
+            ControllerEvent(
+                header=pub.header(),
+                robot=self.slots[robot].name,
+                event=event,
+                model=model,
+                previous=previous,
+                provenance=provenance,
+                detail=detail,
+            )
+        )
 
     # -- reporting -------------------------------------------------------------------
 
     def _housekeeping(self, now: float) -> None:
+        figures = self.health.take(now, self.recorder.missed)
+        if figures is not None:
+            self._publish_health(figures)
         if now >= self._next_status:
             self._publish_status()
             self._next_status = now + self.status_period_s
@@ -235,6 +290,31 @@ class Runner:
         ticks = self.statistics()
         for slot, pub in zip(self.slots, self.status_pubs, strict=True):
             pub.put(status_message(pub.header(), slot.controller, slot.target, self.rate_hz, ticks))
+        for i, frame in enumerate(self._targets):  # where each model's scene is drawn
+            if frame is not None:
+                pub = self.frame_pubs[i]
+                name = self.slots[i].name
+                pub.put(model_frame_transforms(name, frame.position, frame.rotation, pub.header()))
+
+    def _publish_health(self, f: SecondFigures) -> None:
+        p50, p99, worst = f.lateness_s
+        for i, (slot, pub) in enumerate(zip(self.slots, self.health_pubs, strict=True)):
+            pub.put(
+                LoopHealth(
+                    header=pub.header(),
+                    robot=slot.name,
+                    window_s=f.window_s,
+                    ticks=f.ticks,
+                    rate_hz=f.rate_hz,
+                    missed=f.missed,
+                    lateness_p50_s=p50,
+                    lateness_p99_s=p99,
+                    lateness_max_s=worst,
+                    compute_p99_s=f.compute_p99_s,
+                    stale_ticks=f.stale_ticks[i],
+                    stale_periods=f.stale_periods[i],
+                )
+            )
 
     def _log_status(self) -> None:
         s = self.statistics()

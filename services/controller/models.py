@@ -13,7 +13,7 @@ import threading
 from dataclasses import dataclass
 from pathlib import Path
 
-from shared.bus.messages import ModelEvent
+from shared.bus.messages import ModelEvent, ModelProvenance
 from shared.bus.session import Bus
 from shared.control import DSPolicy, UnsuitableModelError
 from shared.distribution import LATEST, ModelNotFoundError, fetch_served
@@ -57,13 +57,17 @@ class PolicySettings:
     outside: str
     confidence_threshold: float | None
 
-    def prepare(self, model, label: str) -> DSPolicy:
-        return DSPolicy(model, label, self.outside, self.confidence_threshold)
+    def prepare(self, model, label: str, provenance: ModelProvenance) -> DSPolicy:
+        policy = DSPolicy(model, label, self.outside, self.confidence_threshold)
+        policy.provenance = provenance
+        return policy
 
 
 def load_file_policy(path: Path, settings: PolicySettings) -> DSPolicy:
     """ModelFileError or UnsuitableModelError name the problem."""
-    return settings.prepare(load_model(path), path.name)
+    model = load_model(path)
+    provenance = ModelProvenance(name=path.name, ref="file", dataset=model.data_hash_)
+    return settings.prepare(model, path.name, provenance)
 
 
 def load_bus_policy(
@@ -76,7 +80,13 @@ def load_bus_policy(
     served = fetch_served(bus, source.name, ref, timeout_s=timeout_s)
     model = loads_model(served.content, source=f"{source.name}@{ref}")
     version = ref if served.version is None else served.version
-    return settings.prepare(model, f"{source.name}@{version}")
+    provenance = ModelProvenance(
+        name=source.name,
+        version=int(version) if str(version).isdigit() else None,
+        ref=source.ref,
+        dataset=model.data_hash_,
+    )
+    return settings.prepare(model, f"{source.name}@{version}", provenance)
 
 
 LOAD_ERRORS = (ModelNotFoundError, ModelFileError, UnsuitableModelError)

@@ -37,6 +37,9 @@ DEFAULT_ROBOT = "kuka_iiwa"  # with neither --robot nor --task
 LATE_NS = 100_000_000  # further behind than this (or 5 periods): resynchronise, no burst
 REPUBLISH_S = 0.1  # a paused or waiting lock-step tick is re-sent this often (late joiners)
 SCENE_PERIOD_S = 1.0  # the scene description's period (robots' bases, objects' shapes)
+# Robots' meshes and objects' shapes for Foxglove: they do not change, and the iCub's are
+# 2.4 MB, so they go out at the start and then rarely (for a recorder started later).
+GEOMETRY_PERIOD_S = 30.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -98,6 +101,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
             "until SIGTERM",
         ),
     )
+    parser.add_argument(
+        "--no-frames",
+        action="store_true",
+        help="publish no Foxglove frames, joint states or geometry (for many robots: they "
+        "cost about 0.1-0.4 ms a robot a tick)",
+    )
     parser.add_argument("--gui", action="store_true", help="PyBullet's GUI (needs a display)")
     parser.add_argument("--json", help="write the run's counts as JSON on exit")
     add_bus_arguments(parser)
@@ -113,6 +122,7 @@ class Runner:
     duration_s: float | None
     lockstep_timeout_s: float
     command_timeout_ns: int
+    frames: bool = True
     events: queue.SimpleQueue = field(default_factory=queue.SimpleQueue)
     stats: dict[str, object] = field(default_factory=dict)
 
@@ -138,7 +148,17 @@ class Runner:
         self.clock_pub = bus.publisher(keys.sim_clock())
         self.scene_pub = bus.publisher(keys.sim_scene())
         # The scene description goes out at tick 0 and about once a simulated second.
-        self.scene_every = max(1, round(1.0 / (SCENE_PERIOD_S * self.world.schedule.period_s)))
+        self.scene_every = self._ticks(SCENE_PERIOD_S)
+        self.geometry_every = self._ticks(GEOMETRY_PERIOD_S)
+        self.feed = None
+        if self.frames:
+            from shared.foxglove.sim_feed import SimFeed
+
+            self.feed = SimFeed(self.world)
+            self.transforms_pub = bus.publisher(keys.sim_transforms())
+            self.objects_pub = bus.publisher(keys.sim_objects())
+            self.joints_pubs = {n: bus.publisher(keys.joints(n)) for n in self.world.robots}
+            self.visuals_pubs = {n: bus.publisher(keys.visuals(n)) for n in self.world.robots}
         self.subscribers = []
         for name in self.world.robots:
             self.subscribers.append(self._subscribe_commands(bus, name))
@@ -150,6 +170,9 @@ class Runner:
                 )
             )
         self.ratelog = RateLimitedLog(log)
+
+    def _ticks(self, period_s: float) -> int:
+        return max(1, round(period_s / self.world.schedule.period_s))
 
     def _subscribe_commands(self, bus: Bus, name: str):
         return bus.subscribe(
@@ -209,7 +232,37 @@ class Runner:
         if self.world.tick % self.scene_every == 0:
             scene = snapshot.scene_description(self.world, header(self.scene_pub, WORLD_FRAME))
             out.append((self.scene_pub, scene))
-        return [(pub, message.model_dump_json().encode()) for pub, message in out]
+        if self.feed is not None:  # after the states: they are what the controller waits for
+            out += self._foxglove(header)
+        return [
+            (pub, m if isinstance(m, bytes) else m.model_dump_json().encode()) for pub, m in out
+        ]
+
+    def _foxglove(self, header) -> list[tuple[Publisher, object]]:
+        """Frames and joint states, every tick."""
+        feed = self.feed
+        out: list[tuple[Publisher, object]] = [
+            (pub, feed.joint_states(name, header(pub))) for name, pub in self.joints_pubs.items()
+        ]
+        out.append((self.transforms_pub, feed.transforms(header(self.transforms_pub))))
+        return out
+
+    def send_geometry(self, stamp_ns: int) -> None:
+        """Robots' meshes and objects' shapes at the start and rarely after; never part of
+        a lock-step tick's re-sends (the iCub's are 2.4 MB)."""
+        tick = self.world.tick
+        # Again one second in: a subscriber whose session had not yet linked up with ours
+        # at the start missed the first.
+        if self.feed is None or not (tick % self.geometry_every == 0 or tick == self.scene_every):
+            return
+
+        def header(pub: Publisher):
+            return pub.header().model_copy(update={"stamp_ns": stamp_ns})
+
+        for name, pub in self.visuals_pubs.items():
+            pub.put(self.feed.visuals(name, header(pub)))
+        if self.world.objects:
+            self.objects_pub.put(self.feed.objects(header(self.objects_pub)))
 
     @staticmethod
     def send(payloads: list[tuple[Publisher, bytes]]) -> None:
@@ -251,6 +304,7 @@ class Runner:
         period_ns = round(self.world.schedule.period_s * 1e9)
         start = time.monotonic_ns()
         self.send(self.payloads(time.time_ns()))
+        self.send_geometry(time.time_ns())
         late_ticks = 0
         while not self.ctx.stop.is_set():
             deadline = start + (self.world.tick + 1) * period_ns
@@ -264,6 +318,7 @@ class Runner:
             self.intake.apply(now)
             self.world.advance()
             self.send(self.payloads(time.time_ns()))
+            self.send_geometry(time.time_ns())
             if now - deadline > max(5 * period_ns, LATE_NS):
                 # Far behind (a stalled machine): start counting again from now rather
                 # than running a burst of ticks to catch up.
@@ -287,6 +342,7 @@ class Runner:
             stamp = self.world.time_ns
             payloads = self.payloads(stamp)
             self.send(payloads)
+            self.send_geometry(stamp)
             gate.begin(stamp)
             if not self._wait_for_answers(gate, payloads, stamp, timeout_ns):
                 return
@@ -366,6 +422,7 @@ def run(args: argparse.Namespace) -> int:
             duration_s=args.duration,
             lockstep_timeout_s=args.lockstep_timeout,
             command_timeout_ns=round(args.command_timeout * 1e9),
+            frames=not args.no_frames,
             stats=stats,
         )
         runner.run()

@@ -45,6 +45,14 @@ class Keys:
     def command(self, robot: str) -> str:
         return self.key(f"robots/{_segment(robot, 'robot')}/command")
 
+    def joints(self, robot: str) -> str:
+        """The joint state again, as `foxglove.JointStates` (for Foxglove's panels)."""
+        return self.key(f"robots/{_segment(robot, 'robot')}/joints")
+
+    def visuals(self, robot: str) -> str:
+        """The robot's link geometry as a `foxglove.SceneUpdate`, frame-locked to its links."""
+        return self.key(f"robots/{_segment(robot, 'robot')}/visuals")
+
     def perturbation(self, robot: str) -> str:
         return self.key(f"robots/{_segment(robot, 'robot')}/perturbation")
 
@@ -57,6 +65,24 @@ class Keys:
 
     def controller_status(self, robot: str) -> str:
         return self.key(f"controllers/{_segment(robot, 'robot')}/status")
+
+    def controller_health(self, robot: str) -> str:
+        return self.key(f"controllers/{_segment(robot, 'robot')}/health")
+
+    def controller_events(self, robot: str) -> str:
+        return self.key(f"controllers/{_segment(robot, 'robot')}/events")
+
+    def controller_scene(self, robot: str) -> str:
+        """The model's scene (region C, streamlines, attractor) in the frame ROBOT/model."""
+        return self.key(f"controllers/{_segment(robot, 'robot')}/scene")
+
+    def controller_frames(self, robot: str) -> str:
+        """world -> ROBOT/model: the frame the controller reads its model in."""
+        return self.key(f"controllers/{_segment(robot, 'robot')}/frames")
+
+    def log(self, service: str) -> str:
+        """A service's log lines as `foxglove.Log`."""
+        return self.key(f"logs/{_segment(service, 'service')}")
 
     def model_events(self, name: str) -> str:
         return self.key(f"models/{_segment(name, 'model name')}/events")
@@ -77,6 +103,14 @@ class Keys:
     def sim_scene(self) -> str:
         """The simulator's robots (base poses) and objects (shapes), about once a second."""
         return self.key("sim/scene")
+
+    def sim_transforms(self) -> str:
+        """Every frame the simulator knows: robots' bases and links, objects (state rate)."""
+        return self.key("sim/transforms")
+
+    def sim_objects(self) -> str:
+        """The scene's objects as a `foxglove.SceneUpdate`, frame-locked to their frames."""
+        return self.key("sim/objects")
 
     def alive(self, service: str, instance: str = "*") -> str:
         """Liveliness token of one service instance (`*`: any instance)."""

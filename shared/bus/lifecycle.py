@@ -21,6 +21,8 @@ import zenoh
 
 from shared.bus.session import Bus, describe_error
 from shared.bus.settings import BusSettings
+from shared.foxglove.log_handler import attach as attach_log
+from shared.foxglove.log_handler import detach as detach_log
 from shared.switches import debugging
 
 log = logging.getLogger(__name__)
@@ -173,12 +175,14 @@ def run_service(
     watchdog: threading.Timer | None = None
     try:
         with bus:
+            logs = attach_log(bus, service)  # the service's log lines, on the bus too
             ctx = ServiceContext(bus, stop, service, instance)
             if ready_at_start:
                 ctx.ready()
             try:
                 body(ctx)
             finally:
+                detach_log(logs)
                 watchdog = _exit_if_close_hangs(service)
     except Exception as exc:
         # A failure while running: exit 1 with one line; ATTRACTOR_DEBUG=1 shows where.

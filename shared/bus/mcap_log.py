@@ -22,6 +22,7 @@ from pydantic import BaseModel
 from shared.bus.defaults import DEFAULT_CHUNK_BYTES
 from shared.bus.messages import Message
 from shared.bus.registry import Registry
+from shared.foxglove.schemas_files import official_schema
 
 log = logging.getLogger(__name__)
 
@@ -31,6 +32,11 @@ TYPE_METADATA = "attractor.type"
 
 
 def json_schema(message_type: type[BaseModel]) -> bytes:
+    """Foxglove's official schema for one of theirs, else the model's own."""
+    name = getattr(message_type, "schema_name", "")
+    official = official_schema(name) if name else None
+    if official is not None:
+        return official
     # Serialization mode: the schema describes what is on the wire, including the
     # computed `timestamp` / `frame_id` of pose messages that Foxglove reads.
     return json.dumps(message_type.model_json_schema(mode="serialization")).encode()
@@ -144,6 +150,7 @@ class LoggedMessage:
     data: bytes
     message: Message | None  # decoded when the channel names a registered type
     type_name: str | None
+    schema_name: str | None = None  # the channel's MCAP schema (e.g. foxglove.SceneUpdate)
 
 
 @dataclass
@@ -183,13 +190,16 @@ class LogReader:
         with open(self.path, "rb") as stream:
             reader = NonSeekingReader(stream, validate_crcs=True)
             try:
-                for _schema, channel, message in reader.iter_messages(log_time_order=False):
+                for schema, channel, message in reader.iter_messages(log_time_order=False):
                     if topics is not None and channel.topic not in topics:
                         continue
                     if channel.id not in types:
                         name = channel.metadata.get(TYPE_METADATA)
                         types[channel.id] = self.registry.type_by_name(name) if name else None
-                    collected.append(self._decode(channel.topic, message, types[channel.id]))
+                    schema_name = schema.name if schema is not None else None
+                    collected.append(
+                        self._decode(channel.topic, message, types[channel.id], schema_name)
+                    )
             except Exception as exc:
                 # Truncation (McapError: EndOfFile) or corruption (CRC, zstd, struct
                 # errors: the library raises many kinds): what came before is good.
@@ -198,7 +208,11 @@ class LogReader:
         return collected
 
     def _decode(
-        self, topic: str, message: object, message_type: type[Message] | None
+        self,
+        topic: str,
+        message: object,
+        message_type: type[Message] | None,
+        schema_name: str | None = None,
     ) -> LoggedMessage:
         data: bytes = message.data  # type: ignore[attr-defined]
         decoded: Message | None = None
@@ -215,6 +229,7 @@ class LogReader:
             data=data,
             message=decoded,
             type_name=message_type.__name__ if message_type else None,
+            schema_name=schema_name,
         )
 
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[LoggedMessage]:

@@ -130,11 +130,25 @@ class JointState(Message):
         return self
 
 
+class ModelProvenance(BaseModel):
+    """Who was in control: the model version, the ref it was resolved from, its data."""
+
+    model_config = ConfigDict(frozen=True)
+
+    name: str = Field(description="model name, or the file's name")
+    version: int | None = Field(default=None, description="None: a model file")
+    ref: str = Field(default="", description="what the controller asked for: alias, latest, N")
+    dataset: str = Field(default="", description="hash of the demonstrations it learned from")
+
+
 class JointVelocityCommand(Message):
     names: list[str]
     velocities: list[float] = Field(description="rad/s")
     state_stamp_ns: int = Field(ge=0, description="header stamp of the joint state answered")
     model: str = Field(default="", description="model that produced it, e.g. 'reach@3'")
+    provenance: ModelProvenance | None = Field(
+        default=None, description="which model, resolved from what, trained on what"
+    )
 
     @model_validator(mode="after")
     def _lengths(self) -> Self:
@@ -219,6 +233,37 @@ class ControllerStatus(Message):
     )
     invalid_inputs: int = Field(default=0, ge=0, description="NaN or malformed inputs seen")
     ticks: TickStatistics | None = None
+
+
+class LoopHealth(Message):
+    """A controller's loop over the last second (one per robot it drives, once a second).
+
+    The tick figures are the process's (one loop drives all its robots); `stale_*` are
+    this robot's: ticks it held because its state stopped coming, and stale periods begun.
+    """
+
+    robot: str
+    window_s: float = Field(ge=0.0, description="s the figures cover (about 1)")
+    ticks: int = Field(ge=0)
+    rate_hz: float | None = Field(default=None, description="ticks per second run")
+    missed: int = Field(ge=0, description="deadlines skipped in the window")
+    lateness_p50_s: float | None = None
+    lateness_p99_s: float | None = None
+    lateness_max_s: float | None = None
+    compute_p99_s: float | None = None
+    stale_ticks: int = Field(default=0, ge=0)
+    stale_periods: int = Field(default=0, ge=0, description="stale periods that began")
+
+
+class ControllerEvent(Message):
+    """Something a controller did that a recording must show: a model swap for now."""
+
+    robot: str
+    event: Literal["model_swap", "model_refused"]
+    model: str = Field(default="", description="the model now in use, e.g. 'reach@3'")
+    previous: str = Field(default="", description="the model before")
+    provenance: ModelProvenance | None = None
+    detail: str = ""
 
 
 class ModelEvent(Message):
@@ -313,4 +358,6 @@ MESSAGE_TYPES: tuple[type[Message], ...] = (
     ObjectPose,
     DemoMarker,
     SceneDescription,
+    LoopHealth,
+    ControllerEvent,
 )

@@ -11,11 +11,13 @@ from dataclasses import dataclass
 import zenoh
 
 from shared.bus.messages import (
+    ControllerEvent,
     ControllerStatus,
     DemoMarker,
     EndEffectorPose,
     JointState,
     JointVelocityCommand,
+    LoopHealth,
     Message,
     ModelEvent,
     ObjectPose,
@@ -24,6 +26,7 @@ from shared.bus.messages import (
     SimClock,
     TargetPose,
 )
+from shared.foxglove.messages import FrameTransforms, JointStates, Log, SceneUpdate
 
 
 @dataclass(frozen=True)
@@ -52,6 +55,16 @@ ROUTES: tuple[Route, ...] = (
     Route("objects/*/pose", ObjectPose, lossless=False),
     Route("teach/*/demo", DemoMarker, lossless=True),
     Route("sim/scene", SceneDescription, lossless=False),
+    # Foxglove-shaped, for recordings (shared.foxglove); big scenes are rare: lossless.
+    Route("robots/*/joints", JointStates, lossless=False),
+    Route("robots/*/visuals", SceneUpdate, lossless=True),
+    Route("sim/transforms", FrameTransforms, lossless=False),
+    Route("sim/objects", SceneUpdate, lossless=True),
+    Route("controllers/*/health", LoopHealth, lossless=True),
+    Route("controllers/*/events", ControllerEvent, lossless=True),
+    Route("controllers/*/scene", SceneUpdate, lossless=True),
+    Route("controllers/*/frames", FrameTransforms, lossless=True),
+    Route("logs/*", Log, lossless=True),
 )
 
 

@@ -9,6 +9,7 @@ from shared.bus.messages import (
     Header,
     JointState,
     JointVelocityCommand,
+    ModelProvenance,
     TargetPose,
     TickStatistics,
 )
@@ -34,7 +35,10 @@ def target_frame(pose: TargetPose) -> tuple[TargetFrame | None, str]:
 
 
 def command_message(
-    header: Header, names: tuple[str, ...], out: ControlOutput
+    header: Header,
+    names: tuple[str, ...],
+    out: ControlOutput,
+    provenance: ModelProvenance | None = None,
 ) -> JointVelocityCommand:
     return JointVelocityCommand(
         header=header,
@@ -42,6 +46,7 @@ def command_message(
         velocities=out.velocities.tolist(),
         state_stamp_ns=out.state_stamp_ns,
         model=out.model,
+        provenance=provenance,
     )
 
 

@@ -75,6 +75,7 @@ class DSPolicy:
             )
         self.model = model
         self.label = label
+        self.provenance = None  # a ModelProvenance, set by whoever loaded the model
         self.outside = OutsidePolicy(outside)
         self.reentry_margin = reentry_margin
         # Slower than stall_speed (m/s) farther than stall_radius (m) from the goal: a

@@ -137,6 +137,11 @@ class SimRobot:
         states = p.getJointStates(self.body, self.indices, physicsClientId=self.client)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
+    def joint_efforts(self) -> np.ndarray:
+        """Torques the motors applied in the last physics step, catalogue order (N m)."""
+        states = p.getJointStates(self.body, self.indices, physicsClientId=self.client)
+        return np.array([s[3] for s in states])
+
     def cap_velocities(self) -> int:
         """Cap joints moving faster than their limit (after a physics step); how many."""
         q, v = self.joint_state()

@@ -141,7 +141,9 @@ class RobotModel:
                 f"robot {spec.name!r}: pinocchio cannot load {spec.urdf}: {exc}"
             ) from None
         self._kin_data = self._kin.createData()
-        self._frames = {link: self._kin.getFrameId(link) for link in [*self.links, spec.ee_link]}
+        # Every URDF link (pinocchio makes a frame of each), for the recordings' transforms.
+        self.all_links = [link.name for link in self.urdf.robot.links]
+        self._frames = {link: self._kin.getFrameId(link) for link in self.all_links}
         self._joints = {
             name: self._kin.joints[i] for i, name in enumerate(self._kin.names) if i > 0
         }
@@ -222,11 +224,18 @@ class RobotModel:
 
     def link_poses(self, positions: dict[str, float]) -> dict[str, np.ndarray]:
         """World pose (4, 4) of every link that carries a visual part."""
+        in_base = self.link_poses_in_base(positions, self.links)
+        return {link: self.base @ pose for link, pose in in_base.items()}
+
+    def link_poses_in_base(
+        self, positions: dict[str, float], links: list[str] | None = None
+    ) -> dict[str, np.ndarray]:
+        """Pose (4, 4) in the robot's base frame of `links` (default: every URDF link)."""
         pin.framesForwardKinematics(
             self._kin, self._kin_data, self._q(self.configuration(positions))
         )
         frames = self._kin_data.oMf
-        return {link: self.base @ frames[self._frames[link]].homogeneous for link in self.links}
+        return {link: frames[self._frames[link]].homogeneous for link in links or self.all_links}
 
     def ee_position(self) -> np.ndarray:
         """World position of the end-effector link at the configuration last posed."""

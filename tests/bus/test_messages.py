@@ -31,6 +31,7 @@ from shared.bus.messages import (
 )
 from shared.bus.registry import Registry
 from shared.bus.settings import BusSettings
+from shared.foxglove.messages import FOXGLOVE_TYPES
 
 H = Header(stamp_ns=1_700_000_000_123_456_789, seq=7, frame_id="iiwa_base")
 
@@ -84,10 +85,13 @@ def test_json_round_trip(message):
 def test_every_type_is_registered_and_has_a_schema():
     registry = Registry()
     registered = {r.message_type for r in registry.routes}
-    assert registered == set(MESSAGE_TYPES)
-    for t in MESSAGE_TYPES:
+    assert registered == set(MESSAGE_TYPES) | set(FOXGLOVE_TYPES)
+    for t in registered:
         schema = json.loads(json_schema(t))
-        assert "header" in schema["properties"]
+        if t.mcap_schema_name().startswith("foxglove."):  # Foxglove's own, as shipped
+            assert schema["title"] == t.mcap_schema_name()
+        else:
+            assert "header" in schema["properties"]
 
 
 def test_poses_are_shaped_as_foxglove_pose_in_frame():
@@ -102,6 +106,7 @@ def test_poses_are_shaped_as_foxglove_pose_in_frame():
     assert JointState.mcap_schema_name() == "attractor.JointState"
     schema = json.loads(json_schema(EndEffectorPose))
     assert {"timestamp", "frame_id", "pose"} <= set(schema["properties"])
+    assert schema["title"] == "foxglove.PoseInFrame"  # the official schema, not ours
 
 
 def test_validators_reject_inconsistent_messages():

@@ -44,10 +44,13 @@ def _write(path, keys):
 
 def _collect(bus):
     received: queue.SimpleQueue = queue.SimpleQueue()
-    sub = bus.subscribe_raw(
-        bus.keys.everything(),
-        lambda s: received.put((str(s.key_expr), s.payload.to_bytes(), time.monotonic())),
-    )
+    own_log = bus.keys.log("replay")  # the replayer's own log lines are not the recording's
+
+    def take(s) -> None:
+        if str(s.key_expr) != own_log:
+            received.put((str(s.key_expr), s.payload.to_bytes(), time.monotonic()))
+
+    sub = bus.subscribe_raw(bus.keys.everything(), take)
     return received, sub
 
 

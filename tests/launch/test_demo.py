@@ -6,12 +6,16 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import jsonschema_rs
 import pytest
 
 from shared.bus.mcap_log import read_log
+from shared.foxglove.schemas_files import official_schema
 from shared.launch.environment import child_env
 from shared.launch.ports import free_endpoint, free_port
 from shared.launch.supervisor import Supervisor
+from shared.robots.catalogue import get_robot
+from shared.viewer.robot_model import RobotModel
 
 ROBOTS = ["katana", "hoap3", "icub"]
 _RUNS: dict[str, tuple[dict, str]] = {}
@@ -64,3 +68,101 @@ def test_the_demo_recording_holds_every_topic_the_summary_counts(module_procs):
     ):
         assert counted.get(topic, 0) > 0, topic
     assert all(m.message is not None for m in messages if m.type_name)
+
+
+# -- the recording tells the whole story (Foxglove-native, who was in control, health) --
+
+
+def _recording(robot: str, module_procs):
+    summary, _log = _run(robot, module_procs, module_procs.log_dir)
+    messages, report = read_log(summary["recording"]["path"])
+    assert not report.damaged
+    return summary, messages
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_every_foxglove_message_validates_against_the_official_schema(robot, module_procs):
+    _summary, messages = _recording(robot, module_procs)
+    validators = {}
+    checked: dict[str, int] = {}
+    for m in messages:
+        if not (m.schema_name or "").startswith("foxglove."):
+            continue
+        schema = official_schema(m.schema_name)
+        assert schema is not None, m.schema_name
+        if m.schema_name not in validators:
+            validators[m.schema_name] = jsonschema_rs.validator_for(json.loads(schema))
+        validators[m.schema_name].validate(json.loads(m.data))  # raises on the first miss
+        checked[m.schema_name] = checked.get(m.schema_name, 0) + 1
+    for name in ("FrameTransforms", "JointStates", "SceneUpdate", "Log", "PoseInFrame"):
+        assert checked.get(f"foxglove.{name}", 0) > 0, (name, checked)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_the_recording_draws_the_robot_and_the_model(robot, module_procs):
+    _summary, messages = _recording(robot, module_procs)
+    links = RobotModel(get_robot(robot)).all_links
+    frames = {
+        t.child_frame_id
+        for m in messages
+        if m.topic == "attractor/sim/transforms"
+        for t in m.message.transforms
+    }
+    assert {f"{robot}/base", *(f"{robot}/{link}" for link in links)} <= frames
+    visuals = [m.message for m in messages if m.topic == f"attractor/robots/{robot}/visuals"]
+    assert visuals, "no link geometry"
+    drawn = {e.frame_id for e in visuals[0].entities}
+    assert drawn and drawn <= frames and all(e.models for e in visuals[0].entities)
+    joints = [m.message for m in messages if m.topic == f"attractor/robots/{robot}/joints"]
+    assert joints and [j.name for j in joints[-1].joints] == list(get_robot(robot).joint_names)
+    scene = [m.message for m in messages if m.topic == f"attractor/controllers/{robot}/scene"]
+    assert scene and scene[0].entities[0].frame_id == f"{robot}/model"
+    assert scene[0].entities[0].lines, "no region C or streamlines"
+    model_frames = [m for m in messages if m.topic == f"attractor/controllers/{robot}/frames"]
+    assert model_frames, "the model's frame is never placed"
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_the_recording_says_who_was_in_control_and_how_the_loop_ran(robot, module_procs):
+    summary, messages = _recording(robot, module_procs)
+    label = f"{summary['model']['name']}@{summary['model']['version']}"
+    commands = [m.message for m in messages if m.topic == f"attractor/robots/{robot}/command"]
+    driven = [c for c in commands if c.model == label]
+    assert driven and all(c.provenance is not None for c in driven)
+    provenance = driven[-1].provenance
+    assert provenance.name == summary["model"]["name"]
+    assert provenance.version == summary["model"]["version"]
+    assert provenance.ref == "production" and len(provenance.dataset) > 8
+    events = [m.message for m in messages if m.topic == f"attractor/controllers/{robot}/events"]
+    assert [e.model for e in events if e.event == "model_swap"][-1] == label
+    health = [m.message for m in messages if m.topic == f"attractor/controllers/{robot}/health"]
+    assert len(health) >= 2 and sum(h.ticks for h in health) > 0
+    assert all(0.9 < h.window_s < 3.0 for h in health), [h.window_s for h in health]
+    logged = {m.topic.rsplit("/", 1)[-1] for m in messages if m.topic.startswith("attractor/logs/")}
+    assert {"controller", "simulator", "trainer", "tracker", "recorder"} <= logged, logged
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_inspect_agrees_with_the_demo_summary(robot, module_procs):
+    summary, _messages = _recording(robot, module_procs)
+    out = module_procs.log_dir / f"inspect-{robot}.json"
+    proc = module_procs.spawn(
+        ["-m", "shared.cli", "inspect", summary["recording"]["path"], "--json", str(out)],
+        child_env(free_endpoint(), isolated=True),
+        f"inspect-{robot}",
+    )
+    assert proc.wait(120) == 0, module_procs.log(f"inspect-{robot}")
+    printed = module_procs.log(f"inspect-{robot}")
+    inspected = json.loads(out.read_text())
+    (mine,) = [r for r in inspected["robots"] if r["robot"] == robot]
+    label = f"{summary['model']['name']}@{summary['model']['version']}"
+    assert mine["models"][-1]["model"] == label
+    assert mine["models"][-1]["provenance"]["ref"] == "production"
+    assert "converged" in [s["state"] for s in mine["states"]] or summary["final_error_m"] < 0.005
+    assert mine["health"]["source"] == "health" and mine["health"]["missed"] == 0
+    last = [r for r in mine["reaches"] if r["reached_at_s"] is not None][-1]
+    # Both read the same status stream by receipt time: the demo live, inspect as recorded.
+    assert last["since_motion_start_s"] == pytest.approx(summary["time_to_target_s"], abs=0.3)
+    topics = {t["topic"]: t for t in inspected["topics"]}
+    assert topics[f"attractor/robots/{robot}/joints"]["schema_name"] == "foxglove.JointStates"
+    assert label in printed and "reached in" in printed

@@ -1,4 +1,4 @@
-"""`attractor bus | record | recorder | replay`: the hub, recording and replay.
+"""`attractor bus | record | recorder | replay | inspect`: the hub, recording, replay.
 
 Heavy imports (Zenoh, MCAP) happen inside the handlers so that `attractor --help` is fast.
 """
@@ -61,6 +61,18 @@ def _replay_handler(args: argparse.Namespace) -> int:
     return code
 
 
+def _inspect_handler(args: argparse.Namespace) -> int:
+    from shared.bus.inspection import format_summary, inspect_recording
+
+    check_files({"REC.mcap": args.recording}, {"--json": args.json})
+    check_recording("REC.mcap", args.recording)
+    summary = inspect_recording(args.recording)
+    print(format_summary(summary))
+    if args.json:
+        write_json(args.json, summary.model_dump(mode="json"))
+    return 0
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     from services.recorder.main import add_arguments as add_recorder_arguments
     from services.recorder.main import run as recorder_run
@@ -113,3 +125,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     rep.add_argument("--json", help="write the replay's counts as JSON")
     add_bus_arguments(rep)
     rep.set_defaults(handler=_replay_handler)
+
+    ins = subparsers.add_parser(
+        "inspect",
+        help="summarise a recording: topics, models in control, states, loop health, reaches",
+    )
+    ins.add_argument("recording", metavar="REC.mcap", help="recording to summarise")
+    ins.add_argument("--json", help="write the summary as JSON")
+    ins.set_defaults(handler=_inspect_handler)

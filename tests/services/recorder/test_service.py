@@ -68,7 +68,10 @@ def test_record_then_read_returns_equal_messages(procs, env, bus, hub, tmp_path)
     assert len(custom) == 1 and custom[0].message is None and custom[0].publish_time_ns == 42
     assert [m.log_time_ns for m in messages] == sorted(m.log_time_ns for m in messages)
     stats = json.loads(counts.read_text())
-    assert stats["malformed"] == 1 and stats["written"] == 4 * 40 + 1
+    # Beside what was sent: the recorder's own log lines (foxglove.Log), recorded too.
+    own_log = [m for m in messages if m.topic == k.log("recorder")]
+    assert own_log and all(m.schema_name == "foxglove.Log" for m in own_log)
+    assert stats["malformed"] == 1 and stats["written"] == 4 * 40 + 1 + len(own_log)
 
     # Foxglove's conventions: a complete, indexed file; jsonschema + json; their names.
     with open(out, "rb") as f:
@@ -104,7 +107,7 @@ def test_kill_9_loses_at_most_the_last_chunk(procs, env, bus, hub, tmp_path):
     recorder.stop(signal.SIGKILL)
 
     messages, report = read_log(out)
-    recovered = [m.message for m in messages]
+    recovered = [m.message for m in messages if m.topic == pub.key]  # not its own log lines
     assert report.damaged, "a killed recorder cannot have written the summary"
     assert len(recovered) >= 300
     assert recovered == sent[: len(recovered)]  # a prefix: nothing out of order or invented

@@ -1,0 +1,1 @@
+"""Foxglove-native recordings: its schemas, the robots' frames and scenes, service logs."""

@@ -275,6 +275,13 @@ TABLES: dict[str, list[tuple]] = {
             "--zenoh-listen tcp/127.0.0.1:{busy}: port {busy}",
         ),
     ],
+    "inspect": [
+        ("missing", "no.mcap", {}, {}, 2, "no such file"),
+        ("empty", "e.mcap", {"e.mcap": ""}, {}, 2, "empty, not an MCAP file"),
+        ("not-mcap", "demos.csv", {}, {}, 2, "not an MCAP file"),
+        ("folder", "d", {"d": folder}, {}, 2, "folder"),
+        ("json-is-the-log", "log.mcap --json log.mcap", {}, {}, 2, "--json"),
+    ],
     "alive": [
         ("service-unknown", "controler", {}, {}, 2, "known services: bus"),
         ("timeout-0", "--timeout 0", {}, {}, 2, "--timeout"),

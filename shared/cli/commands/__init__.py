@@ -15,6 +15,7 @@ COMMANDS: dict[str, str] = {
     "record": "bus",
     "recorder": "bus",
     "replay": "bus",
+    "inspect": "bus",
     "robots": "robots",
     "simulator": "sim",
     "tracker": "sim",

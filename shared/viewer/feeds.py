@@ -25,6 +25,7 @@ WORLD_TOPICS = (
     "robots/*/ee_pose",
     "targets/*/pose",
     "controllers/*/status",
+    "controllers/*/health",
     "sim/scene",
     "objects/*/pose",
 )

@@ -235,7 +235,8 @@ class Painter:
         controllers = {n: v.status for n, v in snapshot.robots.items() if v.status is not None}
         problems = list(self._robot_errors.values()) + list(self._field_errors.values())
         problems += [f.note for f in self._fields.values() if f.note]
-        lines = StatusLines(robots, controllers, problems, self.source).lines()
+        health = {n: v.health for n, v in snapshot.robots.items() if v.health is not None}
+        lines = StatusLines(robots, controllers, problems, self.source, health).lines()
         for robot in robots:
             if robot not in controllers:
                 distance = self._distance(snapshot, robot)

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 from PIL import Image, ImageDraw, ImageFont
 
-from shared.bus.messages import ControllerStatus
+from shared.bus.messages import ControllerStatus, LoopHealth
 
 PANEL_WIDTH = 900  # px; the height follows the number of lines
 MAX_LINES = 6
@@ -22,6 +22,7 @@ class StatusLines:
     controllers: dict[str, ControllerStatus] = field(default_factory=dict)
     problems: list[str] = field(default_factory=list)  # one line each: a model not fetched...
     source: str = "live bus"
+    health: dict[str, LoopHealth] = field(default_factory=dict)  # each controller's last second
 
     def lines(self) -> list[str]:
         out = [f"Attractor viewer ({self.source})"]
@@ -37,8 +38,26 @@ class StatusLines:
             )
             model = status.model or "no model"
             out.append(f"{robot}: {status.state}, model {model}, distance {distance}")
+        if self.health:
+            out.append(loop_line(list(self.health.values())))
         out.extend(self.problems)
         return out
+
+
+def _ms(seconds: float | None) -> str:
+    return "?" if seconds is None else f"{seconds * 1e3:.2f}"
+
+
+def loop_line(health: list[LoopHealth]) -> str:
+    """The loop's last second, as its controller reported it (worst of several controllers;
+    stale ticks summed over the robots)."""
+    worst = max(health, key=lambda h: (h.missed, h.lateness_p99_s or 0.0))
+    rate = "?" if worst.rate_hz is None else f"{worst.rate_hz:.0f} Hz"
+    stale = sum(h.stale_ticks for h in health)
+    return (
+        f"loop: {rate}, lateness p99 {_ms(worst.lateness_p99_s)} ms "
+        f"(max {_ms(worst.lateness_max_s)}), {worst.missed} missed, {stale} stale ticks"
+    )
 
 
 def _font(size: int) -> ImageFont.ImageFont:

@@ -16,6 +16,7 @@ from shared.bus.messages import (
     ControllerStatus,
     EndEffectorPose,
     JointState,
+    LoopHealth,
     Message,
     ObjectPose,
     SceneDescription,
@@ -33,6 +34,7 @@ class RobotView:
     ee_stamp_ns: int | None = None
     trail: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     status: ControllerStatus | None = None
+    health: LoopHealth | None = None  # the controller's last second
 
 
 @dataclass
@@ -74,6 +76,8 @@ class WorldState:
                 self._objects[parts[1]] = message
             elif len(parts) == 3 and isinstance(message, ControllerStatus):
                 self._robot(parts[1]).status = message
+            elif len(parts) == 3 and isinstance(message, LoopHealth):
+                self._robot(parts[1]).health = message
 
     def _robot(self, name: str) -> RobotView:
         return self._robots.setdefault(name, RobotView())
@@ -98,6 +102,7 @@ class WorldState:
                     ee_stamp_ns=view.ee_stamp_ns,
                     trail=self._trails[name].points() if name in self._trails else np.zeros((0, 3)),
                     status=view.status,
+                    health=view.health,
                 )
                 for name, view in self._robots.items()
             }

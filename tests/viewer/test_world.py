@@ -15,6 +15,7 @@ from shared.bus.messages import (
     EndEffectorPose,
     Header,
     JointState,
+    LoopHealth,
     Pose,
     TargetPose,
     Vector3,
@@ -81,6 +82,26 @@ def test_status_lines_say_when_no_robot_is_there() -> None:
     assert lines[-1] == "model x@1: cannot fetch"
     image = Image.open(io.BytesIO(render_png(lines)))
     assert image.size == (900, panel_height(len(lines)))
+
+
+def test_status_lines_show_the_loop_health_of_the_last_second() -> None:
+    status = ControllerStatus(header=Header(stamp_ns=1), robot="panda", state="running")
+    health = LoopHealth(
+        header=Header(stamp_ns=1),
+        robot="panda",
+        window_s=1.0,
+        ticks=50,
+        rate_hz=50.0,
+        missed=1,
+        lateness_p99_s=0.00054,
+        lateness_max_s=0.0021,
+        stale_ticks=3,
+    )
+    world = WorldState()
+    world.update("controllers/panda/health", health)
+    assert world.snapshot().robots["panda"].health == health
+    lines = StatusLines(["panda"], {"panda": status}, health={"panda": health}).lines()
+    assert lines[-1] == "loop: 50 Hz, lateness p99 0.54 ms (max 2.10), 1 missed, 3 stale ticks"
 
 
 def test_play_log_feeds_a_recording_with_its_timing(tmp_path: Path) -> None:

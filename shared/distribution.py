@@ -74,6 +74,35 @@ def serve_models(bus: Bus, lookup: ModelLookup) -> zenoh.Queryable:
     return bus.serve(bus.keys.key("models/*/*"), answer)
 
 
+DemoPaths = list[list[list[float]]]  # per demonstration, its positions (n_i, d)
+DatasetLookup = Callable[[str], DemoPaths | None]
+
+
+def serve_datasets(bus: Bus, lookup: DatasetLookup) -> zenoh.Queryable:
+    """Answer `datasets/{data_hash}` with the demonstrations' positions, as JSON
+    `{"paths": [[[x, y, z], ...], ...]}`: what a model's drawing shows it learned from."""
+    head = bus.keys.key("datasets/")
+
+    def answer(key: str) -> bytes | None:
+        paths = lookup(key.removeprefix(head))
+        return None if paths is None else json.dumps({"paths": paths}).encode()
+
+    return bus.serve(bus.keys.key("datasets/*"), answer)
+
+
+def fetch_demo_paths(bus: Bus, data_hash: str, timeout_s: float = 1.0) -> list | None:
+    """The demonstrations' positions of the dataset with `data_hash`, or None (no trainer
+    holds it, or none answered in time)."""
+    payload = bus.fetch(bus.keys.dataset(data_hash), timeout_s=timeout_s)
+    if payload is None:
+        return None
+    try:
+        return json.loads(payload)["paths"]
+    except (ValueError, KeyError, TypeError):
+        log.warning('dataset %s: the answer is not {"paths": ...}', data_hash[:16])
+        return None
+
+
 class ModelAnnouncer:
     """Publishes `ModelEvent`s, one lossless publisher per model name."""
 

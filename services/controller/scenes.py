@@ -1,4 +1,5 @@
-"""Draws each new model for the recording, off the loop: its streamlines take 0.1-0.5 s."""
+"""Draws each new model for the recording, off the loop: its streamlines take 0.1-0.5 s,
+and its demonstrations are fetched from the trainer."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import queue
 import threading
 
 from shared.bus.session import Bus, Publisher
+from shared.distribution import fetch_demo_paths
 from shared.foxglove.model_scene import model_scene
 
 log = logging.getLogger("services.controller")
@@ -18,6 +20,7 @@ class ScenePainter:
     def __init__(self, bus: Bus, robots: list[str]) -> None:
         self._pubs: list[Publisher] = [bus.publisher(bus.keys.controller_scene(r)) for r in robots]
         self._robots = robots
+        self._bus = bus
         self._jobs: queue.SimpleQueue = queue.SimpleQueue()
         self._thread = threading.Thread(target=self._run, name="scene-painter", daemon=True)
         self._thread.start()
@@ -32,7 +35,12 @@ class ScenePainter:
             robot, policy = job
             pub = self._pubs[robot]
             try:
-                pub.put(model_scene(policy.model, policy.label, self._robots[robot], pub.header()))
+                # The demonstrations, from the trainer that holds them (none for a file).
+                demos = fetch_demo_paths(self._bus, policy.model.data_hash_)
+                scene = model_scene(
+                    policy.model, policy.label, self._robots[robot], pub.header(), demos
+                )
+                pub.put(scene)
             except Exception as exc:  # a drawing must never stop the loop
                 log.warning(
                     "robot %s: cannot draw model %s: %s", self._robots[robot], policy.label, exc

@@ -95,11 +95,12 @@ def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:
     import uvicorn
 
     from services.trainer.app import TrainerSettings, create_app
-    from shared.distribution import ModelAnnouncer, ServedModel, serve_models
+    from shared.distribution import ModelAnnouncer, ServedModel, serve_datasets, serve_models
     from shared.registry.names import check_name
     from shared.registry.provenance import code_version
     from shared.registry.records import AliasInfo, VersionInfo
     from shared.registry.store import NotFoundError, Registry
+    from shared.training.datasets import load_canonical
     from shared.training.executors import make_executor
     from shared.training.runner import JobRunner
 
@@ -122,6 +123,16 @@ def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:
         except (ValueError, NotFoundError):
             return None
 
+    def demo_paths(data_hash: str) -> list | None:
+        # A dataset's id is its content hash's head: the hash a model file names.
+        try:
+            info = registry.get_dataset(data_hash[:16])
+            if info.content_hash != data_hash:
+                return None
+            return [d.x.tolist() for d in load_canonical(registry.dataset_content(info.id))]
+        except (ValueError, NotFoundError, OSError):
+            return None
+
     runner = JobRunner(
         registry,
         executor,
@@ -131,6 +142,7 @@ def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:
     )
     runner.start()
     queryable = serve_models(ctx.bus, lookup)
+    datasets = serve_datasets(ctx.bus, demo_paths)  # for the drawings of a model's scene
     settings = TrainerSettings(
         **given(
             max_upload_bytes=None
@@ -171,6 +183,7 @@ def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:
         runner.close()
         executor.close()
         queryable.undeclare()
+        datasets.undeclare()
         registry.close()
 
 

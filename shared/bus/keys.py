@@ -93,6 +93,10 @@ class Keys:
             f"models/{_segment(name, 'model name')}/{_segment(str(version), 'version')}"
         )
 
+    def dataset(self, data_hash: str) -> str:
+        """The queryable that answers with a dataset's demonstration paths, by its hash."""
+        return self.key(f"datasets/{_segment(data_hash, 'data hash')}")
+
     def demo_marker(self, robot: str) -> str:
         """Where teaching marks the start and end of each demonstration."""
         return self.key(f"teach/{_segment(robot, 'robot')}/demo")

@@ -1,4 +1,4 @@
-"""A learned model drawn for Foxglove: region C, streamlines, the attractor.
+"""A learned model drawn for Foxglove: region C, streamlines, the attractor, its data.
 
 In the model's own coordinates, frame `ROBOT/model`: the controller publishes that frame
 (the target's, world -> target) as the target moves, so the scene is computed once per
@@ -27,6 +27,7 @@ from shared.viewer.field import box_segments, region_box, streamlines
 
 REGION_COLOUR = Color(r=0.2, g=0.6, b=1.0, a=0.8)
 FLOW_COLOUR = Color(r=1.0, g=0.55, b=0.1, a=0.9)
+DEMO_COLOUR = Color(r=0.85, g=0.1, b=0.6, a=1.0)
 ATTRACTOR_COLOUR = Color(r=0.1, g=0.8, b=0.2, a=1.0)
 ATTRACTOR_SIZE_M = 0.01
 
@@ -49,8 +50,11 @@ def _thinned(path: np.ndarray) -> np.ndarray:
     return path if step == 1 else np.vstack([path[::step], path[-1:]])
 
 
-def model_scene(model: StableDS, label: str, robot: str, header: Header) -> SceneUpdate:
-    """Region C's box, the field's streamlines from its faces, and the attractor."""
+def model_scene(
+    model: StableDS, label: str, robot: str, header: Header, demos: list | None = None
+) -> SceneUpdate:
+    """Region C's box, the field's streamlines from its faces, the attractor, and the
+    demonstrations' paths (`demos`, each (n_i, 3), in the model's coordinates) if known."""
     stamp = foxglove_time(header.stamp_ns)
     frame = model_frame(robot)
     lines = []
@@ -67,6 +71,12 @@ def model_scene(model: StableDS, label: str, robot: str, header: Header) -> Scen
                 lines.append(
                     LinePrimitive(points=_points(_thinned(path)), thickness=1.0, color=FLOW_COLOUR)
                 )
+    for path in demos or []:
+        lines.append(
+            LinePrimitive(
+                points=_points(_thinned(np.asarray(path))), thickness=3.0, color=DEMO_COLOUR
+            )
+        )
     x, y, z = (float(v) for v in model.attractors[0])
     d = ATTRACTOR_SIZE_M
     attractor = SpherePrimitive(

@@ -10,6 +10,7 @@ import jsonschema_rs
 import pytest
 
 from shared.bus.mcap_log import read_log
+from shared.foxglove.model_scene import DEMO_COLOUR
 from shared.foxglove.schemas_files import official_schema
 from shared.launch.environment import child_env
 from shared.launch.ports import free_endpoint, free_port
@@ -118,6 +119,10 @@ def test_the_recording_draws_the_robot_and_the_model(robot, module_procs):
     scene = [m.message for m in messages if m.topic == f"attractor/controllers/{robot}/scene"]
     assert scene and scene[0].entities[0].frame_id == f"{robot}/model"
     assert scene[0].entities[0].lines, "no region C or streamlines"
+    taught = [m for m in messages if m.topic == f"attractor/teach/{robot}/demo"]
+    n_demos = sum(m.message.event == "start" for m in taught)
+    drawn_demos = [line for line in scene[0].entities[0].lines if line.color == DEMO_COLOUR]
+    assert n_demos > 0 and len(drawn_demos) == n_demos  # fetched from the trainer by hash
     model_frames = [m for m in messages if m.topic == f"attractor/controllers/{robot}/frames"]
     assert model_frames, "the model's frame is never placed"
 

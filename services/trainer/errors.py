@@ -11,7 +11,7 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from shared.registry.store import ConflictError, NotFoundError
+from shared.registry.store import ConflictError, NotFoundError, StorageError
 from shared.training.runner import QueueFullError
 
 
@@ -77,6 +77,13 @@ async def _conflict(_request: Request, error: ConflictError) -> JSONResponse:
     return JSONResponse(status_code=409, content={"detail": str(error), "errors": []})
 
 
+async def _unwritable(_request: Request, error: StorageError) -> JSONResponse:
+    # 409, not a 5xx: the request was understood and refused whole; the data folder's state
+    # (full, read-only) is what conflicts with it, and the detail names the folder.
+    detail = f"{error}; nothing was changed"
+    return JSONResponse(status_code=409, content={"detail": detail, "errors": []})
+
+
 async def _full(_request: Request, error: QueueFullError) -> JSONResponse:
     return JSONResponse(
         status_code=429,
@@ -91,4 +98,5 @@ def add_exception_handlers(app: FastAPI) -> None:
     app.add_exception_handler(StarletteHTTPException, _http)
     app.add_exception_handler(NotFoundError, _missing)
     app.add_exception_handler(ConflictError, _conflict)
+    app.add_exception_handler(StorageError, _unwritable)
     app.add_exception_handler(QueueFullError, _full)

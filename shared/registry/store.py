@@ -12,16 +12,20 @@ rows cannot be updated (a trigger refuses it): a version never changes once writ
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import logging
 import sqlite3
 import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from shared.registry.errors import ConflictError, NotFoundError, RegistryError
 from shared.registry.files import remove_stale_temporaries, write_atomically
 from shared.registry.records import (
     FINISHED,
@@ -32,6 +36,11 @@ from shared.registry.records import (
     ModelSummary,
     VersionInfo,
 )
+from shared.registry.storage import StorageError, storage_error
+
+__all__ = ["ConflictError", "NotFoundError", "Registry", "RegistryError", "StorageError"]
+
+log = logging.getLogger(__name__)
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS datasets (
@@ -85,18 +94,6 @@ CREATE TABLE IF NOT EXISTS aliases (
 """
 
 
-class RegistryError(Exception):
-    """Base of the registry's refusals; the message says what was refused."""
-
-
-class NotFoundError(RegistryError, LookupError):
-    pass
-
-
-class ConflictError(RegistryError):
-    pass
-
-
 def utc_now() -> str:
     return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
 
@@ -105,8 +102,23 @@ def sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+@dataclass(frozen=True)
+class JobEnd:
+    """How a job ended, while the data folder cannot take it (`Registry.finish_job`)."""
+
+    status: str
+    error: str | None
+    finished: str
+
+
 class Registry:
-    """One SQLite connection shared by the API's threads, behind a lock."""
+    """One SQLite connection shared by the API's threads, behind a lock.
+
+    A write the data folder cannot take (full, read-only) raises StorageError and changes
+    nothing, except a job's end: that is kept in memory, shown by every read and written
+    by `write_unwritten` once the folder takes it, so that no job stays `running` because
+    the disk is full. A restart before then fails the job as interrupted.
+    """
 
     def __init__(self, data_dir: str | Path) -> None:
         self.data_dir = Path(data_dir)
@@ -118,6 +130,7 @@ class Registry:
         )
         self._db.row_factory = sqlite3.Row
         self._lock = threading.RLock()
+        self._unwritten: dict[str, JobEnd] = {}
         self._db.execute("PRAGMA journal_mode=WAL")
         self._db.execute("PRAGMA synchronous=FULL")  # a committed version survives a power cut
         self._db.execute("PRAGMA foreign_keys=ON")
@@ -128,15 +141,31 @@ class Registry:
             self._db.close()
 
     @contextmanager
+    def _storage_faults(self) -> Iterator[None]:
+        """A full or read-only data folder as a StorageError naming it; other errors pass."""
+        try:
+            yield
+        except (OSError, sqlite3.OperationalError) as error:
+            problem = storage_error(error, self.data_dir)
+            if problem is None:
+                raise
+            raise problem from None
+
+    @contextmanager
     def _transaction(self) -> Iterator[sqlite3.Connection]:
-        with self._lock:
+        with self._lock, self._storage_faults():
             self._db.execute("BEGIN IMMEDIATE")
             try:
                 yield self._db
+                self._db.execute("COMMIT")  # may fail too (a full disk): rolled back below
             except BaseException:
-                self._db.execute("ROLLBACK")
+                if self._db.in_transaction:  # SQLite may have rolled back already
+                    self._db.execute("ROLLBACK")
                 raise
-            self._db.execute("COMMIT")
+
+    def _write(self, path: Path, data: bytes) -> None:
+        with self._storage_faults():
+            write_atomically(path, data)
 
     def _query(self, sql: str, *args: Any) -> list[sqlite3.Row]:
         with self._lock:
@@ -158,7 +187,7 @@ class Registry:
         existing = self._query("SELECT * FROM datasets WHERE content_hash = ?", content_hash)
         if existing:
             return _dataset(existing[0]), False
-        write_atomically(self.data_dir / "datasets" / f"{content_hash}.json", content)
+        self._write(self.data_dir / "datasets" / f"{content_hash}.json", content)
         info = DatasetInfo(
             id=content_hash[:16],
             name=name,
@@ -227,23 +256,31 @@ class Registry:
         rows = self._query("SELECT * FROM jobs WHERE id = ?", job_id)
         if not rows:
             raise NotFoundError(f"no job {job_id!r}")
-        return _job(rows[0])
+        return self._job(rows[0])
 
     def list_jobs(self, status: str | None = None) -> list[JobInfo]:
-        if status is None:
-            rows = self._query("SELECT * FROM jobs ORDER BY created, rowid")
-        else:
-            rows = self._query(
-                "SELECT * FROM jobs WHERE status = ? ORDER BY created, rowid", status
-            )
-        return [_job(r) for r in rows]
+        with self._lock:
+            if status is None or self._unwritten:  # (an unwritten end changes the status)
+                rows = self._query("SELECT * FROM jobs ORDER BY created, rowid")
+            else:
+                rows = self._query(
+                    "SELECT * FROM jobs WHERE status = ? ORDER BY created, rowid", status
+                )
+            jobs = [self._job(r) for r in rows]
+        return [job for job in jobs if status is None or job.status == status]
 
     def count_jobs(self, *statuses: str) -> int:
-        marks = ",".join("?" * len(statuses))
-        return self._query(f"SELECT COUNT(*) FROM jobs WHERE status IN ({marks})", *statuses)[0][0]
+        with self._lock:
+            if self._unwritten:
+                return sum(job.status in statuses for job in self.list_jobs())
+            marks = ",".join("?" * len(statuses))
+            sql = f"SELECT COUNT(*) FROM jobs WHERE status IN ({marks})"
+            return self._query(sql, *statuses)[0][0]
 
     def start_job(self, job_id: str) -> bool:
         """Mark a queued job running; False when it is no longer queued (cancelled)."""
+        if job_id in self._unwritten:
+            return False
         with self._transaction() as db:
             cursor = db.execute(
                 "UPDATE jobs SET status = 'running', started = ?"
@@ -253,6 +290,8 @@ class Registry:
         return cursor.rowcount == 1
 
     def set_progress(self, job_id: str, progress: JobProgress) -> None:
+        if job_id in self._unwritten:
+            return
         with self._transaction() as db:
             db.execute(
                 "UPDATE jobs SET progress = ? WHERE id = ? AND status = 'running'",
@@ -260,13 +299,43 @@ class Registry:
             )
 
     def finish_job(self, job_id: str, status: str, error: str | None = None) -> bool:
-        """End a job that has not ended yet; False if it already had (say, cancelled)."""
+        """End a job that has not ended yet; False if it already had (say, cancelled).
+
+        When the data folder cannot take the write, the end is kept in memory (see the
+        class) and this still returns True."""
         assert status in FINISHED
+        end = JobEnd(status, error, utc_now())
+        with self._lock:
+            if job_id in self._unwritten:
+                return False
+            try:
+                return self._write_end(job_id, end)
+            except StorageError as problem:
+                if self.get_job(job_id).status not in ("queued", "running"):
+                    return False
+                self._unwritten[job_id] = end
+                log.warning("job %s %s; %s: kept until it can be written", job_id, status, problem)
+                return True
+
+    def write_unwritten(self) -> int:
+        """Write the job ends kept in memory, as far as the data folder takes them now;
+        how many still wait."""
+        with self._lock:
+            for job_id, end in list(self._unwritten.items()):
+                try:
+                    self._write_end(job_id, end)
+                except StorageError:
+                    break
+                del self._unwritten[job_id]
+                log.info("job %s: its end is written now", job_id)
+            return len(self._unwritten)
+
+    def _write_end(self, job_id: str, end: JobEnd) -> bool:
         with self._transaction() as db:
             cursor = db.execute(
                 "UPDATE jobs SET status = ?, error = ?, finished = ?"
                 " WHERE id = ? AND status IN ('queued', 'running')",
-                (status, error, utc_now(), job_id),
+                (end.status, end.error, end.finished, job_id),
             )
         return cursor.rowcount == 1
 
@@ -298,16 +367,16 @@ class Registry:
         and the aliases.
         """
         artifact_sha = sha256(artifact)
-        write_atomically(self.data_dir / "artifacts" / f"{artifact_sha}.json", artifact)
+        self._write(self.data_dir / "artifacts" / f"{artifact_sha}.json", artifact)
         plot_sha = None
         if plot is not None:
             plot_sha = sha256(plot)
-            write_atomically(self.data_dir / "artifacts" / f"{plot_sha}.png", plot)
+            self._write(self.data_dir / "artifacts" / f"{plot_sha}.png", plot)
         created = utc_now()
         with self._transaction() as db:
             if job_id is not None:
                 status = db.execute("SELECT status FROM jobs WHERE id = ?", (job_id,)).fetchone()
-                if status is None or status[0] != "running":
+                if status is None or status[0] != "running" or job_id in self._unwritten:
                     raise ConflictError(f"job {job_id} is no longer running")
             db.execute(
                 "INSERT INTO models VALUES (?, 1) ON CONFLICT(name)"
@@ -407,12 +476,14 @@ class Registry:
                     " move the alias first"
                 )
             db.execute("DELETE FROM versions WHERE name = ? AND version = ?", (name, version))
-        # The files go after the commit: a crash in between leaves only unreferenced files.
+        # The files go after the commit: a crash in between leaves only unreferenced files,
+        # and so does a folder that refuses the removal (the version is deleted all the same).
         for sha, suffix in ((row[0], ".json"), (row[1], ".png")):
             if sha is not None and not self._query(
                 "SELECT 1 FROM versions WHERE artifact_sha256 = ? OR plot_sha256 = ?", sha, sha
             ):
-                (self.data_dir / "artifacts" / f"{sha}{suffix}").unlink(missing_ok=True)
+                with contextlib.suppress(OSError):
+                    (self.data_dir / "artifacts" / f"{sha}{suffix}").unlink(missing_ok=True)
 
     # -- aliases -------------------------------------------------------------------------
 
@@ -438,6 +509,15 @@ class Registry:
     def list_aliases(self, name: str) -> list[AliasInfo]:
         rows = self._query("SELECT * FROM aliases WHERE name = ? ORDER BY alias", name)
         return [AliasInfo(**dict(r)) for r in rows]
+
+    def _job(self, row: sqlite3.Row) -> JobInfo:
+        job = _job(row)
+        end = self._unwritten.get(job.id)
+        if end is None:
+            return job
+        return job.model_copy(
+            update={"status": end.status, "error": end.error, "finished": end.finished}
+        )
 
     def _version(self, row: sqlite3.Row) -> VersionInfo:
         aliases = [

@@ -15,7 +15,13 @@ from collections.abc import Callable
 from concurrent.futures import BrokenExecutor, CancelledError, Executor, Future
 
 from shared.registry.records import AliasInfo, JobInfo, JobProgress, VersionInfo
-from shared.registry.store import ConflictError, NotFoundError, Registry
+from shared.registry.store import (
+    ConflictError,
+    NotFoundError,
+    Registry,
+    RegistryError,
+    StorageError,
+)
 from shared.training.executors import JobExecutor
 from shared.training.job import FitOutcome, FitTask, run_fit
 from shared.training.progress import JobCancelledError, fold
@@ -49,6 +55,7 @@ class JobRunner:
         self._progress: dict[str, JobProgress] = {}
         self._lock = threading.Lock()
         self._stop = threading.Event()
+        self._warned: set[str] = set()  # jobs whose progress the data folder refused (once)
         self._drain = threading.Thread(target=self._follow, name="job-progress", daemon=True)
 
     def start(self) -> None:
@@ -57,7 +64,12 @@ class JobRunner:
             log.warning("job %s was running when the trainer stopped: marked failed", job_id)
         for job in self.registry.list_jobs("queued"):
             log.info("job %s was queued when the trainer stopped: queued again", job.id)
-            self._submit(job)
+            try:
+                self._submit(job)
+            except (OSError, RegistryError) as error:  # its dataset file is gone, say
+                reason = f"could not be queued again after a restart: {error}"
+                self.registry.finish_job(job.id, "failed", reason)
+                log.warning("job %s %s", job.id, reason)
         self._drain.start()
 
     def close(self) -> None:
@@ -140,12 +152,21 @@ class JobRunner:
                 if not self._stop.is_set():
                     log.error("progress channel failed: %s", error)
                 return
+            self.registry.write_unwritten()  # job ends a full or read-only folder refused
             if item is None:
                 continue
             try:
                 self._record_progress(*item)
+            except StorageError as problem:
+                self._warn_once(item[0], problem)
             except Exception:  # one bad event must not stop the following of every job
                 log.exception("progress event %r could not be recorded", item)
+
+    def _warn_once(self, job_id: str, problem: StorageError) -> None:
+        """One line per job whose progress is lost to a full or read-only data folder."""
+        if job_id not in self._warned:
+            self._warned.add(job_id)
+            log.warning("job %s: its progress is not recorded: %s", job_id, problem)
 
     def _record_progress(self, job_id: str, event: dict) -> None:
         if event.get("step") == "started":
@@ -160,7 +181,11 @@ class JobRunner:
         with self._lock:
             self._futures.pop(job_id, None)
             progress = self._progress.pop(job_id, JobProgress())
-        self.registry.set_progress(job_id, fold(progress, {"step": "finished"}))
+        try:
+            self.registry.set_progress(job_id, fold(progress, {"step": "finished"}))
+        except StorageError as problem:  # the job's end is still recorded (in memory)
+            self._warn_once(job_id, problem)
+        self._warned.discard(job_id)
         try:
             outcome: FitOutcome = future.result()
         except Exception as error:
@@ -180,11 +205,16 @@ class JobRunner:
             self.registry.finish_job(job_id, "failed", reason)
             log.warning("job %s failed: %s", job_id, reason)
             return
-        self.registry.start_job(job_id)  # in case the worker's first event has not come yet
         try:
+            self.registry.start_job(job_id)  # in case the worker's first event has not come
             version, alias = self._store(job_id, outcome)
         except ConflictError:
             log.info("job %s ended after it was cancelled: its model is dropped", job_id)
+            return
+        except StorageError as error:  # a full or read-only data folder: named, no traceback
+            reason = f"could not store the model: {error}"
+            if self.registry.finish_job(job_id, "failed", reason):
+                log.warning("job %s failed: %s", job_id, reason)
             return
         except Exception as error:
             log.exception("storing the model of job %s failed", job_id)

@@ -11,12 +11,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from shared.bus.defaults import DEFAULT_TRAINER_HOST, DEFAULT_TRAINER_PORT
-from shared.cli.boundary import parse_and_run
+from shared.cli.boundary import EXIT_FAILED, fail, parse_and_run
 from shared.cli.bus_options import add_bus_arguments, settings_from_args, setup_logging
 from shared.cli.network import check_port_free
 from shared.cli.parser import Help, Parser, given
 from shared.cli.paths import check_folder
 from shared.cli.values import PORT, integer, number
+from shared.registry.lock import FolderInUseError, FolderLock
 
 if TYPE_CHECKING:
     from shared.bus.lifecycle import ServiceContext
@@ -87,8 +88,16 @@ def run(args: argparse.Namespace) -> int:
     # Before the bus opens: the bus's own settings, the registry's folder, the HTTP port.
     settings = settings_from_args(args)
     check_folder("--data-dir", args.data_dir)
-    check_port_free(f"--host {args.host} --port {args.port}", args.host, args.port)
-    return run_service("trainer", lambda ctx: serve(ctx, args), settings, ready_at_start=False)
+    # One trainer per data folder: a second one would number versions over the first's.
+    try:
+        lock = FolderLock(Path(args.data_dir)).acquire()
+    except FolderInUseError as error:
+        return fail(str(error), EXIT_FAILED)
+    try:
+        check_port_free(f"--host {args.host} --port {args.port}", args.host, args.port)
+        return run_service("trainer", lambda ctx: serve(ctx, args), settings, ready_at_start=False)
+    finally:
+        lock.release()
 
 
 def serve(ctx: ServiceContext, args: argparse.Namespace) -> None:

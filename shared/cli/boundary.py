@@ -16,6 +16,7 @@ from collections.abc import Callable, Sequence
 from shared.switches import debugging
 
 EXIT_OK, EXIT_NO_MODEL, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_FAILED = 1  # a failure at run time (services; the learning commands' 1 is no model)
 
 
 def run_handler(handler: Callable[[argparse.Namespace], int | None], args) -> int:
@@ -77,9 +78,11 @@ def describe(error: BaseException) -> str:
     return lines[0] if isinstance(error, ValueError) else f"{name}: {lines[0]}"
 
 
-def fail(message: str) -> int:
+def fail(message: str, code: int = EXIT_BAD_INPUT) -> int:
+    """Print `error: message` (one line) and return `code`: 2 for bad input, 1 for a
+    failure at run time (a data folder another process holds, say)."""
     print(f"error: {message}", file=sys.stderr)
-    return EXIT_BAD_INPUT
+    return code
 
 
 def _interrupt_on_sigterm():

@@ -65,6 +65,26 @@ def wait_for_job(client: httpx.Client, job_id: str, timeout_s: float = 120, unti
     raise AssertionError(f"job {job_id} still {job['status']} after {timeout_s} s: {job}")
 
 
+def running_with_decisions(job: dict) -> bool:
+    """`until` for wait_for_job: the fit has started and reported an attempt."""
+    return job["status"] == "running" and len(job["progress"]["decisions"]) >= 1
+
+
+def upload(client: httpx.Client, n_demos: int = 2) -> str:
+    """Upload the first `n_demos` S-shape demonstrations; the dataset's id."""
+    from tests.support.small_demos import demos_json, sshape
+
+    answer = client.post("/v1/datasets", json=demos_json(sshape(n_demos)))
+    assert answer.status_code in (200, 201), answer.text
+    return answer.json()["id"]
+
+
+def job_body(dataset_id: str, options: dict, **extra: object) -> dict:
+    """A `POST /v1/jobs` body for the model `sshape`, without a figure unless asked."""
+    body = {"dataset_id": dataset_id, "model_name": "sshape", "options": options, "plot": False}
+    return {**body, **extra}
+
+
 def train_sshape(client: httpx.Client, **job: object) -> tuple[dict, dict]:
     """Upload the small S-shape set and run one quick fit to its end: (dataset, job)."""
     from tests.support.small_demos import demos_json, quick_options_json, sshape
@@ -78,3 +98,29 @@ def train_sshape(client: httpx.Client, **job: object) -> tuple[dict, dict]:
         **job,
     }
     return dataset, wait_for_job(client, client.post("/v1/jobs", json=body).json()["id"])
+
+
+def stored(client: httpx.Client, data_dir: Path) -> dict:
+    """What the trainer holds, as a user reads it back: the listings, every version's
+    record, model file and figure, and the bytes of every file in the data folder's
+    `datasets/` and `artifacts/` (hashed)."""
+    import hashlib
+
+    models = client.get("/v1/models").json()
+    versions = {}
+    for model in models:
+        for record in client.get(f"/v1/models/{model['name']}/versions").json():
+            path = f"/v1/models/{model['name']}/versions/{record['version']}"
+            plot = client.get(f"{path}/plot.png")
+            versions[f"{model['name']}@{record['version']}"] = {
+                "record": record,
+                "artifact": client.get(f"{path}/artifact").content,
+                "plot": plot.content if plot.status_code == 200 else None,
+            }
+    files = {
+        str(path.relative_to(data_dir)): hashlib.sha256(path.read_bytes()).hexdigest()
+        for folder in ("datasets", "artifacts")
+        for path in sorted((data_dir / folder).iterdir())
+    }
+    datasets = client.get("/v1/datasets").json()
+    return {"models": models, "datasets": datasets, "versions": versions, "files": files}

@@ -1,32 +1,23 @@
-"""Jobs under pressure: a full queue, cancelling, the token, and kill -9 in mid-fit."""
+"""Jobs under pressure: a full queue, cancelling, a dead worker, SIGTERM and the token
+(kill -9 of the trainer itself: test_faults.py)."""
 
 from __future__ import annotations
 
 import os
 import signal
-import sqlite3
 import time
 
 import psutil
 import pytest
 
-from tests.services.trainer.service import Trainer, wait_for_job
+from tests.services.trainer.service import (
+    Trainer,
+    job_body,
+    running_with_decisions,
+    upload,
+    wait_for_job,
+)
 from tests.support.small_demos import demos_json, quick_options_json, slow_options_json, sshape
-
-
-def _running_with_decisions(job: dict) -> bool:
-    return job["status"] == "running" and len(job["progress"]["decisions"]) >= 1
-
-
-def _upload(http, n_demos: int = 2) -> str:
-    answer = http.post("/v1/datasets", json=demos_json(sshape(n_demos)))
-    assert answer.status_code in (200, 201), answer.text
-    return answer.json()["id"]
-
-
-def _job(dataset_id: str, options: dict, **extra) -> dict:
-    body = {"dataset_id": dataset_id, "model_name": "sshape", "options": options, "plot": False}
-    return {**body, **extra}
 
 
 @pytest.fixture(scope="module")
@@ -36,18 +27,18 @@ def one_worker(module_procs, module_env, tmp_path_factory) -> Trainer:
     data = tmp_path_factory.mktemp("one-worker") / "data"
     flags = ["--workers", "1", "--max-queued", "1"]
     trainer = Trainer(module_procs, module_env, data, *flags).start()
-    trainer.dataset_id = _upload(trainer.client(), 4)
+    trainer.dataset_id = upload(trainer.client(), 4)
     return trainer
 
 
 def test_full_queue_and_cancel(one_worker):
     http, dataset_id = one_worker.client(), one_worker.dataset_id
-    slow = http.post("/v1/jobs", json=_job(dataset_id, slow_options_json())).json()
-    wait_for_job(http, slow["id"], until=_running_with_decisions)
-    queued = http.post("/v1/jobs", json=_job(dataset_id, quick_options_json()))
+    slow = http.post("/v1/jobs", json=job_body(dataset_id, slow_options_json())).json()
+    wait_for_job(http, slow["id"], until=running_with_decisions)
+    queued = http.post("/v1/jobs", json=job_body(dataset_id, quick_options_json()))
     assert queued.status_code == 202 and queued.json()["status"] == "queued"
 
-    full = http.post("/v1/jobs", json=_job(dataset_id, quick_options_json()))
+    full = http.post("/v1/jobs", json=job_body(dataset_id, quick_options_json()))
     assert full.status_code == 429, full.text
     assert int(full.headers["Retry-After"]) >= 1 and "queued" in full.json()["detail"]
 
@@ -58,7 +49,7 @@ def test_full_queue_and_cancel(one_worker):
     assert http.delete(f"/v1/jobs/{slow['id']}").status_code == 409
 
     # The one worker is free again soon: the cancelled fit stopped at its next step.
-    after = http.post("/v1/jobs", json=_job(dataset_id, quick_options_json()))
+    after = http.post("/v1/jobs", json=job_body(dataset_id, quick_options_json()))
     assert after.status_code == 202, after.text
     done = wait_for_job(http, after.json()["id"], timeout_s=60)
     assert done["status"] == "succeeded" and done["version"] == 1, done
@@ -68,14 +59,14 @@ def test_full_queue_and_cancel(one_worker):
 
 def test_a_dead_worker_fails_its_job_and_the_pool_recovers(one_worker):
     http, dataset_id = one_worker.client(), one_worker.dataset_id
-    slow = http.post("/v1/jobs", json=_job(dataset_id, slow_options_json())).json()
-    running = wait_for_job(http, slow["id"], until=_running_with_decisions)
+    slow = http.post("/v1/jobs", json=job_body(dataset_id, slow_options_json())).json()
+    running = wait_for_job(http, slow["id"], until=running_with_decisions)
     worker = running["progress"]["worker_pid"]
     assert worker in [p.pid for p in _children(one_worker.proc.pid)]
     os.kill(worker, signal.SIGKILL)  # as the out-of-memory killer would
     failed = wait_for_job(http, slow["id"], timeout_s=30)
     assert failed["status"] == "failed" and "terminated abruptly" in failed["error"], failed
-    quick = http.post("/v1/jobs", json=_job(dataset_id, quick_options_json())).json()
+    quick = http.post("/v1/jobs", json=job_body(dataset_id, quick_options_json())).json()
     after = wait_for_job(http, quick["id"])
     assert after["status"] == "succeeded", (after, one_worker.log()[-2000:])
     assert after["progress"]["worker_pid"] != worker
@@ -84,8 +75,8 @@ def test_a_dead_worker_fails_its_job_and_the_pool_recovers(one_worker):
 
 def test_sigterm_stops_within_two_seconds_while_a_job_runs(one_worker):
     http = one_worker.client()
-    slow = http.post("/v1/jobs", json=_job(one_worker.dataset_id, slow_options_json())).json()
-    wait_for_job(http, slow["id"], until=_running_with_decisions)
+    slow = http.post("/v1/jobs", json=job_body(one_worker.dataset_id, slow_options_json())).json()
+    wait_for_job(http, slow["id"], until=running_with_decisions)
     workers = _children(one_worker.proc.pid)
     t0 = time.monotonic()
     os.kill(one_worker.proc.pid, signal.SIGTERM)
@@ -108,7 +99,7 @@ def test_token_is_required_on_mutating_endpoints(procs, env, tmp_path):
         assert "bearer token" in refused.json()["detail"]
     assert anonymous.get("/v1/datasets").json() == []  # reading needs no token; nothing stored
     dataset_id = right.post("/v1/datasets", json=body).json()["id"]
-    job = _job(dataset_id, quick_options_json())
+    job = job_body(dataset_id, quick_options_json())
     assert anonymous.post("/v1/jobs", json=job).status_code == 401
     assert anonymous.get("/v1/jobs").json() == []
     done = wait_for_job(right, right.post("/v1/jobs", json=job).json()["id"])
@@ -126,47 +117,3 @@ def test_token_is_required_on_mutating_endpoints(procs, env, tmp_path):
 
 def _children(pid: int) -> list[psutil.Process]:
     return psutil.Process(pid).children(recursive=True)
-
-
-def test_kill_9_during_a_job_then_restart(procs, env, tmp_path):
-    trainer = Trainer(procs, env, tmp_path / "data", "--workers", "1")
-    http = trainer.start().client()
-    dataset_id = _upload(http)
-    first = wait_for_job(
-        http,
-        http.post("/v1/jobs", json=_job(dataset_id, quick_options_json(), alias="prod")).json()[
-            "id"
-        ],
-    )
-    assert first["status"] == "succeeded", first
-    artifact = http.get("/v1/models/sshape/versions/1/artifact").content
-
-    big = _upload(http, 4)
-    slow = http.post("/v1/jobs", json=_job(big, slow_options_json())).json()
-    wait_for_job(http, slow["id"], until=_running_with_decisions)
-    waiting = http.post("/v1/jobs", json=_job(dataset_id, quick_options_json())).json()
-    assert http.get(f"/v1/jobs/{waiting['id']}").json()["status"] == "queued"
-
-    workers = _children(trainer.proc.pid)
-    assert workers, "the pool and its manager are child processes"
-    os.kill(trainer.proc.pid, signal.SIGKILL)
-    trainer.proc.wait(5)
-    # No fit outlives its trainer: the pool's workers and the manager end themselves.
-    gone, alive = psutil.wait_procs(workers, timeout=10)
-    for leftover in alive:  # (ours: end them before failing)
-        leftover.kill()
-    assert not alive, [p.cmdline() for p in alive]
-
-    with sqlite3.connect(trainer.data_dir / "registry.sqlite3") as db:
-        assert db.execute("PRAGMA integrity_check").fetchone() == ("ok",)
-
-    http = trainer.start().client()
-    failed = http.get(f"/v1/jobs/{slow['id']}").json()
-    assert failed["status"] == "failed" and "stopped while this job was running" in failed["error"]
-    assert failed["progress"]["decisions"], "the progress it had made is kept"
-    assert http.get("/v1/models/sshape/versions/1/artifact").content == artifact
-    assert http.get("/v1/models/sshape/aliases/prod").json()["version"] == 1
-    # The job that was waiting in the queue runs after the restart.
-    requeued = wait_for_job(http, waiting["id"])
-    assert requeued["status"] == "succeeded" and requeued["version"] == 2, requeued
-    assert {d["id"] for d in http.get("/v1/datasets").json()} == {dataset_id, big}

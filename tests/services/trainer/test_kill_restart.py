@@ -1,6 +1,8 @@
-"""kill -9 of the trainer in mid-fit, with jobs queued and requests arriving: the restart
-on the same data folder keeps every stored model byte for byte, fails the interrupted job
-with the reason, runs the queued ones, and is not blocked by the dead trainer's lock."""
+"""One data folder, one trainer: a second one refuses to start, naming the lock and its
+holder; kill -9 of the trainer in mid-fit, with a job queued and requests arriving, then a
+restart on the same folder that keeps every stored model byte for byte, fails the
+interrupted job with the reason, runs the queued ones, and is not blocked by the dead
+trainer's lock. One trainer for the module (a start costs seconds)."""
 
 from __future__ import annotations
 
@@ -13,8 +15,10 @@ import time
 
 import httpx
 import psutil
+import pytest
 
 from shared.ds import loads_model
+from shared.launch.ports import free_port
 from shared.registry.lock import LOCK_FILE
 from tests.services.trainer.service import (
     Trainer,
@@ -85,9 +89,33 @@ class ArrivingRequests:
                     self.accepted.append(answer.json()["id"])
 
 
-def test_kill_9_while_jobs_queue_and_requests_arrive(procs, env, tmp_path):
-    trainer = Trainer(procs, env, tmp_path / "data", "--workers", "1")
-    http = trainer.start().client()
+@pytest.fixture(scope="module")
+def trainer(module_procs, module_env, tmp_path_factory) -> Trainer:
+    data = tmp_path_factory.mktemp("one-folder") / "data"
+    return Trainer(module_procs, module_env, data, "--workers", "1").start()
+
+
+def test_a_second_trainer_on_the_same_data_folder_refuses(trainer, module_procs, module_env):
+    data = trainer.data_dir
+    args = ["-m", "services.trainer", "--port", str(free_port()), "--data-dir", str(data)]
+    t0 = time.monotonic()
+    second = module_procs.spawn(args, module_env, "second")
+    assert second.wait(60) == 1  # a failure at run time, not bad input
+    refused_s = time.monotonic() - t0
+    assert module_procs.log("second").strip() == (
+        f"error: data folder {data} is in use by another trainer:"
+        f" {data / LOCK_FILE} is locked by pid {trainer.proc.pid}"
+    )
+    # The first one is untouched: ready, and it still stores what it is sent.
+    http = trainer.client()
+    assert http.get("/readyz").status_code == 200
+    assert upload(http)
+    assert trainer.proc.poll() is None
+    print(f"\nsecond trainer refused in {refused_s:.1f} s (exit 1, one line)")
+
+
+def test_kill_9_while_jobs_queue_and_requests_arrive(trainer):
+    http = trainer.client()
     dataset_id = upload(http)
     # Stored before: a version with its figure and an alias, and a model of another name.
     for body in (

@@ -88,13 +88,14 @@ def run(args: argparse.Namespace) -> int:
     # Before the bus opens: the bus's own settings, the registry's folder, the HTTP port.
     settings = settings_from_args(args)
     check_folder("--data-dir", args.data_dir)
+    check_port_free(f"--host {args.host} --port {args.port}", args.host, args.port)
     # One trainer per data folder: a second one would number versions over the first's.
+    # Taken after the checks of bad input, which leave no folder behind.
     try:
         lock = FolderLock(Path(args.data_dir)).acquire()
     except FolderInUseError as error:
         return fail(str(error), EXIT_FAILED)
     try:
-        check_port_free(f"--host {args.host} --port {args.port}", args.host, args.port)
         return run_service("trainer", lambda ctx: serve(ctx, args), settings, ready_at_start=False)
     finally:
         lock.release()

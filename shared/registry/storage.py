@@ -51,5 +51,19 @@ def storage_error(error: BaseException, folder: Path) -> StorageError | None:
         name = getattr(error, "sqlite_errorname", "")
         reason = next((r for code, r in _SQLITE_REASONS.items() if name.startswith(code)), None)
         if reason is not None:
-            return StorageError(folder.absolute(), reason)
+            return StorageError(folder.absolute(), _folder_state(folder) or reason)
+    return None
+
+
+def _folder_state(folder: Path) -> str | None:
+    """What the file system says is wrong, when SQLite's code is vague (a full disk can
+    come back as SQLITE_IOERR)."""
+    try:
+        info = os.statvfs(folder)
+    except OSError:
+        return None
+    if info.f_flag & os.ST_RDONLY:
+        return "read-only file system"
+    if info.f_bavail == 0:
+        return "no space left on device"
     return None

@@ -122,19 +122,20 @@ class Registry:
 
     def __init__(self, data_dir: str | Path) -> None:
         self.data_dir = Path(data_dir)
-        for folder in ("datasets", "artifacts"):
-            (self.data_dir / folder).mkdir(parents=True, exist_ok=True)
-        remove_stale_temporaries(self.data_dir)
-        self._db = sqlite3.connect(
-            self.data_dir / "registry.sqlite3", check_same_thread=False, isolation_level=None
-        )
-        self._db.row_factory = sqlite3.Row
         self._lock = threading.RLock()
         self._unwritten: dict[str, JobEnd] = {}
-        self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute("PRAGMA synchronous=FULL")  # a committed version survives a power cut
-        self._db.execute("PRAGMA foreign_keys=ON")
-        self._db.executescript(SCHEMA)
+        with self._storage_faults():  # a full disk at the start is named too
+            for folder in ("datasets", "artifacts"):
+                (self.data_dir / folder).mkdir(parents=True, exist_ok=True)
+            remove_stale_temporaries(self.data_dir)
+            self._db = sqlite3.connect(
+                self.data_dir / "registry.sqlite3", check_same_thread=False, isolation_level=None
+            )
+            self._db.row_factory = sqlite3.Row
+            self._db.execute("PRAGMA journal_mode=WAL")
+            self._db.execute("PRAGMA synchronous=FULL")  # a committed version survives a power cut
+            self._db.execute("PRAGMA foreign_keys=ON")
+            self._db.executescript(SCHEMA)
 
     def close(self) -> None:
         with self._lock:

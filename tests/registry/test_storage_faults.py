@@ -92,3 +92,20 @@ def test_a_read_only_folder_refuses_new_files_and_changes_nothing(tmp_path):
         assert _stored(registry) == before
     assert registry.add_version("reach", b"m2", None, META).version == 2  # writable again
     registry.close()
+
+
+def test_a_restart_on_a_full_disk_names_it_and_loses_nothing(tmp_path):
+    with small_disk(tmp_path / "disk", size_kib=2048) as disk:
+        registry = Registry(disk / "data")
+        _some_content(registry)
+        before = _stored(registry)
+        registry.close()
+        filler = fill(disk)
+        # Opening (its WAL file) or marking the job that was running: refused, named.
+        with pytest.raises(StorageError, match="is not writable: no space left on device$"):
+            Registry(disk / "data").fail_interrupted()
+        filler.unlink()
+        reopened = Registry(disk / "data")
+        assert _stored(reopened) == before
+        assert reopened.fail_interrupted() == ["a" * 16]
+        reopened.close()

@@ -89,6 +89,10 @@ class ArrivingRequests:
                     self.accepted.append(answer.json()["id"])
 
 
+def _open_files(process: psutil.Process) -> list[str]:
+    return [f.path for f in process.open_files()]
+
+
 @pytest.fixture(scope="module")
 def trainer(module_procs, module_env, tmp_path_factory) -> Trainer:
     data = tmp_path_factory.mktemp("one-folder") / "data"
@@ -134,6 +138,10 @@ def test_kill_9_while_jobs_queue_and_requests_arrive(trainer):
     killed_pid = trainer.proc.pid
     workers = psutil.Process(killed_pid).children(recursive=True)
     assert workers, "the pool and its manager are child processes"
+    lock = trainer.data_dir / LOCK_FILE
+    holders = [p.pid for p in [psutil.Process(killed_pid), *workers] if str(lock) in _open_files(p)]
+    # A child holding the lock would keep it past the trainer's death.
+    assert holders == [killed_pid], holders
 
     with ArrivingRequests(trainer.url, dataset_id, jobs=1) as arriving:
         arriving.wait(lambda: len(arriving.accepted) >= 1 and len(arriving.answers) >= 8, "busy")
@@ -150,7 +158,6 @@ def test_kill_9_while_jobs_queue_and_requests_arrive(trainer):
     assert not alive, [p.cmdline() for p in alive]
     with sqlite3.connect(trainer.data_dir / "registry.sqlite3") as db:
         assert db.execute("PRAGMA integrity_check").fetchone() == ("ok",)
-    lock = trainer.data_dir / LOCK_FILE
     assert lock.read_text().strip() == str(killed_pid)  # stale: its holder is dead
 
     t0 = time.monotonic()

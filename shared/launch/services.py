@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from shared.bus.defaults import (
@@ -89,6 +89,20 @@ def recorder_spec(options: StackOptions, *, reuse: bool = True) -> ServiceSpec:
     # First after the hub, so that it misses nothing the others publish.
     record = ("--out", str(options.record)) if options.record else ()
     return ServiceSpec("recorder", record, stage=1, reuse=reuse)
+
+
+def restart_spec(spec: ServiceSpec) -> ServiceSpec:
+    """The spec a dead service is started again with: the recorder writes a new file
+    beside the first (`run-2.mcap`, the first such name not taken), keeping what the dead
+    one wrote. (Without --out it names a new file by the time anyway.)"""
+    args = list(spec.args)
+    if spec.command == "recorder" and "--out" in args:
+        i = args.index("--out") + 1
+        first, n = Path(args[i]), 2
+        while (out := first.with_name(f"{first.stem}-{n}{first.suffix}")).exists():
+            n += 1
+        args[i] = str(out)
+    return replace(spec, args=tuple(args))
 
 
 def tracker_spec(options: StackOptions, *scenario: str) -> ServiceSpec:

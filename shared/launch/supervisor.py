@@ -58,6 +58,7 @@ class Running:
     urls: list[str] = field(default_factory=list)
     reported: bool = False
     pump: threading.Thread | None = None
+    started_s: float = field(default_factory=time.monotonic)
 
     @property
     def alive_as(self) -> str:
@@ -122,6 +123,14 @@ class Running:
 
     def last_lines(self) -> str:
         return "\n".join(f"    {line}" for line in self.tail) or "    (no output)"
+
+    def how_it_ended(self) -> str:
+        """'exited with code 3', 'was killed by SIGKILL'."""
+        code = self.proc.returncode
+        if code is not None and code < 0:
+            with contextlib.suppress(ValueError):
+                return f"was killed by {signal.Signals(-code).name}"
+        return f"exited with code {code}"
 
     def _drain(self) -> None:
         # Its output ends when the last process holding the pipe has closed it.
@@ -287,15 +296,23 @@ class Supervisor:
                 if running.pump is not None:
                     running.pump.join(1.0)  # its last lines
                 log.error(
-                    "SERVICE DIED: %s (pid %d) exited with code %d; it is not restarted. "
-                    "Its last lines:\n%s",
+                    "SERVICE DIED: %s (pid %d) %s after %.1f s. Its last lines:\n%s",
                     running.name,
                     running.proc.pid,
-                    running.proc.returncode,
+                    running.how_it_ended(),
+                    time.monotonic() - running.started_s,
                     running.last_lines(),
                 )
                 dead.append(running)
         return dead
+
+    def restart(self, dead: Running, spec: ServiceSpec) -> Running:
+        """Start `spec` again under the dead one's name, once what is left of the dead
+        one's tree (a helper in a session of its own) is gone: it would hold the port."""
+        leftovers = dead.tree.signal_all(signal.SIGKILL)
+        if leftovers:
+            log.info("%s: ended what its tree left behind: pid %s", dead.name, leftovers)
+        return self.start(spec, name=dead.name)
 
     def stop_all(self, hurry: threading.Event | None = None) -> StopReport:
         """SIGTERM every service (last started first), SIGKILL after the grace period.

@@ -8,6 +8,8 @@ from typing import IO
 
 from shared.bus.settings import BusSettings
 from shared.launch.environment import child_env
+from shared.launch.keeper import Keeper
+from shared.launch.restart import RestartPlan
 from shared.launch.services import StackOptions, stack_services
 from shared.launch.stack import (
     Stack,
@@ -20,6 +22,8 @@ from shared.launch.supervisor import ServiceStartError, Supervisor
 
 log = logging.getLogger("launch")
 
+POLL_S = 0.2  # how often deaths are looked for: at most this late to notice one
+
 
 def run_up(
     options: StackOptions,
@@ -27,26 +31,33 @@ def run_up(
     commands: set[str],
     *,
     grace_s: float = 5.0,
+    restart: str = "no",
     out: IO[str] | None = None,
 ) -> int:
     """Start every available service, stream logs until SIGINT/SIGTERM, stop them all.
 
-    Returns 0 after a clean stop, 1 when a service failed to start or died on the way.
+    `restart` "on-failure": a service that dies is started again (`shared.launch.restart`).
+    Returns 0 after a clean stop, 1 when a service failed to start, or died on the way
+    and was not restarted.
     """
     out = out or sys.stdout
     stop, hurry = install_launcher_signals()
     specs = available(stack_services(options), commands)
     supervisor = Supervisor(child_env(launcher_settings(settings)), out, grace_s=grace_s)
     code = 0
+    keeper: Keeper | None = None
     with open_launcher_bus(settings) as bus:
         stack = Stack(supervisor, bus, stop)
         try:
             stack.bring_up(specs)
             _print_banner(out, stack, options)
-            while not stop.wait(0.5):
-                if supervisor.newly_dead():
+            plan = RestartPlan() if restart == "on-failure" else None
+            keeper = Keeper(stack, {s.name: s for s in specs}, plan)
+            while not stop.wait(POLL_S):
+                keeper.poll()
+                if keeper.deaths and plan is None:
                     code = 1
-                if supervisor.running and all(r.exited() for r in supervisor.running):
+                if keeper.all_gone():
                     log.error("every service has exited; stopping")
                     break
         except ServiceStartError as exc:
@@ -56,7 +67,9 @@ def run_up(
             report = supervisor.stop_all(hurry)
     if report.left_behind:
         code = 1
-    log.info("stack stopped%s", f" (SIGKILL: {', '.join(report.killed)})" if report.killed else "")
+    notes = [f"SIGKILL: {', '.join(report.killed)}"] if report.killed else []
+    notes += [f"restarted: {keeper.summary()}"] if keeper and keeper.summary() else []
+    log.info("stack stopped%s", f" ({'; '.join(notes)})" if notes else "")
     return code
 
 

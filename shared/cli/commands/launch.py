@@ -8,6 +8,7 @@ from pathlib import Path
 from shared.cli.names import ALIVE_SERVICE, ROBOT, STACK_SERVICES, TASK
 from shared.cli.parser import Help, given
 from shared.cli.values import PORT, bus_name, number, vector_of
+from shared.launch.restart import RESTART_POLICIES
 
 ALIVE_TIMEOUT_S = 2.0  # `attractor alive`'s wait for liveliness tokens
 STACK = "shared.launch.services:StackOptions"  # the owner of the stack flags' defaults
@@ -99,7 +100,7 @@ def _up_handler(args: argparse.Namespace) -> int:
     commands = command_names() - set(args.without or [])
     # Everything a service would refuse, before the first one starts.
     check_stack(options, [s for s in stack_services(options) if s.command in commands])
-    return run_up(options, settings, commands, **given(grace_s=args.grace))
+    return run_up(options, settings, commands, restart=args.restart, **given(grace_s=args.grace))
 
 
 def default_recording(robot: str) -> Path:
@@ -197,6 +198,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         type=STACK_SERVICES,
         metavar="SERVICE,...",
         help="services not to start, e.g. controller,tracker to leave the arm to `attractor demo`",
+    )
+    up.add_argument(
+        "--restart",
+        choices=RESTART_POLICIES,
+        default="no",
+        help="start a service that dies again: no, or on-failure (after 1 s, doubling to "
+        "30 s for a service that keeps dying, back to 1 s after 60 s up)",
     )
     up.set_defaults(handler=_up_handler)
 

@@ -126,13 +126,23 @@ def test_a_killed_trainer_is_restarted_with_its_models_and_the_loop_goes_on(up):
     _the_loop_went_on(up, "trainer", restart, killed, after.at_ns)
 
 
-def _the_loop_went_on(up: UpRun, name: str, restart: Restart, killed: int, end: int) -> None:
-    """No command of the controller lost from the kill to `end`; the pauses are shown."""
+def _the_loop_went_on(
+    up: UpRun, name: str, restart: Restart, killed: int, end: int, **figures: object
+) -> None:
+    """From the kill to `end`: no command of the controller lost, and no status of it
+    stale or idle (it kept its state, target and model); the pauses are shown."""
     w = up.watch
     lost = seq_lost(w.commands, killed, end)
     pauses = gaps(w.commands, killed, end, longer_than_s=0.1)
-    _record(name, restart.figures | {"command_gaps_over_0.1s": pauses, "commands_lost": lost})
-    assert lost == 0
+    window = [s.message.state for s in w.statuses if killed < s.at_ns <= end]
+    held = [state for state in window if state in ("stale", "idle")]
+    _record(
+        name,
+        restart.figures
+        | figures
+        | {"command_gaps_over_0.1s": pauses, "commands_lost": lost, "stale_or_idle": len(held)},
+    )
+    assert lost == 0 and held == []
 
 
 def test_a_killed_controller_leaves_the_arm_held_then_a_new_one_takes_over(up):
@@ -185,18 +195,16 @@ def test_a_killed_tracker_is_restarted_and_the_target_moves_again(up):
     restart = _death_and_restart(up, "tracker", killed)
     back = wait_for(lambda: w.first(w.targets, killed + 10**8, lambda t: True), "a target", up.log)
     moving = wait_for(lambda: _following(up, back.at_ns), "moving", up.log)
-    _record(
+    no_target = gaps(w.targets, killed - 10**9, moving.at_ns, longer_than_s=0.1)
+    _the_loop_went_on(
+        up,
         "tracker",
-        restart.figures
-        | {
-            "target_gap_s": round(
-                max(gaps(w.targets, killed - 10**9, moving.at_ns, longer_than_s=0.1), default=0), 3
-            ),
-            "target_again_s": since(killed, back.at_ns),
-            "commands_lost": seq_lost(w.commands, killed, moving.at_ns),
-        },
+        restart,
+        killed,
+        moving.at_ns,
+        target_gap_s=round(max(no_target, default=0), 3),
+        target_again_s=since(killed, back.at_ns),
     )
-    assert seq_lost(w.commands, killed, moving.at_ns) == 0
 
 
 def test_a_killed_viewer_is_restarted_without_its_old_meshcat_server(up):
@@ -256,16 +264,16 @@ def test_the_hub_dies_and_comes_back_and_every_service_reconnects(up):
 
     wait_for(all_seen, "every service alive through the new hub", lambda: f"{seen}\n{up.log()}")
     last = max(seen.values())
-    _record(
+    _the_loop_went_on(
+        up,
         "hub",
-        restart.figures
-        | {
-            "seen_through_the_new_hub_s": {n: since(killed, t) for n, t in seen.items()},
-            "command_gaps_over_0.1s": gaps(w.commands, killed, last, longer_than_s=0.1),
-            "commands_lost": seq_lost(w.commands, killed, last),
-            "joint_states_lost": seq_lost(w.states, killed, last),
-        },
+        restart,
+        killed,
+        last,
+        seen_through_the_new_hub_s={n: since(killed, t) for n, t in seen.items()},
+        joint_states_lost=seq_lost(w.states, killed, last),
     )
+    assert seq_lost(w.states, killed, last) == 0
 
 
 def test_ctrl_c_after_the_faults_stops_everything_and_names_the_restarts(up):

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import io
 import logging
+import os
+import signal
 import sys
 import threading
 import time
+from pathlib import Path
 
 import psutil
 
@@ -15,13 +18,14 @@ from shared.launch.services import ServiceSpec
 from shared.launch.supervisor import ServiceStartError, Supervisor
 
 
-def _supervisor(out: io.StringIO, grace_s: float = 0.5) -> Supervisor:
+def _supervisor(out: io.StringIO, grace_s: float = 0.5, log_dir: Path | None = None) -> Supervisor:
     return Supervisor(
         child_env("tcp/127.0.0.1:1", isolated=True),
         out,
         grace_s=grace_s,
         launcher=(sys.executable, "-m", "tests.support.stubborn"),
         cwd=str(REPO),
+        log_dir=log_dir,
     )
 
 
@@ -80,3 +84,21 @@ def _not_zombie(pid: int) -> bool:
         return psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
     except psutil.NoSuchProcess:
         return False
+
+
+def test_a_restart_ends_what_the_dead_tree_left_and_starts_it_again(tmp_path):
+    out = io.StringIO()
+    sup = _supervisor(out, log_dir=tmp_path)
+    first = sup.start(ServiceSpec("stubborn"))
+    _wait_for(lambda: "helper pid" in out.getvalue())
+    helper_pid = int(out.getvalue().split("helper pid")[1].split()[0])
+    first.tree.sample()
+    os.kill(first.pid, signal.SIGKILL)  # the helper, in a session of its own, lives on
+    _wait_for(first.exited)
+    assert sup.newly_dead() == [first] and "was killed by SIGKILL" in first.how_it_ended()
+    assert _not_zombie(helper_pid)
+    second = sup.restart(first, ServiceSpec("stubborn"))
+    _wait_for(lambda: not _not_zombie(helper_pid))
+    assert sup.find("stubborn") is second and second.pid != first.pid
+    assert second.log_path == tmp_path / "stubborn-2.log"
+    assert sup.stop_all().left_behind == []

@@ -70,6 +70,9 @@ class Keeper:
         if self.plan is None or dead.name not in self.specs:
             log.error("%s is not restarted (`attractor up --restart on-failure` would)", dead.name)
             return
+        if not self.plan.restarts_after(dead.returncode):
+            log.warning("%s ended by itself with code 0: not restarted", dead.name)
+            return
         delay = self.plan.died(dead.name, dead.started_s, now)
         self._down.setdefault(dead.name, _Down(now)).running = None
         log.warning(

@@ -1,5 +1,6 @@
-"""When `attractor up --restart on-failure` starts a dead service again: a back-off per
-service, 1 s doubling to 30 s, back to 1 s once the service had stayed up 60 s.
+"""When `attractor up --restart on-failure` starts a dead service again: after a non-zero
+exit or a signal, with a back-off per service, 1 s doubling to 30 s, back to 1 s once the
+service had stayed up 60 s.
 
 Pure bookkeeping on the caller's clock (`time.monotonic()` seconds), testable without
 processes: the launcher reports each death (`died`) and asks which restarts are due.
@@ -39,6 +40,12 @@ class RestartPlan:
 
     backoff: Backoff = field(default_factory=Backoff)
     _records: dict[str, _Record] = field(default_factory=dict)
+
+    @staticmethod
+    def restarts_after(returncode: int | None) -> bool:
+        """On failure: a non-zero exit or a signal; a service that ended itself with 0
+        meant to."""
+        return returncode != 0
 
     def died(self, name: str, started_s: float, now_s: float) -> float:
         """Schedule `name`'s restart; the delay in seconds."""

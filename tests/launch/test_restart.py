@@ -9,6 +9,11 @@ from shared.launch.restart import Backoff, RestartPlan
 from shared.launch.services import StackOptions, recorder_spec, restart_spec, stack_services
 
 
+def test_on_failure_is_a_non_zero_exit_or_a_signal():
+    assert RestartPlan.restarts_after(1) and RestartPlan.restarts_after(-9)
+    assert not RestartPlan.restarts_after(0)
+
+
 def test_the_back_off_doubles_from_1_s_to_30_s():
     assert [Backoff().delay_s(n) for n in range(1, 8)] == [1, 2, 4, 8, 16, 30, 30]
 

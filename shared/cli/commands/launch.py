@@ -203,8 +203,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--restart",
         choices=RESTART_POLICIES,
         default="no",
-        help="start a service that dies again: no, or on-failure (after 1 s, doubling to "
-        "30 s for a service that keeps dying, back to 1 s after 60 s up)",
+        help="start a service that dies again: no, or on-failure (a non-zero exit or a "
+        "signal; after 1 s, doubling to 30 s for one that keeps dying, back to 1 s after 60 s up)",
     )
     up.set_defaults(handler=_up_handler)
 

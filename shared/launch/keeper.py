@@ -67,10 +67,12 @@ class Keeper:
 
     def _died(self, dead: Running) -> None:
         now = time.monotonic()
+        failed = RestartPlan.restarts_after(dead.returncode)
         if self.plan is None or dead.name not in self.specs:
-            log.error("%s is not restarted (`attractor up --restart on-failure` would)", dead.name)
+            would = " (`attractor up --restart on-failure` would)" if failed else ""
+            log.error("%s is not restarted%s", dead.name, would)
             return
-        if not self.plan.restarts_after(dead.returncode):
+        if not failed:
             log.warning("%s ended by itself with code 0: not restarted", dead.name)
             return
         delay = self.plan.died(dead.name, dead.started_s, now)

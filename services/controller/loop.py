@@ -104,7 +104,7 @@ class Runner:
     # -- inputs (Zenoh's threads: store and return) --------------------------------------
 
     def _on_state(self, i: int, message: JointState) -> None:
-        self.slots[i].inputs.set_state(message, time.monotonic())
+        self.slots[i].inputs.set_state(message, time.monotonic(), time.time_ns())
         if self.lockstep:
             self.arrivals.put(i)
 
@@ -201,7 +201,8 @@ class Runner:
                 pub = self.command_pubs[i]
                 names = slot.controller.spec.joint_names
                 provenance = self._provenance.get(out.model)
-                pub.put(command_message(pub.header(), names, out, provenance))
+                received = obs.state_received_ns or None
+                pub.put(command_message(pub.header(), names, out, provenance, received))
             self._log_events(slot)
             self._targets[i] = obs.target or self._targets[i]
             self.health.stale(i, slot.controller.mode is Mode.STALE)

@@ -205,14 +205,28 @@ class Runner:
 
     # -- outbound --------------------------------------------------------------------
 
-    def payloads(self, stamp_ns: int) -> list[tuple[Publisher, bytes]]:
-        """Every message of this tick, serialised once (so a re-send is byte-identical)."""
-        from shared.sim import snapshot
-        from shared.sim.snapshot import WORLD_FRAME
+    def publish(self, stamp_ns: int) -> list[tuple[Publisher, bytes]]:
+        """Send this tick's messages, the robots' states first: a controller answers on
+        their arrival, so the frames and poses the recording wants are built after they
+        left. Returns every payload of the tick (a lock-step re-send is byte-identical)."""
+        states = self.state_payloads(stamp_ns)
+        self.send(states)
+        rest = self.world_payloads(stamp_ns)
+        self.send(rest)
+        return states + rest
 
+    def _header_at(self, stamp_ns: int):
         def header(pub: Publisher, frame: str = ""):
             return pub.header(frame).model_copy(update={"stamp_ns": stamp_ns})
 
+        return header
+
+    def state_payloads(self, stamp_ns: int) -> list[tuple[Publisher, bytes]]:
+        """What the controllers wait for: the clock (lock-step), joint states, hand poses."""
+        from shared.sim import snapshot
+        from shared.sim.snapshot import WORLD_FRAME
+
+        header = self._header_at(stamp_ns)
         out: list[tuple[Publisher, object]] = []
         if self.lockstep:
             from shared.bus.messages import SimClock
@@ -227,16 +241,24 @@ class Runner:
         for name, (js_pub, ee_pub) in self.state_pubs.items():
             out.append((js_pub, snapshot.joint_state(self.world, name, header(js_pub))))
             out.append((ee_pub, snapshot.ee_pose(self.world, name, header(ee_pub, WORLD_FRAME))))
+        return self.serialised(out)
+
+    def world_payloads(self, stamp_ns: int) -> list[tuple[Publisher, bytes]]:
+        """The rest of the tick: objects' poses, the scene now and then, Foxglove's frames
+        and joint states."""
+        from shared.sim import snapshot
+        from shared.sim.snapshot import WORLD_FRAME
+
+        header = self._header_at(stamp_ns)
+        out: list[tuple[Publisher, object]] = []
         for name, pub in self.object_pubs.items():
             out.append((pub, snapshot.object_pose(self.world, name, header(pub, WORLD_FRAME))))
         if self.world.tick % self.scene_every == 0:
             scene = snapshot.scene_description(self.world, header(self.scene_pub, WORLD_FRAME))
             out.append((self.scene_pub, scene))
-        if self.feed is not None:  # after the states: they are what the controller waits for
+        if self.feed is not None:
             out += self._foxglove(header)
-        return [
-            (pub, m if isinstance(m, bytes) else m.model_dump_json().encode()) for pub, m in out
-        ]
+        return self.serialised(out)
 
     def _foxglove(self, header) -> list[tuple[Publisher, object]]:
         """Frames and joint states, every tick."""
@@ -263,6 +285,14 @@ class Runner:
             pub.put(self.feed.visuals(name, header(pub)))
         if self.world.objects:
             self.objects_pub.put(self.feed.objects(header(self.objects_pub)))
+
+    @staticmethod
+    def serialised(messages: list[tuple[Publisher, object]]) -> list[tuple[Publisher, bytes]]:
+        """Each message as the bytes to put (the frame transforms come as bytes already)."""
+        return [
+            (pub, m if isinstance(m, bytes) else m.model_dump_json().encode())
+            for pub, m in messages
+        ]
 
     @staticmethod
     def send(payloads: list[tuple[Publisher, bytes]]) -> None:
@@ -303,7 +333,7 @@ class Runner:
     def run_realtime(self) -> None:
         period_ns = round(self.world.schedule.period_s * 1e9)
         start = time.monotonic_ns()
-        self.send(self.payloads(time.time_ns()))
+        self.publish(time.time_ns())
         self.send_geometry(time.time_ns())
         late_ticks = 0
         while not self.ctx.stop.is_set():
@@ -317,7 +347,7 @@ class Runner:
             now = time.monotonic_ns()
             self.intake.apply(now)
             self.world.advance()
-            self.send(self.payloads(time.time_ns()))
+            self.publish(time.time_ns())
             self.send_geometry(time.time_ns())
             if now - deadline > max(5 * period_ns, LATE_NS):
                 # Far behind (a stalled machine): start counting again from now rather
@@ -340,8 +370,7 @@ class Runner:
         timeout_ns = round(self.lockstep_timeout_s * 1e9)
         while not self.ctx.stop.is_set():
             stamp = self.world.time_ns
-            payloads = self.payloads(stamp)
-            self.send(payloads)
+            payloads = self.publish(stamp)
             self.send_geometry(stamp)
             gate.begin(stamp)
             if not self._wait_for_answers(gate, payloads, stamp, timeout_ns):
@@ -349,7 +378,7 @@ class Runner:
             self.intake.apply(stamp)
             self.world.advance()
             if self._done():
-                self.send(self.payloads(self.world.time_ns))
+                self.publish(self.world.time_ns)
                 return
 
     def _wait_for_answers(self, gate, payloads, stamp: int, timeout_ns: int) -> bool:

@@ -145,6 +145,12 @@ class JointVelocityCommand(Message):
     names: list[str]
     velocities: list[float] = Field(description="rad/s")
     state_stamp_ns: int = Field(ge=0, description="header stamp of the joint state answered")
+    state_received_ns: int | None = Field(
+        default=None,
+        ge=0,
+        description="when the controller received that state (wall clock, ns): with the two "
+        "stamps it splits the state-to-command latency into its hops",
+    )
     model: str = Field(default="", description="model that produced it, e.g. 'reach@3'")
     provenance: ModelProvenance | None = Field(
         default=None, description="which model, resolved from what, trained on what"

@@ -110,6 +110,7 @@ class Observation:
 
     q: np.ndarray | None = None  # joint positions, catalogue order; None before any state
     state_stamp_ns: int = 0  # header stamp of the state, answered in the command
+    state_received_ns: int = 0  # wall clock when it arrived; 0: not known
     state_age_s: float | None = None  # since the state arrived; None: fresh by definition
     target: TargetFrame | None = None
     state_error: str = ""  # why the latest state could not be read, if it could not

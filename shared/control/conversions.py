@@ -39,12 +39,14 @@ def command_message(
     names: tuple[str, ...],
     out: ControlOutput,
     provenance: ModelProvenance | None = None,
+    state_received_ns: int | None = None,
 ) -> JointVelocityCommand:
     return JointVelocityCommand(
         header=header,
         names=list(names),
         velocities=out.velocities.tolist(),
         state_stamp_ns=out.state_stamp_ns,
+        state_received_ns=state_received_ns,
         model=out.model,
         provenance=provenance,
     )

@@ -20,19 +20,27 @@ from shared.control.frame import TargetFrame
 class LatestInputs:
     def __init__(self, joint_names: tuple[str, ...]) -> None:
         self.joint_names = joint_names
-        # (positions, stamp, error, received at); (frame, stamp, error)
-        self._state: tuple[np.ndarray | None, int, str, float | None] = (None, 0, "", None)
+        # (positions, stamp, error, received at, received at wall ns); (frame, stamp, error)
+        self._state: tuple[np.ndarray | None, int, str, float | None, int] = (
+            None,
+            0,
+            "",
+            None,
+            0,
+        )
         self._target: tuple[TargetFrame | None, int, str] = (None, 0, "")
         self._arrivals = itertools.count(1)
         self.arrivals = 0
 
-    def set_state(self, state: JointState, received_s: float) -> None:
+    def set_state(self, state: JointState, received_s: float, received_ns: int = 0) -> None:
+        """`received_s` monotonic (for the state's age); `received_ns` wall clock, the
+        stamps' clock (for the command's per-hop latency)."""
         q, why = joint_positions(state, self.joint_names)
-        self._state = (q, state.header.stamp_ns, why, received_s)
+        self._state = (q, state.header.stamp_ns, why, received_s, received_ns)
         self.arrivals = next(self._arrivals)
 
     def set_state_error(self, why: str, received_s: float) -> None:
-        self._state = (None, self._state[1], f"unreadable message ({why})", received_s)
+        self._state = (None, self._state[1], f"unreadable message ({why})", received_s, 0)
         self.arrivals = next(self._arrivals)
 
     def set_target(self, pose: TargetPose) -> None:
@@ -50,12 +58,13 @@ class LatestInputs:
 
     def observation(self, now_s: float | None) -> Observation:
         """The inputs as of now; `now_s` None: no staleness (lock-step answers at once)."""
-        q, stamp, state_error, received = self._state
+        q, stamp, state_error, received, received_ns = self._state
         frame, target_stamp, target_error = self._target
         age = None if now_s is None or received is None else now_s - received
         return Observation(
             q=q,
             state_stamp_ns=stamp,
+            state_received_ns=received_ns,
             state_age_s=age,
             target=frame,
             state_error=state_error,

@@ -148,12 +148,47 @@ def state_to_command(result: dict) -> Block:
     return _block(result, "State to command", table(head, rows), reading)
 
 
+HOPS = (
+    ("state_to_controller", "state's trip: simulator stamp to the controller's receipt"),
+    ("controller", "the controller: receipt to the command's stamp"),
+    ("command_to_arrival", "command's trip: its stamp to its arrival"),
+)
+
+
+def hops(result: dict) -> Block | None:
+    """The answered-on-arrival latency split per hop (runs that recorded it)."""
+    run = result["loop"]["runs"].get("event", {})
+    split = run.get("hops_ms") or {}
+    if not split.get("controller"):
+        return None
+    rows = [
+        [label, ms(split[key]["p50"]), ms(split[key]["p99"]), ms(split[key]["max"])]
+        for key, label in HOPS
+    ]
+    reading = (
+        "Answered on arrival (`--lockstep`), per command: the controller names when it"
+        " received the state (`state_received_ns`) and stamps the command as it sends it;"
+        " the percentiles of the parts need not add up to the whole's."
+    )
+    head = ["hop", "p50", "p99", "max"]
+    return _block(result, "State to command, hop by hop", table(head, rows), reading)
+
+
 def render(results: Results) -> str:
     result = results.get("runtime")
     if not result:
         return f"# {TITLE}\n\n{missing('runtime', COMMAND, 'the loop')}\n"
-    blocks = (goals, timers, state_to_command, speed.tick_cost, speed.learning_core, speed.bus)
-    return "\n\n".join([f"# {TITLE}", *(b(result).markdown() for b in blocks)]) + "\n"
+    blocks = (
+        goals,
+        timers,
+        state_to_command,
+        hops,
+        speed.tick_cost,
+        speed.learning_core,
+        speed.bus,
+    )
+    parts = [block.markdown() for b in blocks if (block := b(result)) is not None]
+    return "\n\n".join([f"# {TITLE}", *parts]) + "\n"
 
 
 def headline(results: Results) -> str | None:

@@ -39,10 +39,13 @@ RESET_EVERY_S = 2.5  # a new reach this often
 
 def run_loop(stack, task, model_path: Path, seconds: float, event_seconds: float) -> dict:
     """The three runs on a started `RobotStack` (hub and real-time simulator up)."""
-    arrivals: list[tuple[int, int]] = []  # (arrival ns, answered state stamp ns)
+    # (arrival ns, answered state's stamp, its receipt by the controller, command's stamp)
+    arrivals: list[tuple[int, int, int | None, int]] = []
     subscriber = stack.bus.subscribe(
         stack.bus.keys.command(stack.robot),
-        lambda m: arrivals.append((time.time_ns(), m.state_stamp_ns)),
+        lambda m: arrivals.append(
+            (time.time_ns(), m.state_stamp_ns, m.state_received_ns, m.header.stamp_ns)
+        ),
     )
     stack.displace_to(task.q_goal)  # on the demonstrations' branch, as after teaching
     stack.set_target(task.target)
@@ -89,12 +92,29 @@ def _one_run(
     status = json.loads(out.read_text())[stack.robot]
     modes = collections.Counter(s.state for s in stack.trace.statuses[first_status:])
     first = begin + int(WARM_UP_S * 1e9)
-    latencies = [(a, a - s) for a, s in list(arrivals) if first <= a <= end and s > 0]
+    kept = [r for r in list(arrivals) if first <= r[0] <= end and r[1] > 0]
     return {
         "seconds": seconds,
         "ticks": status["ticks"],
-        "state_to_command_ms": _latency(latencies),
+        "state_to_command_ms": _latency([(a, a - s) for a, s, _, _ in kept]),
+        "hops_ms": _hops(kept),
         "modes": dict(modes),
+    }
+
+
+def _hops(kept: list[tuple[int, int, int | None, int]]) -> dict:
+    """The latency split where the command says when its state arrived: the state's
+    trip (simulator stamp to the controller's receipt, the bus and the decoding), the
+    controller (receipt to the command's stamp: the hand-off to the loop and the tick),
+    and the command's trip (its stamp to its arrival here)."""
+    rows = [(a, s, r, c) for a, s, r, c in kept if r]
+    if not rows:
+        return {"count": 0}
+    ms = np.array([(r - s, c - r, a - c) for a, s, r, c in rows], dtype=float) / 1e6
+    return {
+        "state_to_controller": percentiles(ms[:, 0]),
+        "controller": percentiles(ms[:, 1]),
+        "command_to_arrival": percentiles(ms[:, 2]),
     }
 
 

@@ -44,6 +44,13 @@ def child_env(
         env.update(ATTRACTOR_LOG_LEVEL="INFO", PYTHONPATH=str(REPO))
     env["ATTRACTOR_ZENOH_CONNECT"] = ",".join(settings.connect)
     env["ATTRACTOR_PREFIX"] = settings.prefix
+    # Where it listens and how it joins, when not the one machine's defaults (another
+    # host's address, a client of a router); else whatever the caller's environment says.
+    defaults = BusSettings()
+    if settings.listen != defaults.listen:
+        env["ATTRACTOR_ZENOH_LISTEN"] = ",".join(settings.listen)
+    if settings.mode != defaults.mode:
+        env["ATTRACTOR_ZENOH_MODE"] = settings.mode
     if settings.config_file is not None:
         env["ATTRACTOR_ZENOH_CONFIG"] = str(settings.config_file)
     # Off when the hub is started (or found) first: nobody else should take its port.

@@ -308,3 +308,17 @@ def test_the_demo_records_under_the_robot_it_runs_when_no_robot_is_given(monkeyp
     stack = stack_options(build_parser().parse_args(["demo", "--headless"]), BusSettings())
     assert stack.robot == "katana"  # StackOptions' default
     assert default_recording(stack.robot).name.startswith("demo-katana-")
+
+
+def test_a_child_listens_where_its_bus_settings_say_on_another_host():
+    from shared.bus.settings import BusSettings
+    from shared.launch.environment import child_env
+
+    here = child_env(BusSettings(), {"PATH": "/bin"})
+    assert "ATTRACTOR_ZENOH_LISTEN" not in here and "ATTRACTOR_ZENOH_MODE" not in here
+    there = BusSettings(connect=["tcp/10.1.2.1:7447"], listen=["tcp/10.1.2.3:0"], mode="client")
+    env = child_env(there, {"PATH": "/bin"}, isolated=True)
+    assert env["ATTRACTOR_ZENOH_CONNECT"] == "tcp/10.1.2.1:7447"
+    assert env["ATTRACTOR_ZENOH_LISTEN"] == "tcp/10.1.2.3:0"
+    assert env["ATTRACTOR_ZENOH_MODE"] == "client"
+    assert BusSettings.from_env(env).listen == ["tcp/10.1.2.3:0"]

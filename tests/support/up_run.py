@@ -37,9 +37,11 @@ class Seen:
 
 @dataclass
 class Watch:
-    """The robot's joint states, commands and statuses as this process receives them."""
+    """The robot's joint states, hand poses, commands and statuses and the target, as
+    this process receives them."""
 
     states: list[Seen] = field(default_factory=list)
+    poses: list[Seen] = field(default_factory=list)
     commands: list[Seen] = field(default_factory=list)
     statuses: list[Seen] = field(default_factory=list)
     targets: list[Seen] = field(default_factory=list)
@@ -49,6 +51,7 @@ class Watch:
         return [
             bus.subscribe(keys.target_pose("target"), lambda m: self._add(self.targets, m)),
             bus.subscribe(keys.joint_state(ROBOT), lambda m: self._add(self.states, m)),
+            bus.subscribe(keys.ee_pose(ROBOT), lambda m: self._add(self.poses, m)),
             bus.subscribe(keys.command(ROBOT), lambda m: self._add(self.commands, m)),
             bus.subscribe(keys.controller_status(ROBOT), lambda m: self._add(self.statuses, m)),
         ]

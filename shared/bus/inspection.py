@@ -23,10 +23,15 @@ from shared.bus.messages import (
     ModelProvenance,
     TargetPose,
 )
+from shared.foxglove.messages import LOG_LEVELS, Log
 
 MOVED_M = 1e-4  # a target pose this far from the last is a shift (as the demo counts them)
 SETTLED_S = 0.5  # moves closer together than this are one shift (a target being carried)
 REACH_M = 0.005  # reached: converged, or this close (the demo's rule)
+NOTABLE_LEVEL = LOG_LEVELS["WARNING"]  # log lines from this level up are listed
+NOTABLE_SHOWN = 20  # at most this many listed in the text (all of them in the JSON)
+LEVEL_NAMES = {v: k for k, v in LOG_LEVELS.items()}
+NOTABLE = {name for name, level in LOG_LEVELS.items() if level >= NOTABLE_LEVEL}
 
 
 class TopicSummary(BaseModel):
@@ -90,6 +95,19 @@ class TargetSummary(BaseModel):
     shifts: list[TargetShift]
 
 
+class LogLine(BaseModel):
+    at_s: float
+    service: str
+    level: str
+    message: str
+
+
+class ServiceLogs(BaseModel):
+    service: str
+    lines: int
+    by_level: dict[str, int]
+
+
 class RecordingSummary(BaseModel):
     path: str
     damaged: bool
@@ -100,6 +118,28 @@ class RecordingSummary(BaseModel):
     topics: list[TopicSummary]
     robots: list[RobotSummary]
     targets: list[TargetSummary]
+    logs: list[ServiceLogs] = []
+    notable_logs: list[LogLine] = []  # warnings and errors, in time order
+
+
+def _level(level: int) -> str:
+    return LEVEL_NAMES.get(level, "UNKNOWN")
+
+
+def _logs(found: list[tuple[float, str, Log]]) -> tuple[list[ServiceLogs], list[LogLine]]:
+    per_service: dict[str, dict[str, int]] = defaultdict(lambda: defaultdict(int))
+    notable = []
+    for t, service, line in found:
+        per_service[service][_level(line.level)] += 1
+        if line.level >= NOTABLE_LEVEL:
+            notable.append(
+                LogLine(at_s=t, service=service, level=_level(line.level), message=line.message)
+            )
+    logs = [
+        ServiceLogs(service=name, lines=sum(levels.values()), by_level=dict(levels))
+        for name, levels in sorted(per_service.items())
+    ]
+    return logs, notable
 
 
 def _topics(messages: list[LoggedMessage]) -> list[TopicSummary]:
@@ -259,6 +299,7 @@ def inspect_recording(path: Path | str) -> RecordingSummary:
 
     per_robot: dict[str, dict[str, list]] = defaultdict(lambda: defaultdict(list))
     target_poses: list[tuple[float, str, TargetPose]] = []
+    log_lines: list[tuple[float, str, Log]] = []
     for m in messages:
         message = m.message
         if isinstance(message, ControllerStatus):
@@ -271,6 +312,8 @@ def inspect_recording(path: Path | str) -> RecordingSummary:
             per_robot[_segment(m.topic, -2)]["commands"].append((at(m), message))
         elif isinstance(message, TargetPose):
             target_poses.append((at(m), _segment(m.topic, -2), message))
+        elif isinstance(message, Log):
+            log_lines.append((at(m), _segment(m.topic, -1), message))
     end_s = at(messages[-1]) if messages else 0.0
     targets = _targets(target_poses)
     robots = []
@@ -287,6 +330,7 @@ def inspect_recording(path: Path | str) -> RecordingSummary:
                 reaches=_reaches(statuses, targets, start),
             )
         )
+    logs, notable = _logs(log_lines)
     return RecordingSummary(
         path=str(path),
         damaged=report.damaged,
@@ -297,6 +341,8 @@ def inspect_recording(path: Path | str) -> RecordingSummary:
         topics=_topics(messages),
         robots=robots,
         targets=targets,
+        logs=logs,
+        notable_logs=notable,
     )
 
 
@@ -357,4 +403,22 @@ def format_summary(s: RecordingSummary) -> str:
                 since = _s(reach.since_motion_start_s)
                 got = f"reached in {_s(reach.seconds)} ({since} from the motion's start)"
             lines.append(f"  shift of {reach.target} at {_s(reach.shift_at_s)}: {got}")
+    lines += _format_logs(s)
     return "\n".join(lines)
+
+
+def _format_logs(s: RecordingSummary) -> list[str]:
+    if not s.logs:
+        return []
+
+    def count(g: ServiceLogs) -> str:
+        notable = [f"{n} {level.lower()}" for level, n in g.by_level.items() if level in NOTABLE]
+        return f"{g.service} {g.lines}" + (f" ({', '.join(notable)})" if notable else "")
+
+    counts = ", ".join(count(g) for g in s.logs)
+    lines = [f"logs: {counts}"]
+    for line in s.notable_logs[:NOTABLE_SHOWN]:
+        lines.append(f"  {_s(line.at_s)}  {line.service} {line.level}: {line.message}")
+    if len(s.notable_logs) > NOTABLE_SHOWN:
+        lines.append(f"  ... and {len(s.notable_logs) - NOTABLE_SHOWN} more (all in --json)")
+    return lines

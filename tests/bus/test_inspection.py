@@ -21,6 +21,7 @@ from shared.bus.messages import (
     TargetPose,
     Vector3,
 )
+from shared.foxglove.messages import Log
 
 FIXTURE = Path(__file__).parents[1] / "data" / "replay_katana_lockstep.mcap"
 S = 1_000_000_000
@@ -29,7 +30,8 @@ T0 = 1_800_000_000 * S
 
 def _write(path: Path) -> None:
     """10 s: reach@2 from 1 s, the target shifts 3 cm at 4 s, reached 1.5 s later, one
-    second of the loop with 3 missed ticks and a stale period at 6 s."""
+    second of the loop with 3 missed ticks and a stale period at 6 s; the controller logs
+    two info lines and a warning, the simulator an error."""
     keys = Keys()
     provenance = ModelProvenance(name="reach", version=2, ref="production", dataset="abc123")
     with LogWriter(path) as log:
@@ -83,6 +85,14 @@ def _write(path: Path) -> None:
                 ),
                 t + 0.01,
             )
+        for t, service, level, text in (
+            (0.5, "controller", 2, "started"),
+            (1.0, "controller", 2, "model reach@2"),
+            (6.0, "controller", 3, "no joint state for 0.1 s: stale"),
+            (6.1, "simulator", 4, "physics step failed"),
+        ):
+            line = Log(header=Header(stamp_ns=T0), level=level, message=text, name=service)
+            put(keys.log(service), line, t)
         for second in range(1, 10):
             put(
                 keys.controller_health("arm"),
@@ -127,6 +137,14 @@ def test_a_known_story_is_told_back(tmp_path):
     assert "model reach@2 (from production), data abc123" in text
     assert "reached in 1.51 s (4.50 s from the motion's start)" in text
     assert "3 missed" in text and "worst second at 6.05 s" in text
+    lines = {g.service: (g.lines, g.by_level) for g in s.logs}
+    assert lines == {"controller": (3, {"INFO": 2, "WARNING": 1}), "simulator": (1, {"ERROR": 1})}
+    assert [(x.service, x.level) for x in s.notable_logs] == [
+        ("controller", "WARNING"),
+        ("simulator", "ERROR"),
+    ]
+    assert "logs: controller 3 (1 warning), simulator 1 (1 error)" in text
+    assert "6.10 s  simulator ERROR: physics step failed" in text
 
 
 def test_the_replay_fixture_without_events_falls_back_to_the_commands():

@@ -147,21 +147,35 @@ def _the_loop_went_on(
 
 def test_a_killed_controller_leaves_the_arm_held_then_a_new_one_takes_over(up):
     w = up.watch
-    second = time.time_ns() - 10**9
-    moving_before = max(abs(v) for s in w.after(w.states, second) for v in s.velocity)
+
+    def speed_last_second() -> float:
+        second = time.time_ns() - 10**9
+        return max((abs(v) for s in w.after(w.states, second) for v in s.velocity), default=0.0)
+
+    # Killed while it follows the target (a previous fault may have left it at rest).
+    moving_before = wait_for(
+        lambda: (v := speed_last_second()) > REST_RAD_S and v, "the arm moving", up.log
+    )
     killed = up.kill9("controller")
     restart = _death_and_restart(up, "controller", killed)
     # The new controller's: after the death was seen, nothing of the old one is in flight.
+    # Its first command ends the hold, whatever it says (a fallback, say); the loop has
+    # resumed once it commands with the model.
+    first_new = wait_for(
+        lambda: w.first(w.commands, restart.died_ns, lambda c: True), "commands", up.log
+    )
     resumed = wait_for(
         lambda: w.first(w.commands, restart.died_ns, lambda c: c.model == up.label),
-        "commands",
+        "commands with the model",
         up.log,
     )
     moving = wait_for(lambda: _following(up, resumed.at_ns), "moving again", up.log)
     # The simulator holds the arm once the last command is older than its timeout.
     settled = killed + COMMAND_TIMEOUT_NS + 200_000_000
     held = [
-        s for s in w.states if settled < s.message.header.stamp_ns < resumed.message.header.stamp_ns
+        s
+        for s in w.states
+        if settled < s.message.header.stamp_ns < first_new.message.header.stamp_ns
     ]
     assert held, "no joint state while the controller was gone"
     first = held[0].message.position

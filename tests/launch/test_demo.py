@@ -74,11 +74,16 @@ def test_the_demo_recording_holds_every_topic_the_summary_counts(module_procs):
 # -- the recording tells the whole story (Foxglove-native, who was in control, health) --
 
 
+_READ: dict[str, list] = {}  # each recording read once for the tests below
+
+
 def _recording(robot: str, module_procs):
     summary, _log = _run(robot, module_procs, module_procs.log_dir)
-    messages, report = read_log(summary["recording"]["path"])
-    assert not report.damaged
-    return summary, messages
+    if robot not in _READ:
+        messages, report = read_log(summary["recording"]["path"])
+        assert not report.damaged
+        _READ[robot] = messages
+    return summary, _READ[robot]
 
 
 @pytest.mark.parametrize("robot", ROBOTS)

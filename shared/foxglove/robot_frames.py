@@ -14,7 +14,6 @@ import base64
 from collections.abc import Sequence
 
 import numpy as np
-import pinocchio as pin
 import trimesh
 from scipy.spatial.transform import Rotation
 
@@ -49,18 +48,27 @@ def matrix_pose(T: np.ndarray) -> Pose:
     return Pose(position=Vector3(x=x, y=y, z=z), orientation=Quaternion(x=qx, y=qy, z=qz, w=qw))
 
 
-def transform_dict(parent: str, child: str, T: np.ndarray, stamp: dict) -> dict:
-    """A FrameTransform as plain JSON data: the simulator sends these every tick, and
-    building pydantic models of them cost 1-2 ms a tick (measured), this a tenth of it."""
-    q = pin.Quaternion(T[:3, :3])
-    x, y, z = T[:3, 3].tolist()
-    return {
-        "timestamp": stamp,
-        "parent_frame_id": parent,
-        "child_frame_id": child,
-        "translation": {"x": x, "y": y, "z": z},
-        "rotation": {"x": q.x, "y": q.y, "z": q.z, "w": q.w},
-    }
+def transform_dicts(frames: Sequence[tuple[str, str]], Ts: np.ndarray, stamp: dict) -> list[dict]:
+    """FrameTransforms (parent, child) with poses Ts (n, 4, 4) as plain JSON data: the
+    simulator sends these every tick, and building pydantic models of them cost 1-2 ms a
+    tick (measured), this a tenth of it. One batched rotation-to-quaternion call
+    (pinocchio's Quaternion from a matrix leaked about 80 bytes a call: 250 MB an hour)."""
+    if not frames:
+        return []
+    quats = Rotation.from_matrix(Ts[:, :3, :3]).as_quat().tolist()  # x, y, z, w
+    translations = Ts[:, :3, 3].tolist()
+    return [
+        {
+            "timestamp": stamp,
+            "parent_frame_id": parent,
+            "child_frame_id": child,
+            "translation": {"x": x, "y": y, "z": z},
+            "rotation": {"x": qx, "y": qy, "z": qz, "w": qw},
+        }
+        for (parent, child), (x, y, z), (qx, qy, qz, qw) in zip(
+            frames, translations, quats, strict=True
+        )
+    ]
 
 
 class RobotFrames:
@@ -84,10 +92,9 @@ class RobotFrames:
         stamp = foxglove_time(stamp_ns).model_dump()
         by_name = dict(zip(self.spec.joint_names, positions, strict=True))
         base = base_frame(self.name)
-        out = [transform_dict(WORLD, base, self.base, stamp)]
-        for link, T in self.model.link_poses_in_base(by_name).items():
-            out.append(transform_dict(base, link_frame(self.name, link), T, stamp))
-        return out
+        links = self.model.link_poses_in_base(by_name)
+        frames = [(WORLD, base)] + [(base, link_frame(self.name, link)) for link in links]
+        return transform_dicts(frames, np.stack([self.base, *links.values()]), stamp)
 
     def joint_states(
         self,

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
+
 from shared.bus.messages import Header, Pose, Vector3
 from shared.foxglove.messages import (
     Color,
@@ -20,7 +22,7 @@ from shared.foxglove.messages import (
     SpherePrimitive,
     foxglove_time,
 )
-from shared.foxglove.robot_frames import WORLD, RobotFrames, transform_dict
+from shared.foxglove.robot_frames import WORLD, RobotFrames, transform_dicts
 from shared.robots.scene import SceneObject
 from shared.sim.world import World
 from shared.viewer.transforms import pose_matrix
@@ -58,17 +60,18 @@ class SimFeed:
         }
 
     def transforms(self, header: Header) -> bytes:
-        """The tick's `FrameTransforms`, serialised (see `transform_dict`)."""
+        """The tick's `FrameTransforms`, serialised (see `transform_dicts`)."""
         stamp = header.stamp_ns
         out = []
         for name, frames in self.robots.items():
             q, _v = self.world.joint_state(name)
             out += frames.transforms(q, stamp)
         time = foxglove_time(stamp).model_dump()
-        for name in self.world.objects:
-            pose = self.world.object_pose(name)
-            T = pose_matrix(pose.position, pose.orientation)
-            out.append(transform_dict(WORLD, object_frame(name), T, time))
+        names = list(self.world.objects)
+        if names:
+            poses = [self.world.object_pose(name) for name in names]
+            Ts = np.stack([pose_matrix(p.position, p.orientation) for p in poses])
+            out += transform_dicts([(WORLD, object_frame(n)) for n in names], Ts, time)
         return json.dumps({"header": header.model_dump(), "transforms": out}).encode()
 
     def joint_states(self, name: str, header: Header) -> JointStates:

@@ -85,3 +85,24 @@ def test_the_geometry_and_joint_states_validate_as_foxglove_messages(robot):
             m.media_type == "model/stl" and m.data for e in visuals.entities for m in e.models
         )
         assert len(feed.objects(header).entities) == len(world.objects)
+
+
+def _rss_kib() -> int:
+    with open("/proc/self/status") as status:
+        return int(next(line for line in status if line.startswith("VmRSS:")).split()[1])
+
+
+def test_the_frames_of_an_hour_of_ticks_do_not_grow_the_process():
+    """The simulator builds these every tick: pinocchio's matrix-to-quaternion once leaked
+    about 80 bytes a call, 1.4 KB a KATANA tick, 250 MB an hour at 50 Hz."""
+    spec = get_robot("katana")
+    with World([spec], None, scene_objects("katana_brick", None, [spec], 0.0), 0.0) as world:
+        feed = SimFeed(world)
+        header = Header(stamp_ns=1)
+        for _ in range(2_000):  # allocator warm-up
+            feed.transforms(header)
+        before = _rss_kib()
+        for _ in range(20_000):  # 400 s at 50 Hz; the leak grew 27 MiB here
+            feed.transforms(header)
+        grown = _rss_kib() - before
+    assert grown < 2_048, f"{grown} KiB grown over 20,000 ticks"

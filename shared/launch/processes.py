@@ -55,3 +55,40 @@ class ProcessTree:
             except psutil.NoSuchProcess:
                 continue
         return sent
+
+
+def service_pids(launcher_pid: int) -> dict[str, int]:
+    """The live `attractor SERVICE` processes a launcher (`attractor up`) started, by name:
+    its children run as `python -m shared.cli SERVICE ...` (the supervisor's launcher)."""
+    found: dict[str, int] = {}
+    try:
+        children = psutil.Process(launcher_pid).children()
+    except psutil.NoSuchProcess:
+        return found
+    for child in children:
+        try:
+            argv = child.cmdline()
+            service = len(argv) > 3 and argv[1:3] == ["-m", "shared.cli"]
+            if service and child.status() != psutil.STATUS_ZOMBIE:
+                found[argv[3]] = child.pid
+        except psutil.Error:
+            continue
+    return found
+
+
+def tree_rss(pid: int, *, children: bool = True) -> int | None:
+    """The resident memory (bytes) of a process and every descendant (shared pages counted
+    once per process; `children` False: the process alone), or None when it is gone."""
+    try:
+        root = psutil.Process(pid)
+        members = [root, *(root.children(recursive=True) if children else [])]
+    except psutil.NoSuchProcess:
+        return None
+    total = 0
+    for proc in members:
+        try:
+            total += proc.memory_info().rss
+        except psutil.NoSuchProcess:
+            if proc is root:
+                return None
+    return total

@@ -20,7 +20,7 @@ from shared.bus.session import Bus
 from shared.bus.settings import BusSettings
 from shared.launch.environment import child_env
 from shared.launch.ports import free_endpoint, free_port
-from shared.launch.processes import ProcessTree
+from shared.launch.processes import ProcessTree, service_pids
 from shared.launch.supervisor import Running, Supervisor
 
 ROBOT = "katana"
@@ -116,12 +116,9 @@ class UpRun:
 
     def pid_of(self, service: str) -> int:
         """The pid of the live `attractor SERVICE` process the launcher started."""
-        for child in psutil.Process(self.up.pid).children():
-            try:
-                if child.cmdline()[3:4] == [service] and child.status() != psutil.STATUS_ZOMBIE:
-                    return child.pid
-            except psutil.NoSuchProcess:
-                continue
+        pid = service_pids(self.up.pid).get(service)
+        if pid is not None:
+            return pid
         raise AssertionError(f"no live {service} under up\n{self.log()[-3000:]}")
 
     def kill9(self, service: str) -> int:

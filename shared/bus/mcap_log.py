@@ -184,28 +184,35 @@ class LogReader:
         self.registry = registry or Registry()
         self.report = ReadReport()
 
-    def _raw(self, topics: set[str] | None) -> list[LoggedMessage]:
-        collected: list[LoggedMessage] = []
+    def scan(
+        self, topics: Iterable[str] | None = None, *, decode: bool = True
+    ) -> Iterator[LoggedMessage]:
+        """Every message (of `topics`, if given) in file order, one at a time: a file of
+        any size in little memory. `decode` False: `message` stays None (the bytes only).
+        Counts into `report` as it goes; damage ends the scan, as in `messages`."""
+        wanted = set(topics) if topics is not None else None
         types: dict[int, type[Message] | None] = {}
         with open(self.path, "rb") as stream:
             reader = NonSeekingReader(stream, validate_crcs=True)
             try:
                 for schema, channel, message in reader.iter_messages(log_time_order=False):
-                    if topics is not None and channel.topic not in topics:
+                    if wanted is not None and channel.topic not in wanted:
                         continue
                     if channel.id not in types:
                         name = channel.metadata.get(TYPE_METADATA)
                         types[channel.id] = self.registry.type_by_name(name) if name else None
                     schema_name = schema.name if schema is not None else None
-                    collected.append(
-                        self._decode(channel.topic, message, types[channel.id], schema_name)
+                    kind = types[channel.id] if decode else None
+                    self.report.per_topic[channel.topic] = (
+                        self.report.per_topic.get(channel.topic, 0) + 1
                     )
+                    self.report.messages += 1
+                    yield self._decode(channel.topic, message, kind, schema_name)
             except Exception as exc:
                 # Truncation (McapError: EndOfFile) or corruption (CRC, zstd, struct
                 # errors: the library raises many kinds): what came before is good.
                 self.report.damaged = True
                 self.report.error = f"{type(exc).__name__}: {exc}"
-        return collected
 
     def _decode(
         self,
@@ -235,11 +242,8 @@ class LogReader:
     def messages(self, topics: Iterable[str] | None = None) -> Iterator[LoggedMessage]:
         """Every message (of `topics`, if given) in log-time order."""
         self.report = ReadReport()
-        collected = self._raw(set(topics) if topics is not None else None)
+        collected = list(self.scan(topics))
         collected.sort(key=lambda m: m.log_time_ns)
-        for m in collected:
-            self.report.per_topic[m.topic] = self.report.per_topic.get(m.topic, 0) + 1
-        self.report.messages = len(collected)
         if self.report.damaged:
             log.warning(
                 "%s is damaged (%s): recovered %d messages before the damage on %d topics",

@@ -22,6 +22,7 @@ FLOOR_CLEARANCE = 0.05  # m: a margin for the gripper, which hangs below the han
 START_NOISE = 0.15  # rad, added to each start posture taken from a demonstration
 GRID_OBJECT_MARGIN = 0.03  # m: grid points this close to a scene object are left out
 GRID_IK = IKOptions(null_gain=0.0, limit_margin=0.06)
+LEARN_OPTIONS = FitOptions(k_max=15, random_state=0)  # the recipe of `ArmTask.learn`
 
 
 @dataclass
@@ -58,9 +59,12 @@ class ArmTask:
     def q_goal(self) -> np.ndarray:
         return self.paths[0][-1]
 
+    def local_demos(self) -> list[Demonstration]:
+        """The demonstrations in the target's frame: what a model of the task learns."""
+        return [Demonstration(t=d.t, x=self.frame.to_local(d.x)) for d in self.world_demos]
+
     def learn(self) -> StableDS:
-        demos = [Demonstration(t=d.t, x=self.frame.to_local(d.x)) for d in self.world_demos]
-        model = fit(demos, FitOptions(k_max=15, random_state=0))
+        model = fit(self.local_demos(), LEARN_OPTIONS)
         assert model.report.passed, model.report.summary()
         return model
 

@@ -19,6 +19,7 @@ BENCHES: dict[str, str] = {
     "sim": "sim",
     "trainer": "trainer",
     "tasks": "tasks.main",
+    "soak": "soak.main",
     "controller-step": "runtime.controller_step",
     "profile-tick": "runtime.profile_tick",
     "report": "results.main",  # not a measurement: the results pages from the others' JSON

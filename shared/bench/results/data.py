@@ -15,6 +15,7 @@ SOURCES: dict[str, str] = {
     "tasks": "attractor bench tasks",
     "dmp": "attractor bench dmp",
     "runtime": "attractor bench runtime",
+    "soak": "attractor bench soak",
 }
 DATA_DIR = Path("docs/results/data")  # as the pages' commands name it (from the repository)
 

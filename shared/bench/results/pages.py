@@ -47,6 +47,7 @@ PAGES: tuple[Page, ...] = (
     Page("dmp", "dmp", "Comparison with DMP", ("dmp", "tasks")),
     Page("loop", "loop", "The 50 Hz loop", ("runtime",)),
     Page("scaling", "scaling", "Scaling", ("runtime",)),
+    Page("soak", "soak", "Soak", ("soak",)),
 )
 
 

@@ -250,4 +250,4 @@ def plot(result: dict, path: Path) -> None:
         ax.legend(fontsize=7, loc="upper left")
     fig.suptitle("attractor up, katana following a circling target: RSS per service")
     fig.tight_layout()
-    save_png(fig, path, dpi=90, colors=128)
+    save_png(fig, path, dpi=90, colors=256)

@@ -57,8 +57,9 @@ def memory(result: dict) -> Block:
     reading = (
         f"Resident memory (MB) of each service's process and its descendants, sampled every"
         f" {num(result['options']['sample_s'])} s by pid; `up` is the launcher alone. Start is"
-        f" the first sample after the warm-up ({num(result['options']['warm_up_s'])} s of each"
-        f" phase: start-up and the model's training), growth the end less the start, MB/h the"
+        f" the first sample after the warm-up (the first {num(result['options']['warm_up_s'])} s"
+        " of each phase once the arm follows the model, trained before), growth the end less"
+        " the start, MB/h the"
         f" slope of a least-squares line through the samples after the warm-up. The bound: under"
         f" {num(bounds['growth_mb_per_h'])} MB/h and under {num(bounds['growth_share'] * 100)} %"
         f" growth; {sum(v is True for v in judged)} of {len(judged)} within it."

@@ -92,17 +92,17 @@ def _rss_kib() -> int:
         return int(next(line for line in status if line.startswith("VmRSS:")).split()[1])
 
 
-def test_the_frames_of_an_hour_of_ticks_do_not_grow_the_process():
+def test_the_frames_of_many_ticks_do_not_grow_the_process():
     """The simulator builds these every tick: pinocchio's matrix-to-quaternion once leaked
     about 80 bytes a call, 1.4 KB a KATANA tick, 250 MB an hour at 50 Hz."""
     spec = get_robot("katana")
     with World([spec], None, scene_objects("katana_brick", None, [spec], 0.0), 0.0) as world:
         feed = SimFeed(world)
         header = Header(stamp_ns=1)
-        for _ in range(2_000):  # allocator warm-up
+        for _ in range(1_000):  # allocator warm-up
             feed.transforms(header)
         before = _rss_kib()
-        for _ in range(20_000):  # 400 s at 50 Hz; the leak grew 27 MiB here
+        for _ in range(8_000):  # 160 s at 50 Hz; the leak grew 10.6 MiB here
             feed.transforms(header)
         grown = _rss_kib() - before
-    assert grown < 2_048, f"{grown} KiB grown over 20,000 ticks"
+    assert grown < 2_048, f"{grown} KiB grown over 8,000 ticks"

@@ -277,10 +277,7 @@ class Runner:
         # at the start missed the first.
         if self.feed is None or not (tick % self.geometry_every == 0 or tick == self.scene_every):
             return
-
-        def header(pub: Publisher):
-            return pub.header().model_copy(update={"stamp_ns": stamp_ns})
-
+        header = self._header_at(stamp_ns)
         for name, pub in self.visuals_pubs.items():
             pub.put(self.feed.visuals(name, header(pub)))
         if self.world.objects:

@@ -11,6 +11,7 @@ STL rather than glTF: it has no up-axis convention to get wrong (glTF's is +Y).
 from __future__ import annotations
 
 import base64
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -114,6 +115,21 @@ class RobotFrames:
     def visuals(self, header: Header) -> SceneUpdate:
         """Every link's visual parts, in its frame (published rarely: it holds the meshes)."""
         stamp = foxglove_time(header.stamp_ns)
+        entities = [
+            SceneEntity(
+                timestamp=stamp,
+                frame_id=link_frame(self.name, link),
+                id=f"{self.name}/{link}",
+                models=models,
+            )
+            for link, models in self._link_models.items()
+        ]
+        return SceneUpdate(header=header, entities=entities)
+
+    @functools.cached_property
+    def _link_models(self) -> dict[str, list[ModelPrimitive]]:
+        """Each link's meshes as embedded STL, built once: they never change, and the
+        iCub's are 2.4 MB, exported on the simulator's tick thread."""
         parts: dict[str, list[ModelPrimitive]] = {}
         for part in self.model.parts:
             stl = trimesh.Trimesh(part.vertices, part.faces, process=False).export(file_type="stl")
@@ -125,13 +141,4 @@ class RobotFrames:
                     data=base64.b64encode(stl).decode(),
                 )
             )
-        entities = [
-            SceneEntity(
-                timestamp=stamp,
-                frame_id=link_frame(self.name, link),
-                id=f"{self.name}/{link}",
-                models=models,
-            )
-            for link, models in parts.items()
-        ]
-        return SceneUpdate(header=header, entities=entities)
+        return parts
